@@ -1,0 +1,47 @@
+"""Settings read from ``TOONLAB_*`` environment variables (one place, shared by all processes)."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+from pydantic import Field
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+
+
+class Settings(BaseSettings):
+    model_config = SettingsConfigDict(env_prefix="TOONLAB_", extra="ignore")
+
+    host: str = Field(
+        "127.0.0.1", description="Address to bind; anything but loopback needs --expose"
+    )
+    port: int = Field(8000, ge=1, le=65535)
+    allowed_hosts: list[str] = Field(
+        default_factory=list,
+        description="Extra Host header names allowed besides localhost, 127.0.0.1 and [::1]",
+    )
+    shaders_dir: Path = REPO_ROOT / "shaders"
+    presets_dir: Path = REPO_ROOT / "presets"
+    web_dir: Path = REPO_ROOT / "web"
+    meshes_dir: Path = Field(
+        REPO_ROOT / "meshes", description="Folder of user meshes named by file"
+    )
+    uploads_dir: Path = Field(REPO_ROOT / "var" / "uploads", description="Where uploads are kept")
+    golden_dir: Path = REPO_ROOT / "tests" / "golden"
+
+    egl_device: int | None = Field(
+        None, description="EGL device index (TOONLAB_EGL_DEVICE); unset picks the default display"
+    )
+    job_deadline_s: float = Field(5.0, gt=0, le=600, description="Per-render deadline")
+    worker_start_timeout_s: float = Field(60.0, gt=0)
+    max_size: int = Field(2048, ge=16, le=8192, description="Largest output width or height")
+    max_upload_bytes: int = Field(64 * 1024 * 1024, ge=1024)
+    max_triangles: int = Field(2_000_000, ge=1)
+    png_compress_level: int = Field(1, ge=0, le=9)
+
+
+@lru_cache
+def get_settings() -> Settings:
+    return Settings()

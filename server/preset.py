@@ -1,0 +1,239 @@
+"""The preset model (pydantic v2): a scene, a material technique, edge and post passes.
+
+The technique entries are discriminated unions built from the registry, so the preset's JSON
+Schema shows every technique's parameters and an unknown technique is a 422 listing the known.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Annotated, Any, Literal
+
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    create_model,
+    field_validator,
+    model_validator,
+)
+
+from .render.shader_source import MAX_SOURCE_BYTES, check_shader_path
+from .schema_types import Color, Direction, Vec3
+from .techniques import by_kind
+from .techniques.base import TechniqueKind
+
+NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_\-]{0,63}$")
+MAX_LIGHTS = 4
+DEFAULT_MATERIAL = "cel"
+MAX_SIZE = 4096  # hard ceiling; the server's TOONLAB_MAX_SIZE may be lower
+MESH_SOURCE_RE = re.compile(
+    r"^(builtin:[a-z]+|file:[A-Za-z0-9_\-.]+|upload:[0-9a-f]{16,64}\.[a-z]+)$"
+)
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class MeshSpec(Strict):
+    source: str = Field(
+        "builtin:teapot",
+        description="builtin:NAME (sphere, torus, cube, cylinder, teapot, part), file:NAME from "
+        "the meshes folder, or upload:HASH.EXT as returned by POST /api/meshes",
+    )
+    detail: int | None = Field(None, ge=1, le=512, description="Tessellation of a built-in")
+    normals: Literal["smooth", "flat", "auto"] = Field(
+        "smooth", description="smooth (welded, averaged), flat (per face), auto (split at creases)"
+    )
+    crease_angle: float = Field(
+        30.0, gt=0.0, lt=180.0, description="auto normals: split where face normals differ more"
+    )
+    rotation: Vec3 = Field((0.0, 0.0, 0.0), description="Euler angles X, Y, Z in degrees")
+
+    @field_validator("source")
+    @classmethod
+    def _source(cls, v: str) -> str:
+        if not MESH_SOURCE_RE.match(v) or ".." in v:
+            raise ValueError("mesh source must be builtin:NAME, file:NAME.EXT or upload:HASH.EXT")
+        return v
+
+
+class PerspectiveCamera(Strict):
+    type: Literal["perspective"] = "perspective"
+    eye: Vec3 = (0.0, 0.8, 3.6)
+    target: Vec3 = (0.0, 0.0, 0.0)
+    up: Direction = (0.0, 1.0, 0.0)
+    fov: float = Field(40.0, gt=1.0, lt=170.0, description="Vertical field of view, degrees")
+    near: float = Field(0.05, gt=0.0)
+    far: float = Field(50.0, gt=0.0)
+
+    @model_validator(mode="after")
+    def _check(self) -> PerspectiveCamera:
+        _check_camera(self.eye, self.target, self.up, self.near, self.far)
+        return self
+
+
+class OrthographicCamera(Strict):
+    type: Literal["orthographic"] = "orthographic"
+    eye: Vec3 = (0.0, 0.0, 5.0)
+    target: Vec3 = (0.0, 0.0, 0.0)
+    up: Direction = (0.0, 1.0, 0.0)
+    height: float = Field(2.2, gt=0.0, description="Height of the view volume in world units")
+    near: float = Field(0.05, gt=0.0)
+    far: float = Field(50.0, gt=0.0)
+
+    @model_validator(mode="after")
+    def _check(self) -> OrthographicCamera:
+        _check_camera(self.eye, self.target, self.up, self.near, self.far)
+        return self
+
+
+def _check_camera(eye: Vec3, target: Vec3, up: Vec3, near: float, far: float) -> None:
+    forward = [t - e for t, e in zip(target, eye, strict=True)]
+    if sum(c * c for c in forward) < 1e-12:
+        raise ValueError("eye and target must differ")
+    cross = (
+        forward[1] * up[2] - forward[2] * up[1],
+        forward[2] * up[0] - forward[0] * up[2],
+        forward[0] * up[1] - forward[1] * up[0],
+    )
+    if sum(c * c for c in cross) < 1e-12:
+        raise ValueError("up must not be parallel to the view direction")
+    if far <= near:
+        raise ValueError("far must be greater than near")
+
+
+Camera = Annotated[PerspectiveCamera | OrthographicCamera, Field(discriminator="type")]
+
+
+class Light(Strict):
+    direction: Direction = Field(
+        (0.4, 0.7, 0.6), description="World-space direction from the surface toward the light (l)"
+    )
+    color: Color = "#ffffff"
+
+
+class Scene(Strict):
+    mesh: MeshSpec = MeshSpec()
+    camera: Camera = PerspectiveCamera()
+    lights: list[Light] = Field(default_factory=lambda: [Light()], max_length=MAX_LIGHTS)
+    background: Color = "#2b2f3a"
+    material_tints: list[Color] = Field(
+        default_factory=list,
+        max_length=8,
+        description="Colour multiplier per material id (OBJ usemtl groups); white when absent",
+    )
+
+    @field_validator("mesh", mode="before")
+    @classmethod
+    def _mesh_shorthand(cls, v: Any) -> Any:
+        return {"source": v} if isinstance(v, str) else v
+
+
+class _NoTechniqueEntry(Strict):
+    technique: str
+    params: dict[str, Any] = Field(default_factory=dict)
+
+
+def _no_technique(kind: str) -> Any:
+    """Entries of a kind that has no technique yet: always rejected, saying so."""
+
+    def reject(value: Any) -> Any:
+        raise ValueError(f"no {kind} techniques exist yet; this list must be empty")
+
+    return Annotated[_NoTechniqueEntry, AfterValidator(reject)]
+
+
+def _known_technique(kind: TechniqueKind) -> Any:
+    """Reject an unknown technique name with the list of known ones, before the union does."""
+
+    def check(value: Any) -> Any:
+        names = [t.name for t in by_kind(kind)]
+        if isinstance(value, dict) and value.get("technique") not in names:
+            raise ValueError(
+                f"unknown {kind} technique {value.get('technique')!r}; known: {', '.join(names)}"
+            )
+        return value
+
+    return BeforeValidator(check)
+
+
+def _entry_type(kind: TechniqueKind) -> Any:
+    techs = by_kind(kind)
+    if not techs:
+        return _no_technique(kind)
+    models = [
+        create_model(
+            f"{t.name.title().replace('_', '')}{kind.title()}",
+            __base__=Strict,
+            technique=(Literal[t.name], Field(description=t.title)),  # type: ignore[valid-type]
+            params=(t.params, Field(default_factory=t.params)),
+        )
+        for t in techs
+    ]
+    if len(models) == 1:
+        return Annotated[models[0], _known_technique(kind)]
+    union = models[0]
+    for m in models[1:]:
+        union = union | m  # type: ignore[assignment]
+    return Annotated[union, Field(discriminator="technique"), _known_technique(kind)]
+
+
+MaterialEntry = _entry_type("material")
+EdgeEntry = _entry_type("edge")
+PostEntry = _entry_type("post")
+
+
+class Preset(Strict):
+    name: str = Field("untitled", description="Letters, digits, '_' and '-'; the file name")
+    description: str = Field("", max_length=2000)
+    size: tuple[int, int] = Field((512, 512), description="Output [width, height] in pixels")
+    samples: Literal[1, 2, 4, 8] = Field(1, description="MSAA samples (capped at the GL limit)")
+    scene: Scene = Scene()
+    material: MaterialEntry = Field(  # type: ignore[valid-type]
+        default_factory=lambda: {"technique": DEFAULT_MATERIAL}, validate_default=True
+    )
+    edges: list[EdgeEntry] = Field(default_factory=list, max_length=8)  # type: ignore[valid-type]
+    post: list[PostEntry] = Field(default_factory=list, max_length=16)  # type: ignore[valid-type]
+    shaders: dict[str, str] = Field(
+        default_factory=dict,
+        description="GLSL overrides: new source for any shader file, by its path under shaders/",
+    )
+
+    @field_validator("name")
+    @classmethod
+    def _name(cls, v: str) -> str:
+        if not NAME_RE.match(v):
+            raise ValueError(
+                "a preset name is 1-64 letters, digits, '_' or '-', not starting with '_' or '-'"
+            )
+        return v
+
+    @field_validator("size")
+    @classmethod
+    def _size(cls, v: tuple[int, int]) -> tuple[int, int]:
+        if not all(16 <= s <= MAX_SIZE for s in v):
+            raise ValueError(f"width and height must be within 16..{MAX_SIZE}")
+        return v
+
+    @field_validator("shaders")
+    @classmethod
+    def _shaders(cls, v: dict[str, str]) -> dict[str, str]:
+        if len(v) > 32:
+            raise ValueError("at most 32 shader overrides")
+        for path, source in v.items():
+            check_shader_path(path)
+            if len(source.encode()) > MAX_SOURCE_BYTES:
+                raise ValueError(f"override {path!r} is larger than {MAX_SOURCE_BYTES} bytes")
+        return v
+
+    @property
+    def width(self) -> int:
+        return self.size[0]
+
+    @property
+    def height(self) -> int:
+        return self.size[1]

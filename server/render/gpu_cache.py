@@ -1,0 +1,179 @@
+"""GL objects cached by content: programs, mesh buffers, textures, framebuffers.
+
+Keys are hashes of what the object is made from (assembled GLSL text, mesh digest and normal
+mode, texel bytes, size and format), so a changed parameter that is only a uniform finds every
+object already built. Counters tell the caller what a render had to build (tests assert on them).
+"""
+
+from __future__ import annotations
+
+import hashlib
+from collections import OrderedDict
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import moderngl
+
+from .meshes.geometry import VERTEX_ATTRIBUTES, VERTEX_FORMAT, vertex_rows
+from .meshes.mesh import MeshData
+from .plan import ProgramSpec, TextureSpec
+from .shader_errors import ShaderBuildError, parse_log
+from .shader_source import AssembledSource, ShaderFiles, assemble
+
+
+class LRU:
+    """A small LRU of GL objects that releases what it evicts."""
+
+    def __init__(self, capacity: int) -> None:
+        self.capacity = capacity
+        self.items: OrderedDict[Any, Any] = OrderedDict()
+
+    def get(self, key: Any) -> Any | None:
+        value = self.items.get(key)
+        if value is not None:
+            self.items.move_to_end(key)
+        return value
+
+    def put(self, key: Any, value: Any) -> Any:
+        self.items[key] = value
+        while len(self.items) > self.capacity:
+            _, old = self.items.popitem(last=False)
+            _release(old)
+        return value
+
+    def clear(self) -> None:
+        for value in self.items.values():
+            _release(value)
+        self.items.clear()
+
+
+def _release(value: Any) -> None:
+    for obj in value if isinstance(value, tuple) else (value,):
+        release = getattr(obj, "release", None)
+        if release is not None:
+            release()
+
+
+@dataclass
+class CacheStats:
+    programs_compiled: int = 0
+    meshes_uploaded: int = 0
+    textures_uploaded: int = 0
+    framebuffers_created: int = 0
+
+    def snapshot(self) -> dict[str, int]:
+        return dict(self.__dict__)
+
+
+@dataclass
+class MeshBuffer:
+    vbo: moderngl.Buffer
+    vertex_count: int
+    key: str
+
+    def release(self) -> None:
+        self.vbo.release()
+
+
+@dataclass
+class Target:
+    """A render target: a sampled colour texture (or several) with an optional depth buffer."""
+
+    fbo: moderngl.Framebuffer
+    textures: list[moderngl.Texture]
+    depth: Any = None
+    extra: list[Any] = field(default_factory=list)
+
+    def release(self) -> None:
+        for obj in (self.fbo, *self.textures, self.depth, *self.extra):
+            if obj is not None:
+                obj.release()
+
+
+STAGES = (
+    ("vertex", "vertex_shader"),
+    ("geometry", "geometry_shader"),
+    ("fragment", "fragment_shader"),
+)
+
+
+class GpuCache:
+    def __init__(self, ctx: moderngl.Context) -> None:
+        self.ctx = ctx
+        self.stats = CacheStats()
+        self.programs = LRU(64)
+        self.buffers = LRU(8)
+        self.vaos = LRU(64)
+        self.textures = LRU(64)
+        self.targets = LRU(16)
+
+    def program(self, spec: ProgramSpec, files: ShaderFiles) -> moderngl.Program:
+        defines = dict(spec.defines)
+        sources: dict[str, AssembledSource] = {}
+        for stage, _ in STAGES:
+            path = getattr(spec, stage)
+            if path:
+                sources[stage] = assemble(files, path, stage, defines)
+        key = hashlib.sha256("\0".join(s.text for s in sources.values()).encode()).hexdigest()
+        cached = self.programs.get(key)
+        if cached is not None:
+            return cached
+        try:
+            program = self.ctx.program(
+                **{kw: sources[stage].text for stage, kw in STAGES if stage in sources}
+            )
+        except moderngl.Error as exc:
+            raise ShaderBuildError(parse_log(str(exc), sources)) from None
+        self.stats.programs_compiled += 1
+        return self.programs.put(key, program)
+
+    def mesh_buffer(self, mesh: MeshData, normals: str, crease_angle: float) -> MeshBuffer:
+        key = f"{mesh.digest()}:{normals}:{crease_angle if normals == 'auto' else ''}"
+        cached = self.buffers.get(key)
+        if cached is not None:
+            return cached
+        rows = vertex_rows(mesh, normals, crease_angle)
+        self.stats.meshes_uploaded += 1
+        return self.buffers.put(key, MeshBuffer(self.ctx.buffer(rows.tobytes()), len(rows), key))
+
+    def vao(self, program: moderngl.Program, buffer: MeshBuffer) -> moderngl.VertexArray:
+        key = (program.glo, buffer.key)
+        cached = self.vaos.get(key)
+        if cached is not None:
+            return cached
+        # Attributes a shader does not use are optimised away; skip them with padding.
+        fmt, names = [], []
+        for part, name in zip(VERTEX_FORMAT.split(), VERTEX_ATTRIBUTES, strict=True):
+            if name in program:
+                fmt.append(part)
+                names.append(name)
+            else:
+                fmt.append(f"{int(part[:-1]) * 4}x")  # 'Nf' is N four-byte floats
+        content = [(buffer.vbo, " ".join(fmt), *names)]
+        return self.vaos.put(key, self.ctx.vertex_array(program, content))
+
+    def texture(self, spec: TextureSpec) -> moderngl.Texture:
+        key = spec.digest()
+        cached = self.textures.get(key)
+        if cached is not None:
+            return cached
+        h, w, c = spec.data.shape
+        tex = self.ctx.texture((w, h), c, spec.data.tobytes(), alignment=1)
+        gl_filter = moderngl.NEAREST if spec.filter == "nearest" else moderngl.LINEAR
+        tex.filter = (gl_filter, gl_filter)
+        tex.repeat_x = tex.repeat_y = spec.wrap == "repeat"
+        self.stats.textures_uploaded += 1
+        return self.textures.put(key, tex)
+
+    def target(self, key: tuple[Any, ...], make: Callable[[], Target]) -> Target:
+        """A framebuffer by its description (size, formats, samples); ``make`` builds it once."""
+        cached = self.targets.get(key)
+        if cached is not None:
+            return cached
+        self.stats.framebuffers_created += 1
+        return self.targets.put(key, make())
+
+    def release(self) -> None:
+        for lru in (self.vaos, self.programs, self.buffers, self.textures, self.targets):
+            lru.clear()

@@ -1,0 +1,105 @@
+"""Mesh preprocessing: welding, normalising, normals, and the GPU vertex layout.
+
+Smooth, flat and crease-split ("auto") normals are one computation: each triangle corner
+averages the area-weighted normals of the faces around its vertex whose normal lies within an
+angle of its own face's normal (180° is smooth, 0° is flat).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .mesh import MeshData, make_mesh
+
+# in_position (3), in_normal (3), in_material (1): one row per triangle corner.
+VERTEX_FORMAT = "3f 3f 1f"
+VERTEX_ATTRIBUTES = ("in_position", "in_normal", "in_material")
+
+
+def weld(mesh: MeshData, tolerance: float = 1e-6) -> MeshData:
+    """Merge vertices closer than ``tolerance`` × the bounding-box size; drop collapsed faces."""
+    pos = mesh.positions.astype(np.float64)
+    if not len(pos):
+        return mesh
+    scale = float(np.ptp(pos, axis=0).max()) or 1.0
+    keys = np.round(pos / (scale * tolerance)).astype(np.int64)
+    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    faces = inverse.reshape(-1)[mesh.faces]
+    keep = (
+        (faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 0] != faces[:, 2])
+    )
+    return make_mesh(
+        pos[first], faces[keep], mesh.face_material[keep], mesh.material_names, mesh.name
+    )
+
+
+def normalise(mesh: MeshData) -> MeshData:
+    """Centre on the bounding-box centre and scale so the bounding sphere has radius 1."""
+    pos = mesh.positions.astype(np.float64)
+    if not len(pos):
+        return mesh
+    centre = (pos.min(axis=0) + pos.max(axis=0)) / 2.0
+    radius = float(np.linalg.norm(pos - centre, axis=1).max()) or 1.0
+    return make_mesh(
+        (pos - centre) / radius, mesh.faces, mesh.face_material, mesh.material_names, mesh.name
+    )
+
+
+def face_normals(mesh: MeshData) -> tuple[np.ndarray, np.ndarray]:
+    """(unit normals, area-weighted normals), both (F, 3) float64."""
+    p = mesh.positions.astype(np.float64)[mesh.faces]
+    weighted = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    length = np.linalg.norm(weighted, axis=1, keepdims=True)
+    unit = np.divide(weighted, length, out=np.zeros_like(weighted), where=length > 0)
+    return unit, weighted
+
+
+def corner_normals(mesh: MeshData, angle_deg: float) -> np.ndarray:
+    """Unit normal for each triangle corner, (F, 3, 3), split where faces differ > angle_deg."""
+    unit, weighted = face_normals(mesh)
+    nfaces = len(mesh.faces)
+    if angle_deg <= 0.0 or nfaces == 0:
+        return np.repeat(unit[:, None, :], 3, axis=1)
+    corner_face = np.repeat(np.arange(nfaces), 3)
+    corner_vertex = mesh.faces.reshape(-1)
+    order = np.argsort(corner_vertex, kind="stable")
+    sorted_vertex = corner_vertex[order]
+    starts = np.searchsorted(sorted_vertex, sorted_vertex, side="left")
+    ends = np.searchsorted(sorted_vertex, sorted_vertex, side="right")
+    degree = ends - starts
+    # Every (corner, other corner of the same vertex) pair, in sorted order.
+    me = np.repeat(np.arange(len(order)), degree)
+    offset = np.arange(len(me)) - np.repeat(np.cumsum(degree) - degree, degree)
+    other = starts[me] + offset
+    f_me, f_other = corner_face[order[me]], corner_face[order[other]]
+    if angle_deg < 180.0:
+        close = (
+            np.einsum("ij,ij->i", unit[f_me], unit[f_other])
+            >= math.cos(math.radians(angle_deg)) - 1e-9
+        )
+        me, f_other = me[close], f_other[close]
+    acc = np.zeros((len(order), 3))
+    for axis in range(3):
+        acc[:, axis] = np.bincount(me, weights=weighted[f_other, axis], minlength=len(order))
+    normals = np.empty_like(acc)
+    normals[order] = acc
+    length = np.linalg.norm(normals, axis=1, keepdims=True)
+    fallback = unit[corner_face]
+    normals = np.where(length > 0, normals / np.maximum(length, 1e-30), fallback)
+    return normals.reshape(nfaces, 3, 3)
+
+
+def vertex_rows(mesh: MeshData, normals: str, crease_angle: float = 30.0) -> np.ndarray:
+    """Interleaved float32 rows (position, normal, material id), three per triangle.
+
+    Drawn unindexed so that each face can carry its own material id and flat normal.
+    """
+    angle = {"smooth": 180.0, "flat": 0.0, "auto": crease_angle}[normals]
+    corner_n = corner_normals(mesh, angle)
+    rows = np.empty((len(mesh.faces), 3, 7), dtype=np.float32)
+    rows[:, :, 0:3] = mesh.positions[mesh.faces]
+    rows[:, :, 3:6] = corner_n
+    rows[:, :, 6] = mesh.face_material[:, None]
+    return rows.reshape(-1, 7)

@@ -1,0 +1,85 @@
+"""Resolve a preset's mesh source to MeshData: built-ins, files and uploads (via trimesh).
+
+User files are read with trimesh; each geometry of the loaded scene (OBJ ``usemtl`` groups, glTF
+primitives) becomes a material id, merged by material name where the file names them.
+"""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+from .builtin import load_builtin
+from .geometry import normalise, weld
+from .mesh import MeshData, make_mesh
+
+MESH_SUFFIXES = ("obj", "ply", "stl", "glb", "gltf")
+
+
+class MeshError(ValueError):
+    """A mesh that cannot be used: unknown name, unreadable file, over a limit."""
+
+
+def parse_mesh_bytes(data: bytes, suffix: str, name: str, max_triangles: int) -> MeshData:
+    """Parse a mesh file's bytes, weld it and normalise it to the unit sphere."""
+    suffix = suffix.lower().lstrip(".")
+    if suffix not in MESH_SUFFIXES:
+        raise MeshError(
+            f"unsupported mesh format {suffix!r}; use one of {', '.join(MESH_SUFFIXES)}"
+        )
+    try:
+        scene = trimesh.load(io.BytesIO(data), file_type=suffix, force="scene", process=False)
+        parts = scene.dump() if isinstance(scene, trimesh.Scene) else [scene]
+    except Exception as exc:  # trimesh raises many kinds on malformed input
+        raise MeshError(f"could not read the {suffix} file: {exc}") from None
+    parts = [p for p in parts if isinstance(p, trimesh.Trimesh) and len(p.faces)]
+    if not parts:
+        raise MeshError("the file contains no triangles")
+    total = sum(len(p.faces) for p in parts)
+    if total > max_triangles:
+        raise MeshError(f"the mesh has {total} triangles, more than the limit of {max_triangles}")
+    names: list[str] = []
+    positions, faces, materials = [], [], []
+    offset = 0
+    for part in parts:
+        material = getattr(getattr(part, "visual", None), "material", None)
+        label = getattr(material, "name", None) or part.metadata.get("name") or "default"
+        if label not in names:
+            names.append(label)
+        positions.append(np.asarray(part.vertices, dtype=np.float64))
+        faces.append(np.asarray(part.faces, dtype=np.int64) + offset)
+        materials.append(np.full(len(part.faces), names.index(label), dtype=np.int32))
+        offset += len(part.vertices)
+    pos = np.concatenate(positions)
+    if not np.isfinite(pos).all():
+        raise MeshError("the mesh has non-finite vertex positions")
+    mesh = make_mesh(pos, np.concatenate(faces), np.concatenate(materials), tuple(names), name)
+    mesh = weld(mesh)
+    if not mesh.triangle_count:
+        raise MeshError("the mesh has only degenerate triangles")
+    return normalise(mesh)
+
+
+def resolve_mesh(
+    source: str, detail: int | None, meshes_dir: Path, uploads_dir: Path, max_triangles: int
+) -> MeshData:
+    """Load what a MeshSpec.source names. Names were validated by the preset model."""
+    kind, _, name = source.partition(":")
+    if kind == "builtin":
+        try:
+            mesh = load_builtin(name, detail)
+        except (KeyError, ValueError) as exc:
+            raise MeshError(str(exc).strip("'\"")) from None
+        if mesh.triangle_count > max_triangles:
+            raise MeshError(f"{source} at detail {detail} exceeds {max_triangles} triangles")
+        return mesh
+    folder = {"file": meshes_dir, "upload": uploads_dir}.get(kind)
+    if folder is None:
+        raise MeshError(f"unknown mesh source kind {kind!r}")
+    path = (folder / name).resolve()
+    if path.parent != folder.resolve() or not path.is_file():
+        raise MeshError(f"mesh {source!r} not found in {folder}")
+    return parse_mesh_bytes(path.read_bytes(), path.suffix, path.stem, max_triangles)

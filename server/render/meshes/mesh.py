@@ -1,0 +1,78 @@
+"""The mesh as the render core sees it: welded triangles plus per-face material ids.
+
+Everything that needs topology (normals, crease/border/material edges, silhouettes) works on
+the welded form; GPU buffers are derived from it (see ``buffers.py``), never the other way round.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class MeshData:
+    """An indexed triangle mesh.
+
+    positions: (V, 3) float32; faces: (F, 3) int32 indices into positions, counter-clockwise
+    seen from outside; face_material: (F,) int32 material id per face (0 when the source has one
+    material); material_names: one name per material id.
+    """
+
+    positions: np.ndarray
+    faces: np.ndarray
+    face_material: np.ndarray
+    material_names: tuple[str, ...] = ("default",)
+    name: str = "mesh"
+    _digest: list[str] = field(default_factory=list, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if self.positions.ndim != 2 or self.positions.shape[1] != 3:
+            raise ValueError(f"positions must be (V, 3), got {self.positions.shape}")
+        if self.faces.ndim != 2 or self.faces.shape[1] != 3:
+            raise ValueError(f"faces must be (F, 3), got {self.faces.shape}")
+        if self.face_material.shape != (self.faces.shape[0],):
+            raise ValueError("face_material must hold one id per face")
+        if len(self.faces) and (self.faces.min() < 0 or self.faces.max() >= len(self.positions)):
+            raise ValueError("face index out of range")
+
+    @property
+    def triangle_count(self) -> int:
+        return int(self.faces.shape[0])
+
+    @property
+    def vertex_count(self) -> int:
+        return int(self.positions.shape[0])
+
+    def digest(self) -> str:
+        """Content hash, used as the cache key of everything derived from this mesh."""
+        if not self._digest:
+            h = hashlib.sha256()
+            for arr in (self.positions, self.faces, self.face_material):
+                h.update(np.ascontiguousarray(arr).tobytes())
+            self._digest.append(h.hexdigest()[:32])
+        return self._digest[0]
+
+
+def make_mesh(
+    positions: np.ndarray,
+    faces: np.ndarray,
+    face_material: np.ndarray | None = None,
+    material_names: tuple[str, ...] | None = None,
+    name: str = "mesh",
+) -> MeshData:
+    """Build a MeshData with the dtypes the rest of the core expects."""
+    pos = np.ascontiguousarray(positions, dtype=np.float32).reshape(-1, 3)
+    tri = np.ascontiguousarray(faces, dtype=np.int32).reshape(-1, 3)
+    mat = (
+        np.zeros(len(tri), dtype=np.int32)
+        if face_material is None
+        else np.ascontiguousarray(face_material, dtype=np.int32).reshape(-1)
+    )
+    count = int(mat.max()) + 1 if len(mat) else 1
+    names = material_names or tuple(f"material{i}" if i else "default" for i in range(count))
+    if len(names) < count:
+        names = tuple(names) + tuple(f"material{i}" for i in range(len(names), count))
+    return MeshData(pos, tri, mat, tuple(names), name)

@@ -1,0 +1,160 @@
+"""GLSL source assembly: ``#include``, injected defines and ``#line`` bookkeeping.
+
+Every file taking part in a program gets a small integer id K and the assembled text carries
+``#line (K * LINE_STRIDE + N) K`` directives. The line number alone then names the file and
+the line the user sees, whatever was included or injected above it: Mesa does not keep the
+source-string number of ``#line`` reliably in its messages (seen: an error inside an included
+file reported as source 0), but it does keep line numbers. ``shader_errors`` decodes the
+driver's messages back into ``{file, line, stage, message}``.
+
+Conventions (documented in shaders/README.md):
+- stage files start with ``#version 330 core``; included files may have a ``#version`` line too
+  (it is dropped when included, so a library file can also be checked on its own);
+- ``#include "lib/name.glsl"`` paths are relative to the shaders folder, each file is included at
+  most once per program (an implicit include guard), a cycle is an error;
+- defines are injected right after ``#version``.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path, PurePosixPath
+
+SHADER_SUFFIXES = (".vert", ".frag", ".geom", ".glsl")
+SHADER_PATH_RE = re.compile(r"^[A-Za-z0-9_\-]+(/[A-Za-z0-9_\-]+)*\.(vert|frag|geom|glsl)$")
+INCLUDE_RE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*(//.*)?$')
+VERSION_RE = re.compile(r"^\s*#\s*version\s+(\d+)(\s+\w+)?\s*$")
+MAX_SOURCE_BYTES = 256 * 1024
+LINE_STRIDE = 100_000  # no shader file may be this long
+
+
+@dataclass
+class SourceError(Exception):
+    """A problem found before the driver sees the source (missing file, include cycle...)."""
+
+    file: str
+    line: int
+    stage: str
+    message: str
+
+    def __str__(self) -> str:
+        return f"{self.file}:{self.line}: {self.message}"
+
+    def as_dict(self) -> dict[str, object]:
+        return {"file": self.file, "line": self.line, "stage": self.stage, "message": self.message}
+
+
+def check_shader_path(path: str) -> str:
+    """A normalised shader path, or ValueError: relative, inside shaders/, a known suffix."""
+    if not SHADER_PATH_RE.match(path):
+        raise ValueError(
+            f"invalid shader path {path!r}: use a relative path like 'lib/name.glsl' made of "
+            f"letters, digits, '_' and '-', ending in one of {', '.join(SHADER_SUFFIXES)}"
+        )
+    return str(PurePosixPath(path))
+
+
+class ShaderFiles:
+    """Reads shader files from disk, with per-request overrides taking precedence."""
+
+    def __init__(self, root: Path, overrides: Mapping[str, str] | None = None) -> None:
+        self.root = root
+        self.overrides = dict(overrides or {})
+
+    def read(self, path: str) -> str | None:
+        if path in self.overrides:
+            return self.overrides[path]
+        file = self.root / path
+        try:
+            return file.read_text(encoding="utf-8")
+        except (FileNotFoundError, IsADirectoryError, UnicodeDecodeError):
+            return None
+
+
+@dataclass(frozen=True)
+class AssembledSource:
+    text: str
+    files: tuple[str, ...]  # index = the source-string id used in #line
+
+    def locate(self, line: int) -> tuple[str, int]:
+        """Map a line number from a driver message to (file, line in that file)."""
+        index, local = divmod(line, LINE_STRIDE)
+        if 0 <= index < len(self.files):
+            return self.files[index], local
+        return self.files[0], line
+
+
+def assemble(
+    files: ShaderFiles, path: str, stage: str, defines: Mapping[str, object] | None = None
+) -> AssembledSource:
+    """Assemble one stage's source: resolve includes, inject defines, add #line directives."""
+    ids: dict[str, int] = {}
+    out: list[str] = []
+    included: set[str] = set()
+
+    def file_id(name: str) -> int:
+        return ids.setdefault(name, len(ids))
+
+    main = files.read(path)
+    if main is None:
+        raise SourceError(path, 0, stage, f"shader file {path!r} not found")
+    lines = main.splitlines()
+    if not lines or not VERSION_RE.match(lines[0]):
+        raise SourceError(path, 1, stage, "the first line must be a #version directive")
+    out.append(lines[0].strip())
+    for name, value in (defines or {}).items():
+        out.append(f"#define {name} {_define_value(value)}")
+    file_id(path)
+    included.add(path)
+
+    def emit(name: str, body: list[str], start: int, stack: tuple[str, ...]) -> None:
+        me = file_id(name)
+        if len(body) >= LINE_STRIDE:
+            raise SourceError(name, LINE_STRIDE, stage, "file is too long")
+        out.append(f"#line {me * LINE_STRIDE + start} {me}")
+        for number, text in enumerate(body[start - 1 :], start=start):
+            match = INCLUDE_RE.match(text)
+            if not match:
+                out.append(text)
+                continue
+            target = match.group(1)
+            try:
+                target = check_shader_path(target)
+            except ValueError as exc:
+                raise SourceError(name, number, stage, str(exc)) from None
+            if target in stack:
+                cycle = " -> ".join((*stack, target))
+                raise SourceError(name, number, stage, f"include cycle: {cycle}")
+            if target not in included:
+                included.add(target)
+                source = files.read(target)
+                if source is None:
+                    raise SourceError(name, number, stage, f"included file {target!r} not found")
+                inc = source.splitlines()
+                first = 2 if inc and VERSION_RE.match(inc[0]) else 1
+                if first == 2:
+                    inc[0] = ""
+                emit(target, inc, first, (*stack, target))
+            # Keep the include line itself (as a blank) so that numbering stays 1:1.
+            out.append(f"#line {me * LINE_STRIDE + number} {me}")
+            out.append("")
+
+    emit(path, lines, 2, (path,))
+    text = "\n".join(out) + "\n"
+    if len(text.encode()) > 4 * MAX_SOURCE_BYTES:
+        raise SourceError(path, 0, stage, "assembled source is too large")
+    ordered = tuple(sorted(ids, key=ids.__getitem__))
+    return AssembledSource(text, ordered)
+
+
+def _define_value(value: object) -> str:
+    if isinstance(value, bool):
+        return "1" if value else "0"
+    if isinstance(value, float):
+        return repr(value) if "." in repr(value) or "e" in repr(value) else f"{value}.0"
+    text = str(value)
+    if "\n" in text:
+        raise ValueError("a define value must be one line")
+    return text

@@ -1,0 +1,37 @@
+"""The technique registry: one module per technique, registered here by name.
+
+The preset schema (``server.preset``), ``GET /api/techniques`` and the page's controls are all
+generated from this table, so a new technique or parameter needs no other code.
+"""
+
+from __future__ import annotations
+
+from .base import SceneInfo, Technique, TechniqueKind
+
+REGISTRY: dict[str, Technique] = {}
+
+
+def register(technique: Technique) -> Technique:
+    if technique.name in REGISTRY:
+        raise ValueError(f"technique {technique.name!r} registered twice")
+    REGISTRY[technique.name] = technique
+    return technique
+
+
+def by_kind(kind: TechniqueKind) -> list[Technique]:
+    return [t for t in REGISTRY.values() if t.kind == kind]
+
+
+def get(name: str) -> Technique:
+    try:
+        return REGISTRY[name]
+    except KeyError:
+        raise KeyError(
+            f"unknown technique {name!r}; known: {', '.join(sorted(REGISTRY))}"
+        ) from None
+
+
+# Importing a technique module registers it.
+from . import cel  # noqa: E402, F401
+
+__all__ = ["REGISTRY", "SceneInfo", "Technique", "by_kind", "get", "register"]

@@ -1,0 +1,47 @@
+"""What every technique declares: its name, kind, parameter model and plan builder."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, Literal
+
+from pydantic import BaseModel
+
+TechniqueKind = Literal["material", "edge", "post"]
+
+
+@dataclass(frozen=True)
+class SceneInfo:
+    """What a builder may know of the scene without GL: lights, output size, time."""
+
+    light_count: int
+    width: int
+    height: int
+    time: float = 0.0
+
+
+@dataclass(frozen=True)
+class Technique:
+    name: str
+    kind: TechniqueKind
+    title: str
+    description: str
+    params: type[BaseModel]
+    # material: (params, scene) -> MaterialPlan; edge/post kinds define their own plan types.
+    build: Callable[[Any, SceneInfo], Any]
+    # Stage files under shaders/ that this technique's passes use (the editor's tabs).
+    shader_files: tuple[str, ...]
+    # Intermediate render targets this technique adds (for the pass inspector).
+    targets: tuple[str, ...] = ()
+
+    def describe(self) -> dict[str, Any]:
+        return {
+            "name": self.name,
+            "kind": self.kind,
+            "title": self.title,
+            "description": self.description,
+            "shader_files": list(self.shader_files),
+            "targets": list(self.targets),
+            "params_schema": self.params.model_json_schema(),
+        }

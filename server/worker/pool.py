@@ -1,0 +1,204 @@
+"""Starting, calling, killing and replacing render workers (no GL in this module).
+
+One active worker serves jobs one at a time; a spare is kept warm so that a worker killed for a
+runaway shader is replaced at once. Used synchronously by the CLI and through a thread by the
+web app (``asyncio.to_thread``): the event loop never waits on a pipe.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import threading
+import time
+from multiprocessing.connection import Connection
+from typing import Any
+
+from .process import worker_main
+from .protocol import WorkerConfig, WorkerCrashed, WorkerError, WorkerTimeout
+
+SPAWN = mp.get_context("spawn")
+
+
+class WorkerHandle:
+    """One spawned worker process and the parent's end of its pipe."""
+
+    def __init__(self, config: WorkerConfig, start_timeout: float) -> None:
+        parent, child = SPAWN.Pipe(duplex=True)
+        self.conn: Connection = parent
+        self.process = SPAWN.Process(
+            target=worker_main, args=(child, config), name="toonlab-render", daemon=True
+        )
+        self.process.start()
+        child.close()
+        if not parent.poll(start_timeout):
+            self.kill()
+            raise WorkerError("startup", f"render worker did not start in {start_timeout:.0f} s")
+        try:
+            hello = parent.recv()
+        except (EOFError, OSError):
+            self.kill()
+            raise WorkerError("startup", "render worker exited while starting") from None
+        if not hello.get("ok"):
+            self.kill()
+            raise WorkerError("startup", hello.get("detail"))
+        self.gl: dict[str, Any] = hello["gl"]
+        self.pid: int = hello["pid"]
+
+    def alive(self) -> bool:
+        return self.process.is_alive()
+
+    def call(self, job: dict[str, Any], deadline: float) -> dict[str, Any]:
+        try:
+            self.conn.send(job)
+            ready = self.conn.poll(deadline)
+        except (OSError, EOFError, BrokenPipeError):
+            raise WorkerCrashed("crashed", "the render worker died before the job") from None
+        if not ready:
+            self.kill()
+            raise WorkerTimeout(
+                "timeout",
+                f"the render took longer than the {deadline:g} s deadline (a runaway shader?); "
+                "the render worker was stopped and replaced",
+            )
+        try:
+            return self.conn.recv()
+        except (EOFError, OSError):
+            code = self.process.exitcode
+            self.kill()
+            raise WorkerCrashed(
+                "crashed", f"the render worker died during the job (exit code {code})"
+            ) from None
+
+    def kill(self) -> None:
+        if self.process.is_alive():
+            self.process.kill()
+        self.process.join(timeout=5)
+        self.conn.close()
+
+
+class WorkerPool:
+    """A thread-safe front for one active worker plus a warm spare."""
+
+    def __init__(
+        self,
+        config: WorkerConfig,
+        deadline: float = 5.0,
+        start_timeout: float = 60.0,
+        keep_spare: bool = True,
+    ) -> None:
+        self.config = config
+        self.deadline = deadline
+        self.start_timeout = start_timeout
+        self.keep_spare = keep_spare
+        self._lock = threading.Lock()
+        self._spare_lock = threading.Lock()
+        self._active: WorkerHandle | None = None
+        self._spare: WorkerHandle | None = None
+        self._spare_thread: threading.Thread | None = None
+        self.replacements = 0
+        self.closed = False
+
+    # -- lifecycle ------------------------------------------------------------------------
+
+    def start(self) -> None:
+        with self._lock:
+            self._ensure_active()
+
+    def close(self) -> None:
+        self.closed = True
+        with self._lock:
+            if self._spare_thread is not None:
+                self._spare_thread.join(timeout=self.start_timeout)
+            for handle in (self._active, self._spare):
+                if handle is not None:
+                    handle.kill()
+            self._active = self._spare = None
+
+    @property
+    def active_pid(self) -> int | None:
+        return self._active.pid if self._active is not None else None
+
+    @property
+    def gl_info(self) -> dict[str, Any]:
+        with self._lock:
+            return self._ensure_active().gl
+
+    # -- jobs -----------------------------------------------------------------------------
+
+    def call(self, job: dict[str, Any], deadline: float | None = None) -> dict[str, Any]:
+        """Run a job; raises WorkerTimeout, WorkerCrashed, or WorkerError for a failed job."""
+        if self.closed:
+            raise WorkerError("closed", "the render service is shutting down")
+        limit = self.deadline if deadline is None else deadline
+        with self._lock:
+            for attempt in (1, 2):
+                worker = self._ensure_active()
+                try:
+                    reply = worker.call(job, limit)
+                    break
+                except WorkerTimeout:
+                    self._discard_active()
+                    raise
+                except WorkerCrashed:
+                    self._discard_active()
+                    # Renders are pure: a job whose worker was killed from outside is retried
+                    # once on a fresh worker; a job that kills two workers is reported.
+                    if attempt == 2:
+                        raise
+        if not reply.get("ok"):
+            raise WorkerError(reply.get("kind", "internal"), reply.get("detail"))
+        return reply
+
+    # -- internals (called with self._lock held) ------------------------------------------
+
+    def _ensure_active(self) -> WorkerHandle:
+        if self._active is not None and not self._active.alive():
+            self._discard_active()
+        if self._active is None:
+            self._active = self._take_spare() or WorkerHandle(self.config, self.start_timeout)
+            self._start_spare()
+        return self._active
+
+    def _discard_active(self) -> None:
+        if self._active is not None:
+            self._active.kill()
+            self._active = None
+            self.replacements += 1
+
+    def _take_spare(self) -> WorkerHandle | None:
+        if self._spare_thread is not None:
+            self._spare_thread.join(timeout=self.start_timeout)
+        with self._spare_lock:
+            spare, self._spare = self._spare, None
+        if spare is not None and not spare.alive():
+            spare.kill()
+            return None
+        return spare
+
+    def _start_spare(self) -> None:
+        if not self.keep_spare or self.closed:
+            return
+
+        def run() -> None:
+            try:
+                handle = WorkerHandle(self.config, self.start_timeout)
+            except WorkerError:
+                return
+            with self._spare_lock:
+                if self._spare is None and not self.closed:
+                    self._spare = handle
+                    return
+            handle.kill()
+
+        self._spare_thread = threading.Thread(target=run, name="toonlab-spare", daemon=True)
+        self._spare_thread.start()
+
+
+def wait_until(predicate: Any, timeout: float, step: float = 0.05) -> bool:
+    """Poll ``predicate`` until true or ``timeout`` (used by tests and the CLI)."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        time.sleep(step)
+    return bool(predicate())

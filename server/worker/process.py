@@ -1,0 +1,100 @@
+"""The render worker: the only process that owns a GL context.
+
+Started with multiprocessing's spawn method (never fork: moderngl hangs after fork,
+moderngl#414). It answers one job at a time over a Pipe; a job that overruns its deadline is
+not stopped here but by the parent, which kills this process (only that stops a shader that is
+running on llvmpipe's threads or hanging a GPU).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+import traceback
+from multiprocessing.connection import Connection
+from pathlib import Path
+from typing import Any
+
+from pydantic import ValidationError
+
+from ..preset import Preset
+from ..render.gl_context import create_context, describe
+from ..render.meshes.loader import MeshError
+from ..render.png import encode_png
+from ..render.renderer import Renderer, TargetError
+from ..render.shader_errors import ShaderBuildError
+from ..render.shader_source import SourceError
+from .protocol import WorkerConfig
+
+
+def worker_main(conn: Connection, config: WorkerConfig) -> None:
+    """Entry point of the spawned process."""
+    try:
+        ctx = create_context(config.egl_device)
+    except Exception as exc:
+        conn.send({"ok": False, "kind": "startup", "detail": str(exc)})
+        return
+    renderer = Renderer(
+        ctx,
+        Path(config.shaders_dir),
+        Path(config.meshes_dir),
+        Path(config.uploads_dir),
+        config.max_triangles,
+    )
+    conn.send({"ok": True, "ready": True, "pid": os.getpid(), "gl": describe(ctx)})
+    while True:
+        try:
+            job = conn.recv()
+        except (EOFError, OSError):
+            return
+        if job.get("op") == "stop":
+            return
+        conn.send(handle(renderer, job, config))
+
+
+def handle(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dict[str, Any]:
+    op = job.get("op")
+    try:
+        if op == "gl":
+            return {"ok": True, "gl": describe(renderer.ctx)}
+        if op == "render":
+            return render_job(renderer, job, config)
+        if op == "sleep":  # test hook: a job that takes a known time
+            time.sleep(float(job.get("seconds", 0)))
+            return {"ok": True}
+        return {"ok": False, "kind": "bad_job", "detail": f"unknown op {op!r}"}
+    except ShaderBuildError as exc:
+        return {"ok": False, "kind": "shader", "detail": [e.as_dict() for e in exc.errors]}
+    except SourceError as exc:
+        return {"ok": False, "kind": "shader", "detail": [{**exc.as_dict(), "severity": "error"}]}
+    except ValidationError as exc:
+        return {"ok": False, "kind": "preset", "detail": exc.errors(include_url=False)}
+    except (MeshError, TargetError) as exc:
+        kind = "mesh" if isinstance(exc, MeshError) else "target"
+        return {"ok": False, "kind": kind, "detail": str(exc)}
+    except Exception as exc:  # a bug: report it, keep serving
+        return {
+            "ok": False,
+            "kind": "internal",
+            "detail": f"{type(exc).__name__}: {exc}",
+            "traceback": traceback.format_exc(),
+        }
+
+
+def render_job(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dict[str, Any]:
+    preset = Preset.model_validate(job["preset"])
+    frame = renderer.render(preset, job.get("target", "final"), float(job.get("time", 0.0)))
+    start = time.perf_counter()
+    png = encode_png(frame.pixels, config.png_compress_level)
+    encode_ms = (time.perf_counter() - start) * 1000.0
+    error = renderer.ctx.error
+    return {
+        "ok": True,
+        "png": png,
+        "width": preset.width,
+        "height": preset.height,
+        "render_ms": frame.render_ms,
+        "encode_ms": encode_ms,
+        "built": frame.built,
+        "gl_error": error,
+    }

@@ -1,0 +1,48 @@
+"""What crosses the pipe between the web process and a render worker."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from ..config import Settings
+
+
+@dataclass(frozen=True)
+class WorkerConfig:
+    """Plain, picklable settings a spawned worker needs (it does not re-read the environment)."""
+
+    shaders_dir: str
+    meshes_dir: str
+    uploads_dir: str
+    egl_device: int | None
+    max_triangles: int
+    png_compress_level: int
+
+    @classmethod
+    def from_settings(cls, s: Settings) -> WorkerConfig:
+        return cls(
+            str(s.shaders_dir),
+            str(s.meshes_dir),
+            str(s.uploads_dir),
+            s.egl_device,
+            s.max_triangles,
+            s.png_compress_level,
+        )
+
+
+class WorkerError(Exception):
+    """A job failed; ``kind`` says how (shader, preset, mesh, target, internal, ...)."""
+
+    def __init__(self, kind: str, detail: Any) -> None:
+        super().__init__(f"{kind}: {detail}")
+        self.kind = kind
+        self.detail = detail
+
+
+class WorkerTimeout(WorkerError):
+    """The job ran past its deadline; the worker was killed and replaced."""
+
+
+class WorkerCrashed(WorkerError):
+    """The worker died during the job (killed from outside, or the driver crashed)."""
