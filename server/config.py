@@ -29,6 +29,9 @@ class Settings(BaseSettings):
         REPO_ROOT / "meshes", description="Folder of user meshes named by file"
     )
     uploads_dir: Path = Field(REPO_ROOT / "var" / "uploads", description="Where uploads are kept")
+    textures_dir: Path = Field(
+        REPO_ROOT / "textures", description="Folder of user images (tone maps, ramps) named by file"
+    )
     golden_dir: Path = REPO_ROOT / "tests" / "golden"
 
     egl_device: int | None = Field(
@@ -39,6 +42,9 @@ class Settings(BaseSettings):
     max_size: int = Field(2048, ge=16, le=8192, description="Largest output width or height")
     max_upload_bytes: int = Field(64 * 1024 * 1024, ge=1024)
     max_triangles: int = Field(2_000_000, ge=1)
+    token: str | None = Field(
+        None, description="Fixed API token for write requests; a new one each launch if unset"
+    )
     png_compress_level: int = Field(1, ge=0, le=9)
 
 

@@ -49,12 +49,14 @@ class Renderer:
         meshes_dir: Path,
         uploads_dir: Path,
         max_triangles: int = 2_000_000,
+        textures_dir: Path | None = None,
     ) -> None:
         self.ctx = ctx
         self.cache = GpuCache(ctx)
         self.shaders_dir = shaders_dir
         self.meshes_dir = meshes_dir
         self.uploads_dir = uploads_dir
+        self.textures_dir = textures_dir
         self.max_triangles = max_triangles
         self.max_samples = int(ctx.info.get("GL_MAX_SAMPLES", 1) or 1)
         self._meshes: dict[tuple[object, ...], MeshData] = {}
@@ -73,7 +75,14 @@ class Renderer:
         buffer = self.cache.mesh_buffer(mesh, spec.normals, spec.crease_angle)
         cam = camera_matrices(preset.scene.camera, preset.width, preset.height)
         common = scene_uniforms(preset, cam, time)
-        info = SceneInfo(len(preset.scene.lights), preset.width, preset.height, time)
+        info = SceneInfo(
+            len(preset.scene.lights),
+            preset.width,
+            preset.height,
+            time,
+            self.textures_dir,
+            self.uploads_dir,
+        )
         entry = preset.material
         plan: MaterialPlan = techniques.get(entry.technique).build(entry.params, info)
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Literal
 
 from pydantic import BaseModel
@@ -13,12 +14,15 @@ TechniqueKind = Literal["material", "edge", "post"]
 
 @dataclass(frozen=True)
 class SceneInfo:
-    """What a builder may know of the scene without GL: lights, output size, time."""
+    """What a builder may know of the scene without GL: lights, output size, time, and where
+    user-supplied images live (tone maps, ramps: named from textures_dir or uploaded)."""
 
     light_count: int
     width: int
     height: int
     time: float = 0.0
+    textures_dir: Path | None = None
+    uploads_dir: Path | None = None
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,7 @@ from pydantic import ValidationError
 
 from ..preset import Preset
 from ..render.gl_context import create_context, describe
-from ..render.meshes.loader import MeshError
+from ..render.meshes.loader import MeshError, parse_mesh_bytes
 from ..render.png import encode_png
 from ..render.renderer import Renderer, TargetError
 from ..render.shader_errors import ShaderBuildError
@@ -40,6 +40,7 @@ def worker_main(conn: Connection, config: WorkerConfig) -> None:
         Path(config.meshes_dir),
         Path(config.uploads_dir),
         config.max_triangles,
+        Path(config.textures_dir),
     )
     conn.send({"ok": True, "ready": True, "pid": os.getpid(), "gl": describe(ctx)})
     while True:
@@ -59,6 +60,14 @@ def handle(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dic
             return {"ok": True, "gl": describe(renderer.ctx)}
         if op == "render":
             return render_job(renderer, job, config)
+        if op == "inspect_mesh":  # parse an upload here, where a hostile file can be killed
+            mesh = parse_mesh_bytes(job["data"], job["suffix"], "upload", config.max_triangles)
+            return {
+                "ok": True,
+                "triangles": mesh.triangle_count,
+                "vertices": mesh.vertex_count,
+                "materials": list(mesh.material_names),
+            }
         if op == "sleep":  # test hook: a job that takes a known time
             time.sleep(float(job.get("seconds", 0)))
             return {"ok": True}

@@ -15,6 +15,7 @@ class WorkerConfig:
     shaders_dir: str
     meshes_dir: str
     uploads_dir: str
+    textures_dir: str
     egl_device: int | None
     max_triangles: int
     png_compress_level: int
@@ -25,6 +26,7 @@ class WorkerConfig:
             str(s.shaders_dir),
             str(s.meshes_dir),
             str(s.uploads_dir),
+            str(s.textures_dir),
             s.egl_device,
             s.max_triangles,
             s.png_compress_level,

@@ -18,21 +18,37 @@ VERTEX_FORMAT = "3f 3f 1f"
 VERTEX_ATTRIBUTES = ("in_position", "in_normal", "in_material")
 
 
-def weld(mesh: MeshData, tolerance: float = 1e-6) -> MeshData:
-    """Merge vertices closer than ``tolerance`` × the bounding-box size; drop collapsed faces."""
+def weld(mesh: MeshData, quantum: float | None = None) -> MeshData:
+    """Merge vertices that round to the same ``quantum`` grid point (default: 1e-6 of the
+    bounding-box size), drop triangles that collapse or have (near) zero area, and drop
+    vertices no triangle uses any more."""
     pos = mesh.positions.astype(np.float64)
     if not len(pos):
         return mesh
-    scale = float(np.ptp(pos, axis=0).max()) or 1.0
-    keys = np.round(pos / (scale * tolerance)).astype(np.int64)
-    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
-    faces = inverse.reshape(-1)[mesh.faces]
-    keep = (
-        (faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 0] != faces[:, 2])
-    )
-    return make_mesh(
-        pos[first], faces[keep], mesh.face_material[keep], mesh.material_names, mesh.name
-    )
+    extent = float(np.ptp(pos, axis=0).max()) or 1.0
+    keys = np.rint(pos / (quantum or extent * 1e-6)).astype(np.int64)
+    # Group equal keys with a lexsort (about twice as fast as np.unique(axis=0) on big grids),
+    # numbering welded vertices by first occurrence to keep the input's memory locality.
+    order = np.lexsort(keys.T[::-1])
+    sorted_keys = keys[order]
+    starts = np.ones(len(keys), dtype=bool)
+    starts[1:] = (sorted_keys[1:] != sorted_keys[:-1]).any(axis=1)
+    first = order[starts]
+    rank = np.empty(len(first), dtype=np.int64)
+    rank[np.argsort(first)] = np.arange(len(first))
+    inverse = np.empty(len(keys), dtype=np.int64)
+    inverse[order] = rank[np.cumsum(starts) - 1]
+    pos, tri = pos[np.sort(first)], inverse[mesh.faces]
+    mat = mesh.face_material
+    p = pos[tri]
+    double_area = np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
+    distinct = (tri[:, 0] != tri[:, 1]) & (tri[:, 1] != tri[:, 2]) & (tri[:, 0] != tri[:, 2])
+    keep = distinct & (double_area > 1e-12 * extent**2)
+    tri, mat = tri[keep], mat[keep]
+    used = np.zeros(len(pos), dtype=bool)
+    used[tri] = True
+    tri = (np.cumsum(used) - 1)[tri]
+    return make_mesh(pos[used], tri, mat, mesh.material_names, mesh.name)
 
 
 def normalise(mesh: MeshData) -> MeshData:

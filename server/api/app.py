@@ -1,0 +1,81 @@
+"""The FastAPI application: routers, security middleware, static page, worker lifecycle."""
+
+from __future__ import annotations
+
+import asyncio
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+from typing import Any
+
+from fastapi import FastAPI, Request
+from fastapi.encoders import jsonable_encoder
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import HTMLResponse, JSONResponse
+from fastapi.staticfiles import StaticFiles
+
+from ..config import Settings, get_settings
+from ..preset_store import PresetStore
+from ..worker.pool import WorkerPool
+from ..worker.protocol import WorkerConfig
+from .render_service import RenderService
+from .routes import meshes, presets, render, system
+from .security import HostAllowList, new_token
+
+TOKEN_PLACEHOLDER = "{{TOONLAB_TOKEN}}"
+
+
+def create_app(settings: Settings | None = None, pool: WorkerPool | None = None) -> FastAPI:
+    settings = settings or get_settings()
+    pool = pool or WorkerPool(
+        WorkerConfig.from_settings(settings),
+        deadline=settings.job_deadline_s,
+        start_timeout=settings.worker_start_timeout_s,
+    )
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        await asyncio.to_thread(pool.start)
+        try:
+            yield
+        finally:
+            await asyncio.to_thread(pool.close)
+
+    app = FastAPI(
+        title="toonlab",
+        description="A shader playground for non-photorealistic rendering: render presets of "
+        "cel, X-toon, TF2, Gooch and inking techniques through a REST API.",
+        version="0.1.0",
+        lifespan=lifespan,
+    )
+    app.state.settings = settings
+    app.state.token = settings.token or new_token()
+    app.state.render = RenderService(pool, settings.shaders_dir)
+    app.state.store = PresetStore(settings.presets_dir)
+
+    @app.exception_handler(RequestValidationError)
+    async def validation_error(request: Request, exc: RequestValidationError) -> JSONResponse:
+        # Drop the echoed input: a preset may carry whole shader files.
+        errors = [{k: v for k, v in e.items() if k not in ("input", "url")} for e in exc.errors()]
+        return JSONResponse({"detail": jsonable_encoder(errors)}, status_code=422)
+
+    for module in (render, presets, meshes, system):
+        app.include_router(module.router)
+
+    @app.get("/", include_in_schema=False)
+    async def index() -> HTMLResponse:
+        page = (settings.web_dir / "index.html").read_text(encoding="utf-8")
+        return HTMLResponse(
+            page.replace(TOKEN_PLACEHOLDER, app.state.token),
+            headers={"Cache-Control": "no-store"},
+        )
+
+    if settings.web_dir.is_dir():
+        app.mount("/", StaticFiles(directory=settings.web_dir), name="web")
+
+    app.add_middleware(HostAllowList, allowed=settings.allowed_hosts)
+    return app
+
+
+def app_factory() -> Any:
+    """For ``uvicorn --factory server.api.app:app_factory``."""
+    return create_app()

@@ -1,0 +1,48 @@
+"""Dependencies shared by the routers, as Annotated aliases."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from fastapi import Depends, Header, HTTPException, Request
+
+from ..config import Settings
+from ..preset_store import PresetStore
+from .render_service import RenderService
+from .security import tokens_match
+
+
+def _settings(request: Request) -> Settings:
+    return request.app.state.settings
+
+
+def _service(request: Request) -> RenderService:
+    return request.app.state.render
+
+
+def _store(request: Request) -> PresetStore:
+    return request.app.state.store
+
+
+def require_token(
+    request: Request, x_toonlab_token: Annotated[str | None, Header()] = None
+) -> None:
+    """Every request that changes something carries the per-launch token."""
+    if not tokens_match(x_toonlab_token, request.app.state.token):
+        raise HTTPException(
+            403, {"error": "token", "message": "missing or wrong X-Toonlab-Token header"}
+        )
+
+
+def require_json(request: Request) -> None:
+    """JSON bodies only: a cross-site form cannot send one without a CORS preflight."""
+    kind = request.headers.get("content-type", "").split(";")[0].strip().lower()
+    if kind != "application/json":
+        raise HTTPException(415, {"error": "content_type", "message": "send application/json"})
+
+
+SettingsDep = Annotated[Settings, Depends(_settings)]
+ServiceDep = Annotated[RenderService, Depends(_service)]
+StoreDep = Annotated[PresetStore, Depends(_store)]
+TokenDep = Depends(require_token)
+JsonDep = Depends(require_json)

@@ -1,0 +1,70 @@
+"""The web process's handle on rendering: async calls into the worker pool, never GL here."""
+
+from __future__ import annotations
+
+import asyncio
+import hashlib
+import json
+from collections import OrderedDict
+from pathlib import Path
+from typing import Any
+
+from ..preset import Preset
+from ..worker.pool import WorkerPool
+from ..worker.protocol import WorkerError
+
+
+class Busy(WorkerError):
+    """Too many renders are already waiting."""
+
+
+class RenderService:
+    def __init__(self, pool: WorkerPool, shaders_dir: Path, max_waiting: int = 16) -> None:
+        self.pool = pool
+        self.shaders_dir = shaders_dir
+        self._slots = asyncio.Semaphore(max_waiting)
+        self._waiting = 0
+        self.max_waiting = max_waiting
+        self._png_cache: OrderedDict[str, dict[str, Any]] = OrderedDict()
+
+    async def call(self, job: dict[str, Any], deadline: float | None = None) -> dict[str, Any]:
+        if self._waiting >= self.max_waiting:
+            raise Busy("busy", f"{self._waiting} renders are already waiting; try again shortly")
+        self._waiting += 1
+        try:
+            async with self._slots:
+                return await asyncio.to_thread(self.pool.call, job, deadline)
+        finally:
+            self._waiting -= 1
+
+    async def render(
+        self, preset: Preset, target: str = "final", time: float = 0.0, cache: bool = False
+    ) -> dict[str, Any]:
+        """Render to PNG in the worker; ``cache`` keeps recent results by content (thumbnails)."""
+        body = preset.model_dump(mode="json")
+        key = ""
+        if cache:
+            key = hashlib.sha256(
+                json.dumps([body, target, time, self._shaders_stamp()], sort_keys=True).encode()
+            ).hexdigest()
+            hit = self._png_cache.get(key)
+            if hit is not None:
+                self._png_cache.move_to_end(key)
+                return hit
+        reply = await self.call({"op": "render", "preset": body, "target": target, "time": time})
+        if cache:
+            self._png_cache[key] = reply
+            while len(self._png_cache) > 64:
+                self._png_cache.popitem(last=False)
+        return reply
+
+    def _shaders_stamp(self) -> list[tuple[str, int]]:
+        """Which shader files exist and when they changed: a cached image must follow edits."""
+        return sorted(
+            (str(p.relative_to(self.shaders_dir)), p.stat().st_mtime_ns)
+            for p in self.shaders_dir.rglob("*")
+            if p.is_file()
+        )
+
+    async def gl_info(self) -> dict[str, Any]:
+        return (await self.call({"op": "gl"}))["gl"]

@@ -1,0 +1,53 @@
+"""Health, GL capabilities, techniques and the preset schema."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from fastapi import APIRouter, HTTPException
+
+from ... import techniques
+from ...preset import Preset
+from ...render.targets import TARGET_DESCRIPTIONS
+from ...worker.protocol import WorkerError
+from ..deps import ServiceDep
+from ..errors import http_error
+
+router = APIRouter(tags=["system"])
+
+
+@router.get("/healthz")
+async def healthz(service: ServiceDep) -> dict[str, Any]:
+    pool = service.pool
+    return {"status": "ok", "worker_pid": pool.active_pid, "replacements": pool.replacements}
+
+
+@router.get("/api/gl")
+async def gl(service: ServiceDep) -> dict[str, Any]:
+    """Renderer, version and the limits the techniques depend on, from the render worker."""
+    try:
+        return await service.gl_info()
+    except WorkerError as exc:
+        raise http_error(exc) from None
+
+
+@router.get("/api/techniques")
+async def list_techniques() -> dict[str, Any]:
+    return {
+        "techniques": [t.describe() for t in techniques.REGISTRY.values()],
+        "targets": TARGET_DESCRIPTIONS,
+    }
+
+
+@router.get("/api/techniques/{name}")
+async def get_technique(name: str) -> dict[str, Any]:
+    try:
+        return techniques.get(name).describe()
+    except KeyError as exc:
+        raise HTTPException(404, {"error": "not_found", "message": str(exc.args[0])}) from None
+
+
+@router.get("/api/schema")
+async def preset_schema() -> dict[str, Any]:
+    """The JSON Schema of a preset (every technique's parameters included)."""
+    return Preset.model_json_schema()
