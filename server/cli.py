@@ -125,13 +125,17 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 
 def _progress(done: int, total: int, label: str) -> None:
+    """A progress bar redrawn in place on a terminal, one line per step in a log."""
     width = 30
     filled = width * done // max(total, 1)
     bar = "#" * filled + "." * (width - filled)
-    sys.stderr.write(f"\r[{bar}] {done}/{total} {label:<32.32}")
+    if sys.stderr.isatty():
+        sys.stderr.write(f"\r[{bar}] {done}/{total} {label:<40.40}")
+        if done == total:
+            sys.stderr.write("\n")
+    else:
+        sys.stderr.write(f"[{bar}] {done}/{total} {label}\n")
     sys.stderr.flush()
-    if done == total:
-        sys.stderr.write("\n")
 
 
 def cmd_regress(args: argparse.Namespace) -> int:
@@ -170,15 +174,19 @@ def cmd_regress(args: argparse.Namespace) -> int:
     finally:
         pool.close()
     print(f"renderer now: {renderer}")
-    print(f"{'preset':<28} {'status':<8} {'differ':>8}  golden made by / message")
+    col = max(len(o.name) for o in outcomes) + 2
+    print(f"{'preset':<{col}} {'status':<8} {'differ':>8}  golden made by / message")
     for o in outcomes:
         made = o.golden_renderer or "-"
-        print(f"{o.name:<28} {o.status:<8} {o.fraction:>8.3%}  {made}")
+        print(f"{o.name:<{col}} {o.status:<8} {o.fraction:>8.3%}  {made}")
         if o.status not in ("passed", "updated"):
-            print(f"{'':<28} {o.message}")
+            print(f"{'':<{col}} {o.message}")
     bad = [o for o in outcomes if o.status in ("failed", "missing", "error")]
     passed = sum(o.status == "passed" for o in outcomes)
-    print(f"{passed} passed, {len(bad)} failed" + (", goldens updated" if args.update else ""))
+    if args.update:
+        print(f"{len(outcomes)} goldens written by {renderer}")
+    else:
+        print(f"regress: {passed} passed, {len(bad)} failed")
     if args.junit:
         write_junit(outcomes, Path(args.junit))
         print(f"JUnit report: {args.junit}")

@@ -25,9 +25,10 @@ from .shader_source import AssembledSource, ShaderFiles, assemble
 class LRU:
     """A small LRU of GL objects that releases what it evicts."""
 
-    def __init__(self, capacity: int) -> None:
+    def __init__(self, capacity: int, before_release: Callable[[], None] | None = None) -> None:
         self.capacity = capacity
         self.items: OrderedDict[Any, Any] = OrderedDict()
+        self.before_release = before_release
 
     def get(self, key: Any) -> Any | None:
         value = self.items.get(key)
@@ -39,10 +40,14 @@ class LRU:
         self.items[key] = value
         while len(self.items) > self.capacity:
             _, old = self.items.popitem(last=False)
+            if self.before_release:
+                self.before_release()
             _release(old)
         return value
 
     def clear(self) -> None:
+        if self.before_release and self.items:
+            self.before_release()
         for value in self.items.values():
             _release(value)
         self.items.clear()
@@ -106,7 +111,11 @@ class GpuCache:
         self.buffers = LRU(8)
         self.vaos = LRU(64)
         self.textures = LRU(64)
-        self.targets = LRU(16)
+        # moderngl re-binds the framebuffer it last saw bound after creating a new one; if that
+        # one was released, the re-bind of a deleted name is GL_INVALID_OPERATION. So bind a
+        # 1×1 framebuffer that is never released before releasing any target.
+        self.idle = ctx.simple_framebuffer((1, 1))
+        self.targets = LRU(16, before_release=self.idle.use)
 
     def program(self, spec: ProgramSpec, files: ShaderFiles) -> moderngl.Program:
         defines = dict(spec.defines)

@@ -1,8 +1,10 @@
 """Mesh preprocessing: welding, normalising, normals, and the GPU vertex layout.
 
 Smooth, flat and crease-split ("auto") normals are one computation: each triangle corner
-averages the area-weighted normals of the faces around its vertex whose normal lies within an
-angle of its own face's normal (180° is smooth, 0° is flat).
+averages the normals of the faces around its vertex whose normal lies within an angle of its
+own face's normal (180° is smooth, 0° is flat). Faces are weighted by their angle at the
+vertex, which makes the result independent of how a surface is triangulated (area weights
+tilt a cube's corner normals toward the faces that happen to be split into more triangles).
 """
 
 from __future__ import annotations
@@ -72,9 +74,23 @@ def face_normals(mesh: MeshData) -> tuple[np.ndarray, np.ndarray]:
     return unit, weighted
 
 
+def corner_angles(mesh: MeshData) -> np.ndarray:
+    """Interior angle of each triangle corner, (F * 3,) radians, in face-corner order."""
+    p = mesh.positions.astype(np.float64)[mesh.faces]
+    out = np.empty((len(mesh.faces), 3))
+    for k in range(3):
+        a = p[:, (k + 1) % 3] - p[:, k]
+        b = p[:, (k + 2) % 3] - p[:, k]
+        cos = np.einsum("ij,ij->i", a, b) / np.maximum(
+            np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1), 1e-30
+        )
+        out[:, k] = np.arccos(np.clip(cos, -1.0, 1.0))
+    return out.reshape(-1)
+
+
 def corner_normals(mesh: MeshData, angle_deg: float) -> np.ndarray:
     """Unit normal for each triangle corner, (F, 3, 3), split where faces differ > angle_deg."""
-    unit, weighted = face_normals(mesh)
+    unit, _ = face_normals(mesh)
     nfaces = len(mesh.faces)
     if angle_deg <= 0.0 or nfaces == 0:
         return np.repeat(unit[:, None, :], 3, axis=1)
@@ -95,10 +111,11 @@ def corner_normals(mesh: MeshData, angle_deg: float) -> np.ndarray:
             np.einsum("ij,ij->i", unit[f_me], unit[f_other])
             >= math.cos(math.radians(angle_deg)) - 1e-9
         )
-        me, f_other = me[close], f_other[close]
+        me, other, f_other = me[close], other[close], f_other[close]
+    angle = corner_angles(mesh)[order[other]]
     acc = np.zeros((len(order), 3))
     for axis in range(3):
-        acc[:, axis] = np.bincount(me, weights=weighted[f_other, axis], minlength=len(order))
+        acc[:, axis] = np.bincount(me, weights=unit[f_other, axis] * angle, minlength=len(order))
     normals = np.empty_like(acc)
     normals[order] = acc
     length = np.linalg.norm(normals, axis=1, keepdims=True)

@@ -1,0 +1,99 @@
+"""The render core in-process: orientation, caching, targets, multisampling, limits report."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from server.render.gl_context import describe
+from server.render.renderer import TargetError
+from server.schema_types import rgb
+
+from .helpers import ortho_sphere, preset
+
+BG = np.array([0, 0, 0])
+
+
+def test_readback_is_top_down(renderer):
+    # The camera looks at a point below the sphere, so the sphere is in the upper half.
+    p = ortho_sphere({"mode": "single"}, size=64)
+    cam = {"type": "orthographic", "eye": [0, -1.2, 5], "target": [0, -1.2, 0], "height": 4}
+    p = p.model_copy(
+        update={
+            "scene": p.scene.model_copy(update={"camera": type(p.scene.camera).model_validate(cam)})
+        }
+    )
+    img = renderer.render(p).pixels
+    assert img.shape == (64, 64, 3)
+    top, bottom = img[8, 32], img[56, 32]
+    assert (top != BG).any() and (bottom == BG).all()
+
+
+def test_light_from_plus_x_lights_the_right_side(renderer):
+    p = ortho_sphere({"mode": "two_tone", "lighting": "per_fragment"}, size=64, light=(1, 0, 0))
+    img = renderer.render(p).pixels
+    lit = np.array(rgb(p.material.params.lit_color)) * 255
+    shadow = np.array(rgb(p.material.params.shadow_color)) * 255
+    assert np.abs(img[32, 54] - lit).max() <= 1
+    assert np.abs(img[32, 10] - shadow).max() <= 1
+
+
+def test_changing_a_uniform_parameter_builds_nothing(renderer):
+    p = ortho_sphere({"threshold": 0.5}, size=64)
+    first = renderer.render(p)
+    assert first.built["programs_compiled"] == 1 and first.built["meshes_uploaded"] == 1
+    for params in (
+        {"threshold": 0.55},
+        {"threshold": 0.2, "mode": "three_tone"},
+        {"mode": "single", "lit_color": "#123456"},
+        {"lighting": "per_fragment"},
+    ):
+        again = renderer.render(ortho_sphere(params, size=64))
+        assert again.built == {
+            "programs_compiled": 0,
+            "meshes_uploaded": 0,
+            "textures_uploaded": 0,
+            "framebuffers_created": 0,
+        }, params
+
+
+def test_texture_content_parameters_upload_only_the_texture(renderer):
+    renderer.render(ortho_sphere({"method": "texture", "threshold": 0.5}, size=64))
+    moved = renderer.render(ortho_sphere({"method": "texture", "threshold": 0.6}, size=64))
+    assert moved.built["textures_uploaded"] == 1
+    assert moved.built["programs_compiled"] == 0 and moved.built["meshes_uploaded"] == 0
+    back = renderer.render(ortho_sphere({"method": "texture", "threshold": 0.5}, size=64))
+    assert back.built["textures_uploaded"] == 0  # cached by content
+
+
+def test_normal_and_depth_targets(renderer):
+    p = ortho_sphere({}, size=64)
+    normal = renderer.render(p, "normal").pixels.astype(int)
+    # Facing the camera at the centre: view-space (0, 0, 1) -> (128, 128, 255).
+    assert np.abs(normal[32, 32] - [128, 128, 255]).max() <= 3
+    # Right edge of the sphere faces +x.
+    assert normal[32, 60, 0] > 200
+    depth = renderer.render(p, "depth").pixels.astype(int)
+    assert depth[32, 32, 0] < depth[32, 58, 0] < 255  # the centre is nearest
+    assert (depth[1, 1] == 255).all()  # background is far
+
+
+def test_unknown_target(renderer):
+    with pytest.raises(TargetError, match="final, color, normal, depth"):
+        renderer.render(ortho_sphere({}, size=32), "edges")
+
+
+def test_multisampling_blends_silhouettes(renderer):
+    hard = renderer.render(preset(samples=1, size=[64, 64])).pixels
+    soft = renderer.render(preset(samples=4, size=[64, 64])).pixels
+    colours = lambda img: len(np.unique(img.reshape(-1, 3), axis=0))  # noqa: E731
+    assert colours(soft) > colours(hard)
+
+
+def test_gl_limits_reported(gl_ctx):
+    info = describe(gl_ctx)
+    assert info["renderer"] and "Core" in info["version"] or info["glsl_version"] >= 330
+    limits = info["limits"]
+    assert limits["max_varying_components"] >= 60
+    assert limits["max_texture_size"] >= 2048
+    assert limits["max_samples"] >= 1
