@@ -6,6 +6,7 @@ Schema shows every technique's parameters and an unknown technique is a 422 list
 
 from __future__ import annotations
 
+import math
 import re
 from typing import Annotated, Any, Literal
 
@@ -22,9 +23,10 @@ from pydantic import (
 
 from .render.shader_source import MAX_SOURCE_BYTES, check_shader_path
 from .schema_types import Color, Direction, Vec3
-from .techniques import by_kind
+from .techniques import REGISTRY, by_kind
 from .techniques.base import TechniqueKind
 
+UNIFORM_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]{0,63}$")
 NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_\-]{0,63}$")
 MAX_LIGHTS = 4
 DEFAULT_MATERIAL = "cel"
@@ -203,6 +205,25 @@ class Preset(Strict):
         description="GLSL overrides: new source for any shader file, by its path under shaders/",
     )
 
+    uniforms: dict[str, float | bool | list[float]] = Field(
+        default_factory=dict,
+        description="Values for uniforms declared in edited GLSL that no technique sets "
+        "(the page makes controls from '// @range' annotations); applied to the material pass",
+    )
+
+    @field_validator("uniforms")
+    @classmethod
+    def _uniforms(cls, v: dict[str, float | bool | list[float]]) -> dict:
+        if len(v) > 64:
+            raise ValueError("at most 64 custom uniforms")
+        for name, value in v.items():
+            if not UNIFORM_RE.match(name):
+                raise ValueError(f"{name!r} is not a GLSL identifier")
+            values = value if isinstance(value, list) else [value]
+            if len(values) > 16 or not all(math.isfinite(float(x)) for x in values):
+                raise ValueError(f"uniform {name!r}: at most 16 finite numbers")
+        return v
+
     @field_validator("name")
     @classmethod
     def _name(cls, v: str) -> str:
@@ -237,3 +258,31 @@ class Preset(Strict):
     @property
     def height(self) -> int:
         return self.size[1]
+
+
+def json_path(loc: tuple | list) -> list:
+    """A pydantic error location as the JSON path the user wrote.
+
+    Discriminated unions add the technique's tag to the location ('material', 'cel',
+    'params', ...); the preset file has no such key, so the tag is dropped.
+    """
+    out: list = []
+    for item in loc:
+        after_entry = out[-1:] == ["material"] or (
+            len(out) >= 2 and isinstance(out[-1], int) and out[-2] in ("edges", "post")
+        )
+        if after_entry and isinstance(item, str) and item in REGISTRY:
+            continue
+        out.append(item)
+    return out
+
+
+def clean_errors(errors: list[dict]) -> list[dict]:
+    """Pydantic errors for an answer: JSON paths, no echoed input, no doc links."""
+    return [
+        {
+            **{k: v for k, v in e.items() if k not in ("input", "url", "ctx")},
+            "loc": json_path(e["loc"]),
+        }
+        for e in errors
+    ]

@@ -190,7 +190,7 @@ def test_host_allow_list_applies_to_websockets(client):
         client.websocket_connect("/api/stream", headers={"host": "evil.example"}),
     ):
         pass
-    assert info.value.code == 1008
+    assert info.value.code == 1008 and "Host" in info.value.reason
 
 
 def test_no_permissive_cors(client):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 from pydantic import ValidationError
 
-from server.preset import Preset
+from server.preset import Preset, json_path
 from server.techniques import REGISTRY
 
 
@@ -27,7 +27,8 @@ def test_defaults_are_a_valid_cel_preset():
 
 def test_error_names_the_field_path():
     [err] = errors_of({"material": {"technique": "cel", "params": {"threshold": 1.5}}})
-    assert err["loc"] == ("material", "params", "threshold")
+    # pydantic puts the union's tag in the location; the JSON path the user wrote has none.
+    assert json_path(err["loc"]) == ["material", "params", "threshold"]
     [err] = errors_of({"scene": {"lights": [{"direction": [0, 0, 0]}]}})
     assert err["loc"] == ("scene", "lights", 0, "direction")
 
@@ -42,7 +43,7 @@ def test_unknown_technique_lists_the_known_ones():
 
 def test_unknown_parameter_is_rejected():
     [err] = errors_of({"material": {"technique": "cel", "params": {"treshold": 0.4}}})
-    assert err["loc"] == ("material", "params", "treshold")
+    assert json_path(err["loc"]) == ["material", "params", "treshold"]
 
 
 def test_colours_accept_hex_and_lists():
@@ -109,3 +110,14 @@ def test_schema_lists_every_technique_parameter():
     for tech in REGISTRY.values():
         for field in tech.params.model_fields:
             assert field in text
+
+
+def test_json_path_drops_only_technique_tags():
+    assert json_path(("body", "material", "cel", "params", "x")) == [
+        "body",
+        "material",
+        "params",
+        "x",
+    ]
+    assert json_path(("scene", "cel")) == ["scene", "cel"]
+    assert json_path(("material", "params", "cel")) == ["material", "params", "cel"]

@@ -7,19 +7,22 @@ from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 from typing import Any
 
-from fastapi import FastAPI, Request
+from fastapi import FastAPI, Request, WebSocket
 from fastapi.encoders import jsonable_encoder
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import HTMLResponse, JSONResponse
 from fastapi.staticfiles import StaticFiles
 
 from ..config import Settings, get_settings
+from ..preset import clean_errors
 from ..preset_store import PresetStore
 from ..worker.pool import WorkerPool
 from ..worker.protocol import WorkerConfig
 from .render_service import RenderService
-from .routes import meshes, presets, render, system
-from .security import HostAllowList, new_token
+from .routes import meshes, presets, render, shaders, system
+from .security import HostAllowList, new_token, origin_allowed, tokens_match
+from .stream import StreamHub, StreamSession
+from .watch import watch_folders
 
 TOKEN_PLACEHOLDER = "{{TOONLAB_TOKEN}}"
 
@@ -35,9 +38,16 @@ def create_app(settings: Settings | None = None, pool: WorkerPool | None = None)
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         await asyncio.to_thread(pool.start)
+        stop = asyncio.Event()
+        watcher = asyncio.create_task(
+            watch_folders(app.state.hub, settings.shaders_dir, settings.presets_dir, stop)
+        )
         try:
             yield
         finally:
+            stop.set()
+            await asyncio.wait({watcher}, timeout=2)
+            watcher.cancel()
             await asyncio.to_thread(pool.close)
 
     app = FastAPI(
@@ -51,15 +61,33 @@ def create_app(settings: Settings | None = None, pool: WorkerPool | None = None)
     app.state.token = settings.token or new_token()
     app.state.render = RenderService(pool, settings.shaders_dir)
     app.state.store = PresetStore(settings.presets_dir)
+    app.state.hub = StreamHub()
 
     @app.exception_handler(RequestValidationError)
     async def validation_error(request: Request, exc: RequestValidationError) -> JSONResponse:
         # Drop the echoed input: a preset may carry whole shader files.
-        errors = [{k: v for k, v in e.items() if k not in ("input", "url")} for e in exc.errors()]
+        errors = clean_errors(list(exc.errors()))
         return JSONResponse({"detail": jsonable_encoder(errors)}, status_code=422)
 
-    for module in (render, presets, meshes, system):
+    for module in (render, presets, meshes, shaders, system):
         app.include_router(module.router)
+
+    @app.websocket("/api/stream")
+    async def stream(ws: WebSocket, token: str | None = None) -> None:
+        """Live preview: see server/api/stream.py for the protocol."""
+        if not origin_allowed(ws.headers.get("origin"), ws.headers.get("host")):
+            await ws.close(code=1008, reason="Origin must be this server")
+            return
+        if not tokens_match(token, app.state.token):
+            await ws.close(code=1008, reason="missing or wrong token")
+            return
+        await ws.accept()
+        session = StreamSession(ws, app.state.render, settings)
+        app.state.hub.sessions.add(session)
+        try:
+            await session.run()
+        finally:
+            app.state.hub.sessions.discard(session)
 
     @app.get("/", include_in_schema=False)
     async def index() -> HTMLResponse:

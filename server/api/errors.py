@@ -11,6 +11,7 @@ STATUS_BY_KIND = {
     "preset": 422,
     "mesh": 422,
     "target": 422,
+    "uniform": 422,
     "busy": 503,
     "closed": 503,
     "startup": 503,

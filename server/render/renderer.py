@@ -6,6 +6,7 @@ asked for ('final' by default, or any intermediate target for the pass inspector
 
 from __future__ import annotations
 
+import struct
 import time as clock
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -32,6 +33,10 @@ SHOW_DEPTH_PROGRAM = ProgramSpec("post/fullscreen.vert", "post/show_depth.frag")
 
 class TargetError(ValueError):
     """The caller asked for a render target this preset does not produce."""
+
+
+class UniformError(ValueError):
+    """A preset's custom uniform value does not fit the uniform's type in the shader."""
 
 
 @dataclass
@@ -155,6 +160,7 @@ class Renderer:
         program = self.cache.program(plan.program, files)
         set_uniforms(program, common)
         set_uniforms(program, plan.uniforms)
+        self._custom_uniforms(program, preset)
         for unit, (name, spec) in enumerate(plan.textures.items()):
             self.cache.texture(spec).use(location=unit)
             set_uniforms(program, {name: unit})
@@ -162,6 +168,20 @@ class Renderer:
         target = self._color_target(preset.width, preset.height, samples)
         self._draw_mesh(target, program, buffer, (*rgb(preset.scene.background), 1.0))
         return target
+
+    def _custom_uniforms(self, program: moderngl.Program, preset: Preset) -> None:
+        """The preset's ``uniforms`` (user-declared in edited GLSL); a list is one vecN."""
+        for name, value in preset.uniforms.items():
+            member = program.get(name, None)
+            if not isinstance(member, moderngl.Uniform):
+                continue  # not declared, or optimised away: nothing to set
+            try:
+                set_uniforms(program, {name: tuple(value) if isinstance(value, list) else value})
+            except (struct.error, TypeError, ValueError):
+                raise UniformError(
+                    f"uniforms.{name}: the shader declares it with {member.dimension} "
+                    f"component(s); got {value!r}"
+                ) from None
 
     def _gbuffer_pass(self, preset: Preset, files: ShaderFiles, buffer, common: dict) -> Target:
         """Normal (RGB) and linear depth (A) in one float target, the seed's layout."""

@@ -40,14 +40,10 @@ def set_uniforms(program: moderngl.Program, values: Mapping[str, Any]) -> None:
             member.value = value
 
 
-def scene_uniforms(
-    preset: Preset, cam: CameraMatrices, time: float, extra_model: np.ndarray | None = None
-) -> dict[str, Any]:
+def scene_uniforms(preset: Preset, cam: CameraMatrices, time: float) -> dict[str, Any]:
     """The uniforms every scene pass gets (the table in shaders/README.md)."""
     scene = preset.scene
     model = euler_xyz(scene.mesh.rotation)
-    if extra_model is not None:
-        model = model @ extra_model
     normal_matrix = np.linalg.inv(model[:3, :3]).T
     lights = scene.lights[:MAX_LIGHTS]
     dirs = []

@@ -17,14 +17,21 @@ from typing import Any
 
 from pydantic import ValidationError
 
-from ..preset import Preset
+from ..preset import Preset, clean_errors
 from ..render.gl_context import create_context, describe
 from ..render.meshes.loader import MeshError, parse_mesh_bytes
 from ..render.png import encode_png
-from ..render.renderer import Renderer, TargetError
+from ..render.renderer import Renderer, TargetError, UniformError
 from ..render.shader_errors import ShaderBuildError
 from ..render.shader_source import SourceError
 from .protocol import WorkerConfig
+
+# Errors caused by what the user sent, by kind (server/api/errors.py maps kinds to statuses).
+USER_ERRORS: tuple[tuple[type[Exception], str], ...] = (
+    (MeshError, "mesh"),
+    (TargetError, "target"),
+    (UniformError, "uniform"),
+)
 
 
 def worker_main(conn: Connection, config: WorkerConfig) -> None:
@@ -77,11 +84,16 @@ def handle(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dic
     except SourceError as exc:
         return {"ok": False, "kind": "shader", "detail": [{**exc.as_dict(), "severity": "error"}]}
     except ValidationError as exc:
-        return {"ok": False, "kind": "preset", "detail": exc.errors(include_url=False)}
-    except (MeshError, TargetError) as exc:
-        kind = "mesh" if isinstance(exc, MeshError) else "target"
-        return {"ok": False, "kind": kind, "detail": str(exc)}
-    except Exception as exc:  # a bug: report it, keep serving
+        return {
+            "ok": False,
+            "kind": "preset",
+            "detail": clean_errors(list(exc.errors())),
+        }
+    except Exception as exc:
+        for cls, kind in USER_ERRORS:
+            if isinstance(exc, cls):
+                return {"ok": False, "kind": kind, "detail": str(exc)}
+        # A bug: report it, keep serving.
         return {
             "ok": False,
             "kind": "internal",

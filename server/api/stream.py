@@ -1,0 +1,181 @@
+"""The live preview stream: one WebSocket per page, latest state wins, one frame in flight.
+
+The receive loop only records the newest state (each edit overwrites the pending slot) and
+acks; the render loop takes the newest state when the previous frame has been acknowledged,
+so a fast slider drag never builds a backlog (jupyter_rfb's pattern). Rendering happens in the
+worker process; this module only waits on it.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+from typing import Any
+
+from fastapi import HTTPException, WebSocket, WebSocketDisconnect
+from pydantic import ValidationError
+
+from ..config import Settings
+from ..preset import Preset, clean_errors
+from ..worker.protocol import WorkerError
+from .errors import http_error
+from .render_service import RenderService
+from .routes.render import check_renderable
+
+# A client that never acknowledges a frame is not waited for forever.
+ACK_TIMEOUT_S = 10.0
+
+
+class StreamSession:
+    def __init__(self, ws: WebSocket, service: RenderService, settings: Settings) -> None:
+        self.ws = ws
+        self.service = service
+        self.settings = settings
+        self.pending: dict[str, Any] | None = None
+        self.last_state: dict[str, Any] | None = None
+        self.in_flight: int | None = None
+        self.wake = asyncio.Event()
+        # A frame is two messages (metadata, then PNG); nothing may come between them.
+        self.send_lock = asyncio.Lock()
+        self.frames_sent = 0
+        self.states_received = 0
+        self.closed = False
+
+    async def run(self) -> None:
+        await self.send_json({"type": "hello", "server": "toonlab"})
+        renderer = asyncio.create_task(self._render_loop())
+        try:
+            await self._receive_loop()
+        finally:
+            self.closed = True
+            renderer.cancel()
+            await asyncio.gather(renderer, return_exceptions=True)
+
+    def rerender(self) -> None:
+        """A shader file changed on disk: render the last state again (unless a newer waits)."""
+        if self.pending is None and self.last_state is not None:
+            self.pending = self.last_state
+            self.wake.set()
+
+    async def send_json(self, message: dict[str, Any]) -> None:
+        async with self.send_lock:
+            await self.ws.send_text(json.dumps(message, separators=(",", ":")))
+
+    # -- loops ------------------------------------------------------------------------------
+
+    async def _receive_loop(self) -> None:
+        while True:
+            try:
+                raw = await self.ws.receive()
+            except (WebSocketDisconnect, RuntimeError):
+                return
+            if raw["type"] == "websocket.disconnect":
+                return
+            text = raw.get("text")
+            if text is None:
+                await self._error(None, 400, "send JSON text messages, not binary")
+                continue
+            try:
+                message = json.loads(text)
+                kind = message.get("type") if isinstance(message, dict) else None
+            except json.JSONDecodeError as exc:
+                await self._error(None, 400, f"message is not JSON: {exc}")
+                continue
+            if kind == "state":
+                self.states_received += 1
+                self.pending = message
+                self.wake.set()
+            elif kind == "ack":
+                if message.get("seq") == self.in_flight:
+                    self.in_flight = None
+                    self.wake.set()
+            else:
+                await self._error(
+                    message.get("seq"), 400, f"unknown message type {kind!r}; send 'state' or 'ack'"
+                )
+
+    async def _render_loop(self) -> None:
+        while not self.closed:
+            if self.in_flight is not None:
+                try:
+                    await asyncio.wait_for(self.wake.wait(), ACK_TIMEOUT_S)
+                except TimeoutError:
+                    self.in_flight = None  # give up waiting for that ack
+            else:
+                await self.wake.wait()
+            self.wake.clear()
+            if self.in_flight is not None or self.pending is None:
+                continue
+            state, self.pending = self.pending, None
+            await self._render(state)
+
+    async def _render(self, state: dict[str, Any]) -> None:
+        seq = state.get("seq")
+        target = state.get("target") or "final"
+        try:
+            time = float(state.get("time") or 0.0)
+            if not 0.0 <= time <= 1e6:
+                raise ValueError
+        except (TypeError, ValueError):
+            await self._error(
+                seq,
+                422,
+                [{"loc": ["time"], "msg": "time must be seconds in 0..1e6", "type": "value_error"}],
+            )
+            return
+        try:
+            preset = Preset.model_validate(state.get("preset") or {})
+            check_renderable(preset, str(target), self.settings)
+        except ValidationError as exc:
+            errors = clean_errors(list(exc.errors()))
+            await self._error(seq, 422, [{**e, "loc": ["preset", *e["loc"]]} for e in errors])
+            return
+        except HTTPException as exc:
+            await self._error(seq, exc.status_code, exc.detail)
+            return
+        self.last_state = state
+        try:
+            reply = await self.service.render(preset, str(target), time)
+        except WorkerError as exc:
+            http = http_error(exc)
+            await self._error(seq, http.status_code, http.detail)
+            return
+        if self.closed:
+            return
+        self.in_flight = seq
+        self.frames_sent += 1
+        meta = {
+            "type": "frame",
+            "seq": seq,
+            "render_ms": round(reply["render_ms"], 2),
+            "encode_ms": round(reply["encode_ms"], 2),
+            "built": reply["built"],
+            "width": reply["width"],
+            "height": reply["height"],
+            "target": target,
+            "time": time,
+            "bytes": len(reply["png"]),
+        }
+        async with self.send_lock:
+            await self.ws.send_text(json.dumps(meta, separators=(",", ":")))
+            await self.ws.send_bytes(reply["png"])
+
+    async def _error(self, seq: Any, status: int, detail: Any) -> None:
+        if not self.closed:
+            await self.send_json({"type": "error", "seq": seq, "status": status, "detail": detail})
+
+
+class StreamHub:
+    """The open streams, so that file changes reach every page."""
+
+    def __init__(self) -> None:
+        self.sessions: set[StreamSession] = set()
+
+    async def broadcast(self, message: dict[str, Any], rerender: bool = False) -> None:
+        for session in list(self.sessions):
+            if rerender:
+                session.rerender()
+            try:
+                await session.send_json(message)
+            except Exception:  # a page that went away; its own loop will clean up
+                self.sessions.discard(session)

@@ -1,0 +1,197 @@
+"""The live preview WebSocket: security, frames, latest-wins, errors, hot reload."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import time
+from collections.abc import Iterator
+
+import numpy as np
+import pytest
+from fastapi.testclient import TestClient
+from starlette.websockets import WebSocketDisconnect
+
+from server.config import REPO_ROOT
+from server.render.png import decode_png
+
+from .conftest import make_settings
+from .helpers import ortho_sphere
+
+ORIGIN = {"origin": "http://127.0.0.1:8000"}
+# Absolute: the test client's websocket_connect ignores base_url (its default host is refused).
+BASE = "ws://127.0.0.1:8000/api/stream"
+URL = BASE + "?token=test-token"
+
+
+@pytest.fixture(scope="module")
+def stream_client(tmp_path_factory) -> Iterator[TestClient]:
+    from server.api.app import create_app
+
+    tmp = tmp_path_factory.mktemp("stream")
+    shutil.copytree(REPO_ROOT / "shaders", tmp / "shaders")
+    settings = make_settings(tmp, shaders_dir=tmp / "shaders")
+    with TestClient(create_app(settings), base_url="http://127.0.0.1:8000") as c:
+        yield c
+
+
+def state(seq: int, threshold: float = 0.5, **extra) -> dict:
+    preset = ortho_sphere({"threshold": threshold}, size=48).model_dump(mode="json")
+    return {"type": "state", "seq": seq, "preset": preset, **extra}
+
+
+def next_message(ws, kinds=("frame", "error")) -> dict:
+    while True:
+        message = json.loads(ws.receive_text())
+        if message["type"] in kinds:
+            return message
+
+
+def receive_frame(ws) -> tuple[dict, np.ndarray]:
+    meta = next_message(ws)
+    assert meta["type"] == "frame", meta
+    png = ws.receive_bytes()
+    assert len(png) == meta["bytes"]
+    return meta, decode_png(png)
+
+
+def test_handshake_refused_for_another_origin_or_no_token(stream_client):
+    for headers, url in (
+        ({"origin": "http://evil.example"}, URL),
+        ({"origin": "http://127.0.0.1:9999"}, URL),
+        ({}, URL),
+        (ORIGIN, BASE),
+        (ORIGIN, BASE + "?token=wrong"),
+    ):
+        with (
+            pytest.raises(WebSocketDisconnect) as info,
+            stream_client.websocket_connect(url, headers=headers) as ws,
+        ):
+            ws.receive_text()
+        assert info.value.code == 1008, (headers, url)
+        assert "Host" not in info.value.reason  # refused for the origin or token itself
+
+
+def test_state_gives_a_frame(stream_client):
+    with stream_client.websocket_connect(URL, headers=ORIGIN) as ws:
+        assert json.loads(ws.receive_text()) == {"type": "hello", "server": "toonlab"}
+        ws.send_text(json.dumps(state(1)))
+        meta, img = receive_frame(ws)
+        assert meta["seq"] == 1 and meta["target"] == "final"
+        assert (meta["width"], meta["height"]) == (48, 48) and img.shape == (48, 48, 3)
+        assert meta["render_ms"] > 0 and "programs_compiled" in meta["built"]
+        ws.send_text(json.dumps({"type": "ack", "seq": 1}))
+        ws.send_text(json.dumps(state(2, target="normal")))
+        meta, normal = receive_frame(ws)
+        assert meta["target"] == "normal" and not np.array_equal(img, normal)
+
+
+def test_latest_state_wins_and_one_frame_in_flight(stream_client):
+    with stream_client.websocket_connect(URL, headers=ORIGIN) as ws:
+        ws.receive_text()  # hello
+        for seq in range(1, 9):  # a fast slider drag, no acks
+            ws.send_text(json.dumps(state(seq, threshold=0.1 * seq)))
+        first, _ = receive_frame(ws)
+        time.sleep(0.5)  # everything is received; nothing more may render until the ack
+        ws.send_text(json.dumps({"type": "ack", "seq": first["seq"]}))
+        second, img = receive_frame(ws)
+        assert second["seq"] == 8  # the states in between were never rendered
+        ws.send_text(json.dumps({"type": "ack", "seq": 8}))
+        ws.send_text(json.dumps(state(9, threshold=0.8)))
+        third, img9 = receive_frame(ws)
+        assert third["seq"] == 9 and np.array_equal(img, img9)  # same threshold, same image
+
+
+def test_errors_keep_the_stream_alive(stream_client):
+    with stream_client.websocket_connect(URL, headers=ORIGIN) as ws:
+        ws.receive_text()
+        bad = state(1)
+        bad["preset"]["material"]["params"]["threshold"] = 9
+        ws.send_text(json.dumps(bad))
+        err = next_message(ws)
+        assert err["type"] == "error" and err["status"] == 422 and err["seq"] == 1
+        assert err["detail"][0]["loc"] == ["preset", "material", "params", "threshold"]
+        broken = state(2)
+        broken["preset"]["shaders"] = {"cel/cel.frag": "#version 330 core\nvoid main() { x; }\n"}
+        ws.send_text(json.dumps(broken))
+        err = next_message(ws)
+        assert err["status"] == 422 and err["detail"]["error"] == "shader"
+        assert (err["detail"]["errors"][0]["file"], err["detail"]["errors"][0]["line"]) == (
+            "cel/cel.frag",
+            2,
+        )
+        ws.send_text("not json")
+        assert next_message(ws)["status"] == 400
+        ws.send_text(json.dumps({"type": "dance"}))
+        assert next_message(ws)["status"] == 400
+        ws.send_text(json.dumps(state(3, target="nope")))
+        assert next_message(ws)["detail"][0]["loc"] == ["query", "target"]
+        ws.send_text(json.dumps(state(4)))
+        meta, _ = receive_frame(ws)
+        assert meta["seq"] == 4
+
+
+def test_shader_file_change_reaches_the_page_and_rerenders(stream_client):
+    shaders = stream_client.app.state.settings.shaders_dir
+    frag = shaders / "cel" / "cel.frag"
+    original = frag.read_text()
+    with stream_client.websocket_connect(URL, headers=ORIGIN) as ws:
+        ws.receive_text()
+        ws.send_text(json.dumps(state(1)))
+        meta, before = receive_frame(ws)
+        ws.send_text(json.dumps({"type": "ack", "seq": 1}))
+        time.sleep(0.3)  # let the watcher settle on the current files
+        try:
+            frag.write_text(
+                original.replace("frag_color = vec4(color", "frag_color = vec4(vec3(1.0) - color")
+            )
+            changed = next_message(ws, kinds=("changed",))
+            assert changed == {"type": "changed", "kind": "shader", "path": "cel/cel.frag"}
+            meta, after = receive_frame(ws)  # re-rendered without a new state
+            assert meta["seq"] == 1 and not np.array_equal(before, after)
+        finally:
+            frag.write_text(original)
+
+
+def test_preset_file_change_is_announced(stream_client):
+    folder = stream_client.app.state.settings.presets_dir
+    with stream_client.websocket_connect(URL, headers=ORIGIN) as ws:
+        ws.receive_text()
+        time.sleep(0.3)
+        text = (folder / "cel-two-tone-teapot.json").read_text()
+        (folder / "cel-two-tone-teapot.json").write_text(text.replace("Two-tone", "Two tone"))
+        changed = next_message(ws, kinds=("changed",))
+        while changed["kind"] != "preset":  # a shader restored by the previous test
+            changed = next_message(ws, kinds=("changed",))
+        assert changed == {"type": "changed", "kind": "preset", "path": "cel-two-tone-teapot"}
+
+
+def test_custom_uniforms_from_edited_glsl(stream_client):
+    source = (REPO_ROOT / "shaders" / "cel" / "cel.frag").read_text()
+    edited = source.replace(
+        "out vec4 frag_color;", "out vec4 frag_color;\nuniform float u_gain; // @range 0 1 1"
+    ).replace("frag_color = vec4(color", "frag_color = vec4(u_gain * color")
+    body = ortho_sphere({}, size=32).model_dump(mode="json")
+    body["shaders"] = {"cel/cel.frag": edited}
+    dark = stream_client.post("/api/render", json={**body, "uniforms": {"u_gain": 0.0}})
+    lit = stream_client.post("/api/render", json={**body, "uniforms": {"u_gain": 1.0}})
+    assert dark.status_code == lit.status_code == 200
+    assert decode_png(dark.content).max() == 0 and decode_png(lit.content).max() > 100
+    wrong = stream_client.post("/api/render", json={**body, "uniforms": {"u_gain": [1, 2]}})
+    assert wrong.status_code == 422 and "u_gain" in wrong.json()["detail"]["message"]
+    bad_name = stream_client.post("/api/render", json={**body, "uniforms": {"1x": 1}})
+    assert bad_name.status_code == 422 and bad_name.json()["detail"][0]["loc"] == [
+        "body",
+        "uniforms",
+    ]
+
+
+def test_shader_listing_and_source(stream_client):
+    files = stream_client.get("/api/shaders").json()["files"]
+    kinds = {f["path"]: f["kind"] for f in files}
+    assert kinds["cel/cel.frag"] == "stage" and kinds["lib/scene.glsl"] == "include"
+    r = stream_client.get("/api/shaders/cel/cel.frag")
+    assert r.status_code == 200 and r.text.startswith("#version 330 core")
+    assert stream_client.get("/api/shaders/../server/config.py").status_code in (404, 422)
+    assert stream_client.get("/api/shaders/lib/nope.glsl").status_code == 404
+    assert stream_client.get("/api/shaders/lib%2F..%2F..%2Fpyproject.toml").status_code == 422
