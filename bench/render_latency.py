@@ -1,0 +1,150 @@
+"""Foundation benchmark: the in-process floor against POST /api/render through the server.
+
+Reference scene: two-tone cel, 512x512, the Utah teapot at detail 32 (65,280 triangles).
+Prints the floor (render + readback + PNG encode in one process, no server), the median
+latency of POST /api/render through a running `toonlab serve`, their ratio, the peak memory
+(VmHWM) of the server and its worker processes, and the PNG encoder's speed against size at
+each zlib level. Run: .venv/bin/python bench/render_latency.py [--runs N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import socket
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import httpx
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from server.preset import Preset  # noqa: E402
+
+REFERENCE = {
+    "name": "bench-reference",
+    "size": [512, 512],
+    "scene": {"mesh": {"source": "builtin:teapot", "detail": 32}},
+    "material": {"technique": "cel", "params": {"mode": "two_tone", "threshold": 0.5}},
+}
+
+
+def floor(runs: int) -> tuple[list[float], int, bytes]:
+    from server.render.gl_context import create_context
+    from server.render.png import encode_png
+    from server.render.renderer import Renderer
+
+    ctx = create_context()
+    renderer = Renderer(ctx, ROOT / "shaders", ROOT / "meshes", ROOT / "var" / "uploads")
+    preset = Preset.model_validate(REFERENCE)
+    mesh = renderer.mesh(preset.scene.mesh.source, preset.scene.mesh.detail)
+    png = b""
+    for _ in range(3):  # warm: compile, upload, allocate
+        png = encode_png(renderer.render(preset).pixels)
+    times = []
+    for _ in range(runs):
+        start = time.perf_counter()
+        png = encode_png(renderer.render(preset).pixels)
+        times.append((time.perf_counter() - start) * 1000)
+    return times, mesh.triangle_count, png
+
+
+def encoder_table(png: bytes) -> list[tuple[int, float, int]]:
+    from server.render.png import decode_png, encode_png
+
+    pixels = decode_png(png)
+    rows = []
+    for level in (0, 1, 3, 6, 9):
+        times = []
+        for _ in range(10):
+            start = time.perf_counter()
+            data = encode_png(pixels, level)
+            times.append((time.perf_counter() - start) * 1000)
+        rows.append((level, statistics.median(times), len(data)))
+    return rows
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def peak_kib(pid: int) -> int:
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1])
+    return 0
+
+
+def children(pid: int) -> list[int]:
+    out = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                out.append(int(entry.name))
+    return out
+
+
+def through_server(runs: int) -> tuple[list[float], dict[str, int]]:
+    port = free_port()
+    env = {**os.environ, "TOONLAB_PORT": str(port)}
+    proc = subprocess.Popen([sys.executable, "-m", "server.cli", "serve"], cwd=ROOT, env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    base = f"http://127.0.0.1:{port}"
+    try:
+        with httpx.Client(base_url=base, timeout=30) as client:
+            for _ in range(200):
+                try:
+                    if client.get("/healthz").status_code == 200:
+                        break
+                except httpx.TransportError:
+                    time.sleep(0.1)
+            for _ in range(3):
+                client.post("/api/render", json=REFERENCE).raise_for_status()
+            times = []
+            for _ in range(runs):
+                start = time.perf_counter()
+                reply = client.post("/api/render", json=REFERENCE)
+                reply.raise_for_status()
+                times.append((time.perf_counter() - start) * 1000)
+            memory = {"server": peak_kib(proc.pid)}
+            for i, child in enumerate(children(proc.pid)):
+                memory[f"child{i} (worker or spare)"] = peak_kib(child)
+        return times, memory
+    finally:
+        proc.terminate()
+        proc.wait(timeout=20)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--runs", type=int, default=40)
+    args = parser.parse_args()
+    floor_ms, triangles, png = floor(args.runs)
+    server_ms, memory = through_server(args.runs)
+    f_med, s_med = statistics.median(floor_ms), statistics.median(server_ms)
+    p95 = lambda xs: sorted(xs)[int(0.95 * (len(xs) - 1))]  # noqa: E731
+    print(f"reference scene: two-tone cel, 512x512, teapot {triangles} triangles, "
+          f"{args.runs} runs each")
+    print(f"in-process floor (render+readback+PNG): median {f_med:.1f} ms, p95 {p95(floor_ms):.1f}")
+    print(f"POST /api/render via server:            median {s_med:.1f} ms, p95 {p95(server_ms):.1f}")
+    print(f"ratio server/floor: {s_med / f_med:.2f}x  (target <= 1.3x)")
+    print("peak memory (VmHWM): " + ", ".join(f"{k} {v / 1024:.0f} MiB" for k, v in memory.items()))
+    print("PNG encoder (Pillow zlib) on the reference frame:")
+    for level, ms, size in encoder_table(png):
+        print(f"  level {level}: {ms:6.2f} ms  {size / 1024:7.1f} KiB")
+    print(json.dumps({"floor_ms": f_med, "server_ms": s_med, "ratio": s_med / f_med}))
+
+
+if __name__ == "__main__":
+    main()
