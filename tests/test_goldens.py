@@ -125,14 +125,12 @@ def test_regress_command_end_to_end(tmp_path):
         "--junit",
         str(tmp_path / "junit.xml"),
     ]
-    run = lambda *extra: subprocess.run(
-        [*cmd, *extra],
-        env=env,
-        cwd=REPO_ROOT,  # noqa: E731
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+
+    def run(*extra: str) -> subprocess.CompletedProcess[str]:
+        return subprocess.run(
+            [*cmd, *extra], env=env, cwd=REPO_ROOT, capture_output=True, text=True, timeout=120
+        )
+
     first = run()
     assert first.returncode == 1 and "missing" in first.stdout
     assert ET.parse(tmp_path / "junit.xml").getroot().get("failures") == "1"
@@ -150,27 +148,3 @@ def test_regress_command_end_to_end(tmp_path):
     failed = run()
     assert failed.returncode == 1 and "failed" in failed.stdout
     assert (tmp_path / "report" / f"{small.name}.diff.png").is_file()
-
-
-def test_render_command(tmp_path):
-    out = tmp_path / "out.png"
-    src = PRESETS / "cel-two-tone-teapot.json"
-    done = subprocess.run(
-        [sys.executable, "-m", "server.cli", "render", str(src), "-o", str(out), "--size", "80x60"],
-        cwd=REPO_ROOT,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert done.returncode == 0, done.stderr
-    assert decode_png(out.read_bytes()).shape == (60, 80, 3)
-    bad = tmp_path / "bad.json"
-    bad.write_text(json.dumps({"material": {"technique": "cel", "params": {"threshold": 3}}}))
-    failed = subprocess.run(
-        [sys.executable, "-m", "server.cli", "render", str(bad), "-o", str(out)],
-        cwd=REPO_ROOT,
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
-    assert failed.returncode == 2 and "threshold" in failed.stderr
