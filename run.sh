@@ -36,7 +36,8 @@ missing_egl() {
   local missing=()
   has_lib 'libEGL.so.1 ' || missing+=(libegl1)
   has_lib 'libEGL_mesa.so.0 ' || missing+=(libegl-mesa0)
-  ls /usr/lib/*/dri/swrast_dri.so /usr/lib/dri/swrast_dri.so >/dev/null 2>&1 || missing+=(libgl1-mesa-dri)
+  compgen -G '/usr/lib/*/dri/swrast_dri.so' >/dev/null ||
+    compgen -G '/usr/lib/dri/swrast_dri.so' >/dev/null || missing+=(libgl1-mesa-dri)
   printf '%s\n' "${missing[@]}"
 }
 
