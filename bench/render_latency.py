@@ -98,8 +98,13 @@ def children(pid: int) -> list[int]:
 def through_server(runs: int) -> tuple[list[float], dict[str, int]]:
     port = free_port()
     env = {**os.environ, "TOONLAB_PORT": str(port)}
-    proc = subprocess.Popen([sys.executable, "-m", "server.cli", "serve"], cwd=ROOT, env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "server.cli", "serve"],
+        cwd=ROOT,
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     base = f"http://127.0.0.1:{port}"
     try:
         with httpx.Client(base_url=base, timeout=30) as client:
@@ -134,10 +139,14 @@ def main() -> None:
     server_ms, memory = through_server(args.runs)
     f_med, s_med = statistics.median(floor_ms), statistics.median(server_ms)
     p95 = lambda xs: sorted(xs)[int(0.95 * (len(xs) - 1))]  # noqa: E731
-    print(f"reference scene: two-tone cel, 512x512, teapot {triangles} triangles, "
-          f"{args.runs} runs each")
+    print(
+        f"reference scene: two-tone cel, 512x512, teapot {triangles} triangles, "
+        f"{args.runs} runs each"
+    )
     print(f"in-process floor (render+readback+PNG): median {f_med:.1f} ms, p95 {p95(floor_ms):.1f}")
-    print(f"POST /api/render via server:            median {s_med:.1f} ms, p95 {p95(server_ms):.1f}")
+    print(
+        f"POST /api/render via server:            median {s_med:.1f} ms, p95 {p95(server_ms):.1f}"
+    )
     print(f"ratio server/floor: {s_med / f_med:.2f}x  (target <= 1.3x)")
     print("peak memory (VmHWM): " + ", ".join(f"{k} {v / 1024:.0f} MiB" for k, v in memory.items()))
     print("PNG encoder (Pillow zlib) on the reference frame:")
