@@ -63,49 +63,42 @@ class MeshSpec(Strict):
         return v
 
 
-class PerspectiveCamera(Strict):
+class CameraBase(Strict):
+    """What both camera types share: where it is, where it looks, its clip planes."""
+
+    eye: Vec3 = Field((0.0, 0.8, 3.6), description="Camera position, world space")
+    target: Vec3 = Field((0.0, 0.0, 0.0), description="The point looked at")
+    up: Direction = Field((0.0, 1.0, 0.0), description="Up direction (not along the view)")
+    near: float = Field(0.05, gt=0.0, description="Near clip distance")
+    far: float = Field(50.0, gt=0.0, description="Far clip distance")
+
+    @model_validator(mode="after")
+    def _check(self) -> CameraBase:
+        forward = [t - e for t, e in zip(self.target, self.eye, strict=True)]
+        if sum(c * c for c in forward) < 1e-12:
+            raise ValueError("eye and target must differ")
+        up = self.up
+        cross = (
+            forward[1] * up[2] - forward[2] * up[1],
+            forward[2] * up[0] - forward[0] * up[2],
+            forward[0] * up[1] - forward[1] * up[0],
+        )
+        if sum(c * c for c in cross) < 1e-12:
+            raise ValueError("up must not be parallel to the view direction")
+        if self.far <= self.near:
+            raise ValueError("far must be greater than near")
+        return self
+
+
+class PerspectiveCamera(CameraBase):
     type: Literal["perspective"] = "perspective"
-    eye: Vec3 = (0.0, 0.8, 3.6)
-    target: Vec3 = (0.0, 0.0, 0.0)
-    up: Direction = (0.0, 1.0, 0.0)
     fov: float = Field(40.0, gt=1.0, lt=170.0, description="Vertical field of view, degrees")
-    near: float = Field(0.05, gt=0.0)
-    far: float = Field(50.0, gt=0.0)
-
-    @model_validator(mode="after")
-    def _check(self) -> PerspectiveCamera:
-        _check_camera(self.eye, self.target, self.up, self.near, self.far)
-        return self
 
 
-class OrthographicCamera(Strict):
+class OrthographicCamera(CameraBase):
     type: Literal["orthographic"] = "orthographic"
-    eye: Vec3 = (0.0, 0.0, 5.0)
-    target: Vec3 = (0.0, 0.0, 0.0)
-    up: Direction = (0.0, 1.0, 0.0)
+    eye: Vec3 = Field((0.0, 0.0, 5.0), description="Camera position, world space")
     height: float = Field(2.2, gt=0.0, description="Height of the view volume in world units")
-    near: float = Field(0.05, gt=0.0)
-    far: float = Field(50.0, gt=0.0)
-
-    @model_validator(mode="after")
-    def _check(self) -> OrthographicCamera:
-        _check_camera(self.eye, self.target, self.up, self.near, self.far)
-        return self
-
-
-def _check_camera(eye: Vec3, target: Vec3, up: Vec3, near: float, far: float) -> None:
-    forward = [t - e for t, e in zip(target, eye, strict=True)]
-    if sum(c * c for c in forward) < 1e-12:
-        raise ValueError("eye and target must differ")
-    cross = (
-        forward[1] * up[2] - forward[2] * up[1],
-        forward[2] * up[0] - forward[0] * up[2],
-        forward[0] * up[1] - forward[1] * up[0],
-    )
-    if sum(c * c for c in cross) < 1e-12:
-        raise ValueError("up must not be parallel to the view direction")
-    if far <= near:
-        raise ValueError("far must be greater than near")
 
 
 Camera = Annotated[PerspectiveCamera | OrthographicCamera, Field(discriminator="type")]
