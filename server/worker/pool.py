@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import threading
-import time
 from multiprocessing.connection import Connection
 from typing import Any
 
@@ -192,13 +191,3 @@ class WorkerPool:
 
         self._spare_thread = threading.Thread(target=run, name="toonlab-spare", daemon=True)
         self._spare_thread.start()
-
-
-def wait_until(predicate: Any, timeout: float, step: float = 0.05) -> bool:
-    """Poll ``predicate`` until true or ``timeout`` (used by tests and the CLI)."""
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        time.sleep(step)
-    return bool(predicate())
