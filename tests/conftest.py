@@ -45,6 +45,7 @@ def make_settings(tmp: Path, **overrides: object) -> Settings:
         "presets_dir": presets,
         "meshes_dir": tmp / "meshes",
         "uploads_dir": tmp / "uploads",
+        "textures_dir": tmp / "textures",
         "job_deadline_s": 3.0,
         "token": "test-token",
     }

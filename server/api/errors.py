@@ -12,6 +12,7 @@ STATUS_BY_KIND = {
     "mesh": 422,
     "target": 422,
     "uniform": 422,
+    "image": 422,
     "busy": 503,
     "closed": 503,
     "startup": 503,
@@ -22,6 +23,7 @@ MESSAGES = {
     "preset": "the preset is invalid",
     "mesh": "the mesh cannot be used",
     "target": "unknown render target",
+    "image": "a user image cannot be used",
 }
 
 

@@ -32,6 +32,6 @@ def get(name: str) -> Technique:
 
 
 # Importing a technique module registers it.
-from . import cel  # noqa: E402, F401
+from . import cel, gooch, tf2, xtoon  # noqa: E402, F401  (cel first: the default material)
 
 __all__ = ["REGISTRY", "SceneInfo", "Technique", "by_kind", "get", "register"]

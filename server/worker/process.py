@@ -19,6 +19,7 @@ from pydantic import ValidationError
 
 from ..preset import Preset, clean_errors
 from ..render.gl_context import create_context, describe
+from ..render.images import ImageError
 from ..render.meshes.loader import MeshError, parse_mesh_bytes
 from ..render.png import encode_png
 from ..render.renderer import Renderer, TargetError, UniformError
@@ -89,6 +90,8 @@ def handle(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dic
             "kind": "preset",
             "detail": clean_errors(list(exc.errors())),
         }
+    except ImageError as exc:  # a list with loc, like a validation error: names the parameter
+        return {"ok": False, "kind": "image", "detail": exc.as_errors()}
     except Exception as exc:
         for cls, kind in USER_ERRORS:
             if isinstance(exc, cls):
