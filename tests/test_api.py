@@ -281,3 +281,46 @@ def test_mesh_upload_errors(client):
     assert r.status_code == 413
     r = render(client, {**SMALL, "scene": {"mesh": "file:nothing.obj"}})
     assert r.status_code == 422 and "not found" in r.json()["detail"]["message"]
+
+
+def _png(w: int, h: int) -> bytes:
+    import io
+
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.new("RGB", (w, h), (200, 100, 50)).save(buf, format="PNG")
+    return buf.getvalue()
+
+
+def test_image_upload_then_use_as_tone_map(client):
+    octet = {"content-type": "application/octet-stream"}
+    url = "/api/images?filename=ramp.png"
+    assert client.post(url, content=_png(64, 32), headers=octet).status_code == 403
+    r = client.post(url, content=_png(64, 32), headers={**octet, **TOKEN})
+    assert r.status_code == 201
+    info = r.json()
+    assert info["image"].startswith("upload:") and (info["width"], info["height"]) == (64, 32)
+    assert info["image"] in client.get("/api/images").json()["uploads"]
+    body = {
+        **SMALL,
+        "material": {"technique": "xtoon", "params": {"tone_map": "image", "image": info["image"]}},
+    }
+    rendered = render(client, body)
+    assert rendered.status_code == 200
+    # A uniform tone map gives one colour wherever the object is.
+    img = decode_png(rendered.content)
+    assert [200, 100, 50] in img.reshape(-1, 3).tolist()
+
+
+def test_bad_image_uploads_are_refused_and_not_kept(client):
+    octet = {"content-type": "application/octet-stream", **TOKEN}
+    uploads = client.app.state.settings.uploads_dir
+    before = set(uploads.iterdir()) if uploads.exists() else set()
+    r = client.post("/api/images?filename=x.png", content=b"\x89PNG not really", headers=octet)
+    assert r.status_code == 422 and "PNG" in r.json()["detail"]["errors"][0]["msg"]
+    r = client.post("/api/images?filename=x.png", content=_png(2048, 4), headers=octet)
+    assert r.status_code == 422 and "2048" in r.json()["detail"]["errors"][0]["msg"]
+    r = client.post("/api/images?filename=x.jpg", content=b"x", headers=octet)
+    assert r.status_code == 422
+    assert set(uploads.iterdir()) == before

@@ -19,7 +19,7 @@ from ..preset_store import PresetStore
 from ..worker.pool import WorkerPool
 from ..worker.protocol import WorkerConfig
 from .render_service import RenderService
-from .routes import meshes, presets, render, shaders, system
+from .routes import images, meshes, presets, render, shaders, system
 from .security import HostAllowList, new_token, origin_allowed, tokens_match
 from .stream import StreamHub, StreamSession
 from .watch import watch_folders
@@ -69,7 +69,7 @@ def create_app(settings: Settings | None = None, pool: WorkerPool | None = None)
         errors = clean_errors(list(exc.errors()))
         return JSONResponse({"detail": jsonable_encoder(errors)}, status_code=422)
 
-    for module in (render, presets, meshes, shaders, system):
+    for module in (render, presets, meshes, images, shaders, system):
         app.include_router(module.router)
 
     @app.websocket("/api/stream")

@@ -19,7 +19,7 @@ from pydantic import ValidationError
 
 from ..preset import Preset, clean_errors
 from ..render.gl_context import create_context, describe
-from ..render.images import ImageError
+from ..render.images import ImageError, load_user_image
 from ..render.meshes.loader import MeshError, parse_mesh_bytes
 from ..render.png import encode_png
 from ..render.renderer import Renderer, TargetError, UniformError
@@ -76,6 +76,10 @@ def handle(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dic
                 "vertices": mesh.vertex_count,
                 "materials": list(mesh.material_names),
             }
+        if op == "inspect_image":  # decode an upload here, for the same reason
+            folders = {"file": Path(config.textures_dir), "upload": Path(config.uploads_dir)}
+            pixels = load_user_image(job["ref"], folders, loc=("image",))
+            return {"ok": True, "width": int(pixels.shape[1]), "height": int(pixels.shape[0])}
         if op == "sleep":  # test hook: a job that takes a known time
             time.sleep(float(job.get("seconds", 0)))
             return {"ok": True}

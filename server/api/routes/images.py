@@ -1,0 +1,50 @@
+"""User images (X-toon tone maps): those in the textures folder, and uploads checked in the
+worker (the PNG decoder runs where a hostile file can be killed)."""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+from fastapi import APIRouter, HTTPException, Query, Request
+
+from ...render.images import MAX_IMAGE_BYTES
+from ...worker.protocol import WorkerError
+from ..deps import ServiceDep, SettingsDep, TokenDep
+from ..errors import http_error
+from ..uploads import content_name, read_body, store, upload_suffix
+from .meshes import files_with
+
+router = APIRouter(prefix="/api/images", tags=["images"])
+
+
+@router.get("")
+async def list_images(settings: SettingsDep) -> dict[str, Any]:
+    return {
+        "files": [f"file:{n}" for n in files_with(settings.textures_dir, ("png",))],
+        "uploads": [f"upload:{n}" for n in files_with(settings.uploads_dir, ("png",))],
+    }
+
+
+@router.post("", status_code=201, dependencies=[TokenDep])
+async def upload_image(
+    request: Request,
+    service: ServiceDep,
+    settings: SettingsDep,
+    filename: Annotated[str, Query(description="Original file name, a .png")],
+) -> dict[str, Any]:
+    """Upload a PNG (e.g. an X-toon tone map) as the raw body; answers its reference."""
+    suffix = upload_suffix(filename, ("png",))
+    data = await read_body(request, MAX_IMAGE_BYTES)
+    name = content_name(data, suffix)
+    # The worker reads images from the uploads folder, so the file is stored first and
+    # removed again if it is not a usable PNG (unless an earlier upload had stored it).
+    existed = (settings.uploads_dir / name).exists()
+    path = store(settings.uploads_dir, name, data)
+    try:
+        info = await service.call({"op": "inspect_image", "ref": f"upload:{name}"})
+    except WorkerError as exc:
+        if not existed:
+            path.unlink(missing_ok=True)
+        error = http_error(exc)
+        raise HTTPException(error.status_code, error.detail) from None
+    return {"image": f"upload:{name}", "filename": filename, "bytes": len(data), **info}
