@@ -101,3 +101,29 @@ def test_pool_deadline_and_errors_directly(tmp_path):
         assert pool.call({"op": "gl"})["gl"]["renderer"]
     finally:
         pool.close()
+
+
+def test_the_web_process_never_loads_gl(tmp_path):
+    """Render through the app in a fresh process, then look at what that process mapped: the
+    EGL/GL libraries are loaded only where a context is made, which must be the worker."""
+    import subprocess
+    import sys
+
+    script = f"""
+import sys
+from pathlib import Path
+from fastapi.testclient import TestClient
+sys.path.insert(0, {str(REPO_ROOT)!r})
+from tests.conftest import make_settings
+from server.api.app import create_app
+app = create_app(make_settings(Path({str(tmp_path)!r})))
+with TestClient(app, base_url="http://127.0.0.1:8000") as c:
+    assert c.post("/api/render", json={{"size": [32, 32]}}).status_code == 200
+    maps = Path("/proc/self/maps").read_text()
+    print("EGL" if "libEGL" in maps or "swrast_dri" in maps or "libGL" in maps else "clean")
+"""
+    done = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, timeout=120, cwd=REPO_ROOT
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().splitlines()[-1] == "clean"
