@@ -246,7 +246,12 @@ def test_index_page_carries_the_token(client):
     r = client.get("/")
     assert r.status_code == 200
     assert 'content="test-token"' in r.text
-    assert client.get("/app.js").status_code == 200
+    import re
+
+    scripts = re.findall(r'<script[^>]+src="([^"]+)"', r.text)
+    assert scripts, "the page loads its code as modules"
+    for src in scripts:
+        assert client.get(src).status_code == 200, src
 
 
 def test_mesh_upload_then_render(client):

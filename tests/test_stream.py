@@ -195,3 +195,23 @@ def test_shader_listing_and_source(stream_client):
     assert stream_client.get("/api/shaders/../server/config.py").status_code in (404, 422)
     assert stream_client.get("/api/shaders/lib/nope.glsl").status_code == 404
     assert stream_client.get("/api/shaders/lib%2F..%2F..%2Fpyproject.toml").status_code == 422
+
+
+def test_next_frame_is_rendered_ahead_while_one_is_in_flight(stream_client):
+    """The state that arrives while a frame is unacknowledged is rendered at once and held;
+    the ack releases it without another render (it is sent before any new state comes)."""
+    with stream_client.websocket_connect(URL, headers=ORIGIN) as ws:
+        ws.receive_text()
+        ws.send_text(json.dumps(state(1, threshold=0.2)))
+        receive_frame(ws)
+        ws.send_text(json.dumps(state(2, threshold=0.7)))
+        [session] = stream_client.app.state.hub.sessions
+        for _ in range(200):  # wait for the render, not for a fixed time
+            if session.held is not None:
+                break
+            time.sleep(0.05)
+        assert session.held is not None and session.held[0]["seq"] == 2
+        assert session.in_flight == 1  # still only one frame on its way
+        ws.send_text(json.dumps({"type": "ack", "seq": 1}))
+        meta, _ = receive_frame(ws)
+        assert meta["seq"] == 2 and session.held is None

@@ -1,9 +1,10 @@
 """The live preview stream: one WebSocket per page, latest state wins, one frame in flight.
 
 The receive loop only records the newest state (each edit overwrites the pending slot) and
-acks; the render loop takes the newest state when the previous frame has been acknowledged,
-so a fast slider drag never builds a backlog (jupyter_rfb's pattern). Rendering happens in the
-worker process; this module only waits on it.
+acks; the render loop renders the newest state and sends it once the previous frame has been
+acknowledged, so a fast slider drag never builds a backlog (jupyter_rfb's pattern). To keep
+the worker busy while a frame travels and is painted, one frame may be rendered ahead and held.
+Rendering happens in the worker process; this module only waits on it.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ class StreamSession:
         self.pending: dict[str, Any] | None = None
         self.last_state: dict[str, Any] | None = None
         self.in_flight: int | None = None
+        self.held: tuple[dict[str, Any], bytes] | None = None  # rendered ahead, awaiting an ack
         self.wake = asyncio.Event()
         # A frame is two messages (metadata, then PNG); nothing may come between them.
         self.send_lock = asyncio.Lock()
@@ -104,12 +106,27 @@ class StreamSession:
             else:
                 await self.wake.wait()
             self.wake.clear()
-            if self.in_flight is not None or self.pending is None:
+            if self.in_flight is None and self.held is not None:
+                frame, self.held = self.held, None
+                await self._send_frame(*frame)
                 continue
+            if self.pending is None:
+                continue
+            # Render ahead: while the last frame is still on its way to the page, the next
+            # state is already rendered and held, and sent the moment the ack comes. Still one
+            # frame in flight, still latest wins (a newer state replaces a held frame).
             state, self.pending = self.pending, None
-            await self._render(state)
+            result = await self._render(state)
+            if result is None:
+                self.held = None  # an error for a newer state: an older frame must not follow
+            elif self.in_flight is None:
+                await self._send_frame(*result)
+            else:
+                self.held = result
+                self.wake.set()  # re-check: the ack may have come during the render
 
-    async def _render(self, state: dict[str, Any]) -> None:
+    async def _render(self, state: dict[str, Any]) -> tuple[dict[str, Any], bytes] | None:
+        """(frame metadata, PNG) for a state, or None after sending the error it caused."""
         seq = state.get("seq")
         target = state.get("target") or "final"
         try:
@@ -122,28 +139,24 @@ class StreamSession:
                 422,
                 [{"loc": ["time"], "msg": "time must be seconds in 0..1e6", "type": "value_error"}],
             )
-            return
+            return None
         try:
             preset = Preset.model_validate(state.get("preset") or {})
             check_renderable(preset, str(target), self.settings)
         except ValidationError as exc:
             errors = clean_errors(list(exc.errors()))
             await self._error(seq, 422, [{**e, "loc": ["preset", *e["loc"]]} for e in errors])
-            return
+            return None
         except HTTPException as exc:
             await self._error(seq, exc.status_code, exc.detail)
-            return
+            return None
         self.last_state = state
         try:
             reply = await self.service.render(preset, str(target), time)
         except WorkerError as exc:
             http = http_error(exc)
             await self._error(seq, http.status_code, http.detail)
-            return
-        if self.closed:
-            return
-        self.in_flight = seq
-        self.frames_sent += 1
+            return None
         meta = {
             "type": "frame",
             "seq": seq,
@@ -156,9 +169,16 @@ class StreamSession:
             "time": time,
             "bytes": len(reply["png"]),
         }
+        return meta, reply["png"]
+
+    async def _send_frame(self, meta: dict[str, Any], png: bytes) -> None:
+        if self.closed:
+            return
+        self.in_flight = meta["seq"]
+        self.frames_sent += 1
         async with self.send_lock:
             await self.ws.send_text(json.dumps(meta, separators=(",", ":")))
-            await self.ws.send_bytes(reply["png"])
+            await self.ws.send_bytes(png)
 
     async def _error(self, seq: Any, status: int, detail: Any) -> None:
         if not self.closed:

@@ -48,4 +48,6 @@ class Technique:
             "shader_files": list(self.shader_files),
             "targets": list(self.targets),
             "params_schema": self.params.model_json_schema(),
+            # The schema leaves default_factory fields (gradient stops) without defaults.
+            "defaults": self.params().model_dump(mode="json"),
         }
