@@ -1,0 +1,310 @@
+"""Browser latency and throughput of the live preview, beside the in-process floor.
+
+    PYTHONPATH=. python bench/browser_latency.py [--changes 60] [--drag-seconds 8] [--json out.json]
+
+The reference scene: two-tone cel (cel-two-tone-teapot) at 512x512 on builtin:teapot detail 32
+(65,280 triangles). Three measurements, one after the other so that they never share the CPU:
+
+1. floor: render + PNG encode in this process (the renderer the worker runs, no worker, no
+   HTTP, no browser), the threshold changed before every frame: the least a frame can cost.
+2. latency: in Chromium, a change to the threshold slider (its input event, as a drag makes it)
+   to the new frame drawn on the page's canvas (decoded and drawn; the screen shows it at the
+   next vsync), one change at a time from idle; median and p95.
+3. sustained fps: the slider moved on every animation frame (60 Hz, like a mouse drag) for a
+   few seconds; frames painted per second. Latest wins, so the rate is the pipeline's, with
+   no backlog.
+
+Targets (issue 4): p95 latency <= 2x the floor's frame time; sustained fps >= 0.9 / floor.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import httpx
+
+REPO = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(REPO))
+
+CHROMIUM = os.environ.get("TOONLAB_CHROMIUM", "/usr/bin/chromium")
+CHROMIUM_ARGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--no-first-run",
+    "--disable-component-update",
+    "--disable-sync",
+]
+NAME = "bench-reference"
+
+
+def reference_preset() -> dict:
+    data = json.loads((REPO / "presets" / "cel-two-tone-teapot.json").read_text())
+    data["name"] = NAME
+    data["description"] = "browser_latency.py reference: two-tone cel, 512x512, teapot detail 32"
+    data["size"] = [512, 512]
+    data["scene"]["mesh"]["detail"] = 32
+    return data
+
+
+def percentile(values: list[float], q: float) -> float:
+    ordered = sorted(values)
+    k = (len(ordered) - 1) * q
+    lo, hi = int(k), min(int(k) + 1, len(ordered) - 1)
+    return ordered[lo] + (ordered[hi] - ordered[lo]) * (k - lo)
+
+
+def measure_floor(frames: int) -> dict:
+    """Render + encode in process, as the worker does it, changing a parameter every frame."""
+    from server.config import get_settings
+    from server.preset import Preset
+    from server.render.gl_context import create_context
+    from server.render.png import encode_png
+    from server.render.renderer import Renderer
+
+    settings = get_settings()
+    ctx = create_context()
+    with tempfile.TemporaryDirectory() as tmp:
+        renderer = Renderer(ctx, REPO / "shaders", Path(tmp), Path(tmp))
+        base = reference_preset()
+        times, render, encode = [], [], []
+        for i in range(frames + 5):
+            base["material"]["params"]["threshold"] = 0.3 + 0.4 * ((i * 7) % 10) / 10
+            preset = Preset.model_validate(base)
+            t0 = time.perf_counter()
+            frame = renderer.render(preset)
+            t1 = time.perf_counter()
+            encode_png(frame.pixels, settings.png_compress_level)
+            t2 = time.perf_counter()
+            if i >= 5:  # the first frames build the mesh and programs
+                times.append((t2 - t0) * 1000)
+                render.append((t1 - t0) * 1000)
+                encode.append((t2 - t1) * 1000)
+        triangles = renderer.mesh("builtin:teapot", 32).triangle_count
+        renderer.cache.release()
+    ctx.release()
+    ms = statistics.median(times)
+    return {
+        "frame_ms_median": ms,
+        "render_ms_median": statistics.median(render),
+        "encode_ms_median": statistics.median(encode),
+        "fps": 1000 / ms,
+        "triangles": triangles,
+    }
+
+
+def start_server(tmp: Path) -> tuple[subprocess.Popen, str]:
+    presets = tmp / "presets"
+    presets.mkdir()
+    (presets / f"{NAME}.json").write_text(json.dumps(reference_preset(), indent=2))
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    env = {k: v for k, v in os.environ.items() if not k.startswith("TOONLAB_")}
+    env.update(
+        PYTHONPATH=str(REPO),
+        TOONLAB_PRESETS_DIR=str(presets),
+        TOONLAB_UPLOADS_DIR=str(tmp / "uploads"),
+        TOONLAB_MESHES_DIR=str(tmp / "meshes"),
+    )
+    log = (tmp / "server.log").open("wb")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "server.cli", "serve", "--port", str(port)],
+        cwd=REPO,
+        env=env,
+        stdout=log,
+        stderr=subprocess.STDOUT,
+    )
+    url = f"http://127.0.0.1:{port}"
+    deadline = time.monotonic() + 90
+    while time.monotonic() < deadline:
+        if proc.poll() is not None:
+            raise SystemExit(f"server exited: {(tmp / 'server.log').read_text()[-2000:]}")
+        try:
+            if httpx.get(f"{url}/healthz", timeout=2).status_code == 200:
+                return proc, url
+        except httpx.HTTPError:
+            pass
+        time.sleep(0.25)
+    proc.kill()
+    raise SystemExit("server did not start")
+
+
+SLIDER = """document.querySelector(
+    '.field[data-path="material.params.threshold"] input[type=range]')"""
+
+# One change through the real slider, resolved when its frame is on the canvas.
+ONE_CHANGE = (
+    """async (value) => {
+  const slider = """
+    + SLIDER
+    + """;
+  const preview = document.querySelector('#preview');
+  const before = window.toonlab.stream.seq;
+  const t0 = performance.now();
+  slider.value = String(value);
+  slider.dispatchEvent(new Event('input', { bubbles: true }));
+  const painted = await new Promise((resolve) => {
+    const on = (e) => {
+      if (e.detail.seq <= before) return;
+      preview.removeEventListener('painted', on);
+      resolve(e.detail);
+    };
+    preview.addEventListener('painted', on);
+  });
+  const shown = await new Promise((r) => requestAnimationFrame(() => r(performance.now())));
+  return { canvas: painted.at - t0, vsync: shown - t0, render_ms: painted.meta.render_ms,
+           encode_ms: painted.meta.encode_ms, seq: painted.seq };
+}"""
+)
+
+# A drag: a new value every animation frame for `seconds`; frames painted in that window.
+DRAG = (
+    """async (seconds) => {
+  const slider = """
+    + SLIDER
+    + """;
+  const preview = document.querySelector('#preview');
+  const frames = [];
+  const on = (e) => frames.push(e.detail);
+  preview.addEventListener('painted', on);
+  const start = performance.now();
+  let inputs = 0;
+  await new Promise((resolve) => {
+    const step = (now) => {
+      const x = (now - start) / 1000;
+      if (x >= seconds) return resolve();
+      slider.value = String((0.5 + 0.3 * Math.sin(x * 2.5)).toFixed(3));
+      slider.dispatchEvent(new Event('input', { bubbles: true }));
+      inputs++;
+      requestAnimationFrame(step);
+    };
+    requestAnimationFrame(step);
+  });
+  const end = performance.now();
+  preview.removeEventListener('painted', on);
+  const inWindow = frames.filter((f) => f.at >= start && f.at <= end);
+  return { frames: inWindow.length, seconds: (end - start) / 1000, inputs,
+           latencies: inWindow.map((f) => f.latency).filter((v) => v !== null),
+           server: inWindow.map((f) => f.meta.render_ms + f.meta.encode_ms) };
+}"""
+)
+
+
+def measure_browser(url: str, changes: int, drag_seconds: float) -> dict:
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True)
+        page = browser.new_page(viewport={"width": 1280, "height": 800})
+        page.goto(f"{url}/#{NAME}")
+        page.wait_for_function(
+            "() => window.toonlab && window.toonlab.doc.name === '" + NAME + "'"
+            " && document.querySelector('#preview').dataset.state === 'live'",
+            timeout=60_000,
+        )
+        page.wait_for_timeout(1500)  # thumbnails and the first builds
+        for i in range(5):  # warm-up
+            page.evaluate(ONE_CHANGE, 0.31 + i * 0.01)
+        samples = []
+        for i in range(changes):
+            samples.append(
+                page.evaluate(ONE_CHANGE, round(0.3 + 0.4 * ((i * 7) % 20) / 20 + 0.001 * i, 4))
+            )
+            page.wait_for_timeout(60)  # from idle, each change
+        drag = page.evaluate(DRAG, drag_seconds)
+        browser.close()
+    canvas = [s["canvas"] for s in samples]
+    vsync = [s["vsync"] for s in samples]
+    return {
+        "latency_ms_median": statistics.median(canvas),
+        "latency_ms_p95": percentile(canvas, 0.95),
+        "latency_vsync_ms_median": statistics.median(vsync),
+        "latency_vsync_ms_p95": percentile(vsync, 0.95),
+        "server_render_ms_median": statistics.median(s["render_ms"] for s in samples),
+        "server_encode_ms_median": statistics.median(s["encode_ms"] for s in samples),
+        "drag_fps": drag["frames"] / drag["seconds"],
+        "drag_inputs_per_s": drag["inputs"] / drag["seconds"],
+        "drag_latency_ms_median": statistics.median(drag["latencies"])
+        if drag["latencies"]
+        else None,
+        "drag_latency_ms_p95": percentile(drag["latencies"], 0.95) if drag["latencies"] else None,
+        # The worker's render + encode per frame while the browser works beside it.
+        "drag_server_ms_median": statistics.median(drag["server"]) if drag["server"] else None,
+        "changes": changes,
+    }
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--changes", type=int, default=60, help="single changes timed from idle")
+    parser.add_argument("--drag-seconds", type=float, default=8.0)
+    parser.add_argument("--floor-frames", type=int, default=60)
+    parser.add_argument("--json", type=Path, help="also write the figures here")
+    args = parser.parse_args()
+
+    floor = measure_floor(args.floor_frames)
+    tmp = Path(tempfile.mkdtemp(prefix="toonlab-bench-"))
+    proc, url = start_server(tmp)
+    try:
+        live = measure_browser(url, args.changes, args.drag_seconds)
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+        shutil.rmtree(tmp, ignore_errors=True)
+
+    p95_ratio = live["latency_ms_p95"] / floor["frame_ms_median"]
+    fps_ratio = live["drag_fps"] / floor["fps"]
+    result = {
+        "scene": "cel two-tone, 512x512, builtin:teapot detail 32 "
+        f"({floor['triangles']} triangles)",
+        "cpus": os.cpu_count(),
+        "floor": floor,
+        "browser": live,
+        "p95_over_floor": p95_ratio,
+        "fps_over_floor": fps_ratio,
+        "targets_met": {"p95 <= 2x floor": p95_ratio <= 2.0, "fps >= 0.9 floor": fps_ratio >= 0.9},
+    }
+    print(f"scene: {result['scene']}, {os.cpu_count()} CPUs")
+    print(
+        f"floor (in process):  {floor['frame_ms_median']:.1f} ms/frame "
+        f"(render {floor['render_ms_median']:.1f} + encode {floor['encode_ms_median']:.1f}) "
+        f"= {floor['fps']:.1f} fps"
+    )
+    print(
+        f"change -> canvas:    median {live['latency_ms_median']:.1f} ms, "
+        f"p95 {live['latency_ms_p95']:.1f} ms  ({p95_ratio:.2f}x floor; target <= 2x)"
+    )
+    print(
+        f"change -> vsync:     median {live['latency_vsync_ms_median']:.1f} ms, "
+        f"p95 {live['latency_vsync_ms_p95']:.1f} ms"
+    )
+    print(
+        f"slider drag:         {live['drag_fps']:.1f} fps sustained "
+        f"({fps_ratio:.2f} of floor; target >= 0.9), {live['drag_inputs_per_s']:.0f} inputs/s, "
+        f"frame latency median {live['drag_latency_ms_median']:.1f} ms"
+    )
+    print(
+        f"  the worker meanwhile: {live['drag_server_ms_median']:.1f} ms render + encode per frame "
+        f"(floor {floor['frame_ms_median']:.1f}; the browser shares the {os.cpu_count()} CPUs)"
+    )
+    if args.json:
+        args.json.write_text(json.dumps(result, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

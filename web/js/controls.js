@@ -1,0 +1,201 @@
+// The parameter panel: sections of controls generated from the preset's JSON Schema
+// (GET /api/schema, every technique's params_schema inside it) plus the user uniforms found in
+// the GLSL. Only the mesh picker is hand-made (its options come from GET /api/meshes).
+
+import { h } from "./dom.js";
+import { SchemaForm } from "./schema-form.js";
+import { uniformSchema } from "./uniform-annotations.js";
+
+export class ControlsPanel {
+  /**
+   * @param techniques [{name, kind, title, description, defaults?}] from GET /api/techniques
+   * @param meshes () => {builtin, files, uploads, formats}
+   * @param onUpload () => void: open the file picker for a mesh upload
+   */
+  constructor({ container, doc, schema, techniques, meshes, onUpload, images, onImageUpload }) {
+    this.container = container;
+    this.doc = doc;
+    this.schema = schema;
+    this.techniques = new Map(techniques.map((t) => [t.name, t]));
+    this.meshes = meshes;
+    this.onUpload = onUpload;
+    this.images = images || (() => ({ files: [], uploads: [] }));
+    this.onImageUpload = onImageUpload || (async () => null);
+    this.uniforms = [];
+    this.open = new Map([["material", true], ["uniforms", true], ["mesh", true]]);
+    this.form = new SchemaForm(doc, schema, {
+      hooks: {
+        name: () => null,
+        shaders: () => null,
+        uniforms: () => null,
+        "scene.mesh.source": (ctx) => this.meshPicker(ctx),
+      },
+      widget: (schema, path) => (isImageRef(schema) ? this.imagePicker(path) : null),
+      unionLabel: (_path, tag) => this.techniques.get(tag)?.title ?? null,
+      variantDefaults: (path, tag) => {
+        const tech = this.techniques.get(tag);
+        if (!tech || !["material", "edges", "post"].includes(path[0])) return null;
+        // Full defaults when the server lists them; else {} and the server fills them in.
+        return { technique: tag, params: structuredClone(tech.defaults ?? {}) };
+      },
+    });
+  }
+
+  /** Rebuild every section (a preset loaded, a technique switched, a list item added). */
+  rebuild() {
+    if (!this.doc.preset) return;
+    const scroll = this.container.parentElement.scrollTop;
+    this.form.reset();
+    const props = this.form.deref(this.schema).properties;
+    const scene = this.form.deref(props.scene).properties;
+    const sections = [
+      this.section("material", "Material", "", [this.form.field(props.material, ["material"], "")]),
+      this.uniformsSection(),
+      ...["edges", "post"].map((kind) =>
+        this.hasKind(kind === "edges" ? "edge" : "post") && props[kind]
+          ? this.section(kind, kind === "edges" ? "Edges" : "Post", "", [this.form.field(props[kind], [kind], kind)])
+          : null,
+      ),
+      this.section("mesh", "Mesh", "", this.form.fields(scene.mesh, ["scene", "mesh"])),
+      this.section("camera", "Camera & lights", "drag the preview", [
+        this.form.field(scene.camera, ["scene", "camera"], ""),
+        this.form.field(scene.lights, ["scene", "lights"], "lights"),
+      ]),
+      this.section("scene", "Scene", "", [
+        this.form.field(scene.background, ["scene", "background"], "background"),
+        this.form.field(scene.material_tints, ["scene", "material_tints"], "material tints"),
+      ]),
+      this.section("output", "Output", "", [
+        this.form.field(props.size, ["size"], "size"),
+        this.form.field(props.samples, ["samples"], "samples"),
+        this.form.field(props.description, ["description"], "description"),
+      ]),
+    ];
+    this.container.replaceChildren(...sections.filter(Boolean));
+    this.container.parentElement.scrollTop = scroll;
+    if (this.revealUniforms) {
+      // A uniform just got its first control: show it (it is below the material's params).
+      this.revealUniforms = false;
+      this.container.querySelector('[data-section="uniforms"]')?.scrollIntoView({ block: "nearest" });
+    }
+  }
+
+  refresh() {
+    this.form.refresh();
+  }
+
+  showErrors(errors) {
+    return this.form.showErrors(errors);
+  }
+
+  /** User uniforms changed (new annotation, new declaration): redraw that section only. */
+  setUniforms(list) {
+    const key = JSON.stringify(list.map((u) => [u.name, uniformSchema(u)]));
+    if (key === this._uniformKey) return false;
+    this._uniformKey = key;
+    const known = new Set(this.uniforms.map((u) => u.name));
+    this.revealUniforms = list.some((u) => !known.has(u.name));
+    this.uniforms = list;
+    return true;
+  }
+
+  hasKind(kind) {
+    return [...this.techniques.values()].some((t) => t.kind === kind);
+  }
+
+  section(id, title, hint, children) {
+    const details = h(
+      "details",
+      { class: "group", open: this.open.get(id) ?? false, dataset: { section: id } },
+      h("summary", {}, title, hint ? h("span", { class: "hint dim" }, hint) : null),
+      h("div", { class: "group-body" }, children.filter(Boolean)),
+    );
+    details.addEventListener("toggle", () => this.open.set(id, details.open));
+    if (id === "material") {
+      const tech = this.techniques.get(this.doc.get(["material", "technique"]));
+      if (tech?.description) details.querySelector("summary").title = tech.description;
+    }
+    return details;
+  }
+
+  uniformsSection() {
+    if (!this.uniforms.length) return null;
+    const fields = this.uniforms.map((u) => this.form.field(uniformSchema(u), ["uniforms", u.name], u.name));
+    return this.section("uniforms", "Uniforms", "from your GLSL", [
+      ...fields,
+      h("p", { class: "note" }, "Annotate a declaration for a slider: uniform float u_k; // @range 0 1 0.5"),
+    ]);
+  }
+
+  /** An image reference (file:NAME.png or upload:HASH.png, e.g. an X-toon tone map): pick one
+   * the server has, or upload a PNG. */
+  imagePicker(path) {
+    const { files = [], uploads = [] } = this.images() || {};
+    const select = h(
+      "select",
+      { "aria-label": path.at(-1) },
+      h("option", { value: "" }, "none"),
+      files.length ? h("optgroup", { label: "textures folder" }, files.map((f) => h("option", { value: f }, f.slice(5)))) : null,
+      uploads.length ? h("optgroup", { label: "uploaded" }, uploads.map((f) => h("option", { value: f }, f.slice(7, 19) + "…"))) : null,
+    );
+    select.addEventListener("change", () => this.doc.set(path, select.value || null, { origin: "controls" }));
+    const file = h("input", { type: "file", accept: ".png,image/png", hidden: true });
+    file.addEventListener("change", async () => {
+      const picked = file.files[0];
+      file.value = "";
+      const ref = picked ? await this.onImageUpload(picked) : null;
+      if (ref) this.doc.set(path, ref, { origin: "upload", structural: true });
+    });
+    const upload = h("button", { class: "mini", title: "Upload a PNG" }, "upload…");
+    upload.addEventListener("click", () => file.click());
+    const update = (v) => {
+      if (v && ![...select.options].some((o) => o.value === v)) select.append(h("option", { value: v }, v));
+      select.value = v || "";
+    };
+    return { el: h("div", { class: "ctl" }, select, upload, file), update };
+  }
+
+  meshPicker({ path }) {
+    const { builtin = [], files = [], uploads = [], formats = [] } = this.meshes() || {};
+    const current = this.doc.get(path) ?? "builtin:teapot";
+    const known = [...builtin, ...files, ...uploads];
+    const group = (label, list) =>
+      list.length ? h("optgroup", { label }, list.map((m) => h("option", { value: m }, m.replace(/^[a-z]+:/, "")))) : null;
+    const select = h(
+      "select",
+      { "aria-label": "mesh" },
+      group("built-in", builtin),
+      group("meshes folder", files),
+      group("uploaded", uploads),
+      known.includes(current) ? null : h("option", { value: current }, current),
+    );
+    select.value = current;
+    select.addEventListener("change", () => {
+      const source = select.value;
+      this.doc.set(path, source, { origin: "controls" });
+    });
+    const upload = h(
+      "button",
+      { class: "mini", title: `Upload a mesh (${formats.join(", ")}), or drop one on the preview` },
+      "upload…",
+    );
+    upload.addEventListener("click", () => this.onUpload());
+    const el = h(
+      "div",
+      { class: "field", dataset: { path: path.join(".") } },
+      h("label", { title: "builtin:NAME, file:NAME from the meshes folder, or an upload" }, "source"),
+      h("div", { class: "ctl" }, select, upload),
+    );
+    this.form.register(path, (v) => {
+      if (v && ![...select.options].some((o) => o.value === v)) select.append(h("option", { value: v }, v));
+      select.value = v ?? "builtin:teapot";
+    }, el);
+    return el;
+  }
+}
+
+/** A string schema whose pattern accepts file:….png and upload:….png references. */
+function isImageRef(schema) {
+  const p = schema.pattern || "";
+  return p.includes("upload:") && p.includes("png");
+}

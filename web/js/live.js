@@ -1,0 +1,92 @@
+// The live loop: every change to the document (or the target, or the time) sends the whole state
+// over the stream; every frame is painted and then acked; every error keeps the last good image
+// up, marked stale, and points at its cause (the editor line, the control, or a message).
+
+import { describeError } from "./api.js";
+
+export class LiveSession {
+  constructor({ doc, stream, preview, editor, controls, timeline, getTarget, onFirstFrame }) {
+    this.doc = doc;
+    this.stream = stream;
+    this.preview = preview;
+    this.editor = editor;
+    this.controls = controls;
+    this.timeline = timeline;
+    this.getTarget = getTarget;
+    this.onFirstFrame = onFirstFrame || (() => {});
+    this.pendingSince = null; // earliest change not yet sent
+    this.errorSeq = -1;
+    this.hasFrame = false;
+    this.framesSeen = 0;
+
+    stream.addEventListener("frame", (e) => this._frame(e.detail));
+    stream.addEventListener("error", (e) => this._error(e.detail));
+    timeline.addEventListener("change", () => this.changed());
+  }
+
+  /** Something in the state changed: send it once this task is done (one send per event). */
+  changed(at = performance.now()) {
+    if (!this.doc.preset) return;
+    if (this.pendingSince !== null) return;
+    this.pendingSince = at;
+    queueMicrotask(() => {
+      const since = this.pendingSince;
+      this.pendingSince = null;
+      this.stream.send(
+        { preset: this.doc.preset, target: this.getTarget(), time: this.timeline.tick() },
+        since,
+      );
+    });
+  }
+
+  async _frame({ meta, blob, sentAt }) {
+    try {
+      await this.preview.paint(blob, meta, sentAt);
+    } catch (err) {
+      console.warn("toonlab: could not paint a frame", err);
+    } finally {
+      this.stream.ack(meta.seq); // always: an unacked frame stalls the stream
+    }
+    this.hasFrame = true;
+    if (this.framesSeen++ === 0) this.onFirstFrame();
+    if (meta.seq > this.errorSeq) this._clearErrors();
+    // Animation: ask for the next time as soon as this frame is up.
+    if (this.timeline.playing) this.changed();
+  }
+
+  _clearErrors() {
+    if (this.errorSeq === -2) return;
+    this.errorSeq = -2;
+    this.editor.setErrors([]);
+    this.controls.showErrors([]);
+    this.preview.hideStatus();
+  }
+
+  _error({ seq, status, detail }) {
+    this.errorSeq = seq;
+    this.preview.setState(this.hasFrame ? "stale" : "waiting");
+    const stale = this.hasFrame ? "Showing the last good frame.\n" : "";
+    if (detail && typeof detail === "object" && !Array.isArray(detail) && Array.isArray(detail.errors)
+        && detail.errors.some((e) => e.file)) {
+      const errors = detail.errors.filter((e) => e.file);
+      this.editor.setErrors(errors);
+      this.controls.showErrors([]);
+      const first = errors[0];
+      const lines = errors.slice(0, 4).map((e) => `${e.file}:${e.line ?? "?"}: ${e.message}`);
+      if (errors.length > 4) lines.push(`… ${errors.length - 4} more`);
+      this.preview.showStatus(`${stale}${detail.message || "shader error"}\n${lines.join("\n")}`, {
+        onClick: () => this.editor.jump(first.file, first.line),
+      });
+      return;
+    }
+    this.editor.setErrors([]);
+    if (Array.isArray(detail)) {
+      this.controls.showErrors(detail);
+      this.preview.showStatus(`${stale}The preset is invalid:\n${describeError(status, detail)}`);
+      return;
+    }
+    this.controls.showErrors([]);
+    const what = status === 504 ? "The render ran past its deadline (the worker was replaced)." : "";
+    this.preview.showStatus(`${stale}${[what, describeError(status, detail)].filter(Boolean).join("\n")}`);
+  }
+}

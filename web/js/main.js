@@ -1,0 +1,338 @@
+// Boot and wiring: fetch what the server knows (techniques, schema, meshes, shader files,
+// presets), make the parts, connect the stream, open the preset the URL names. Each part lives in
+// its own module; this file only connects them and holds the page-wide keys.
+
+import { getJSON, token, tokenMissing, uploadImage, uploadMesh } from "./api.js";
+import { CameraController } from "./camera.js";
+import { ControlsPanel } from "./controls.js";
+import { toast } from "./dialogs.js";
+import { $, canonical, h } from "./dom.js";
+import { ShaderEditor } from "./editor.js";
+import { copyText, curlCommand, downloadPng } from "./export.js";
+import { LiveSession } from "./live.js";
+import { PresetActions, hashName } from "./preset-actions.js";
+import { PresetDocument } from "./preset-document.js";
+import { PresetBrowser } from "./presets.js";
+import { Preview } from "./preview.js";
+import { ShaderCatalogue } from "./shader-files.js";
+import { ShaderTabs } from "./shader-tabs.js";
+import { FrameStream, streamUrl } from "./stream.js";
+import { installSplitter } from "./splitter.js";
+import { Timeline } from "./timeline.js";
+import { uniformSchema } from "./uniform-annotations.js";
+
+const DEFAULT_PRESET = "cel-two-tone-teapot";
+const BASE_TARGETS = ["final", "color", "normal", "depth"];
+
+async function boot() {
+  if (tokenMissing) toast("No write token in this page: saving and uploads will fail.", "error");
+  const catalogue = new ShaderCatalogue();
+  const [techList, schema, presetList] = await Promise.all([
+    getJSON("/api/techniques"),
+    getJSON("/api/schema"),
+    getJSON("/api/presets"),
+  ]);
+  let meshes = await getJSON("/api/meshes").catch(() => ({ builtin: [], files: [], uploads: [], formats: [] }));
+  let images = await getJSON("/api/images").catch(() => ({ files: [], uploads: [] }));
+  await catalogue.loadList().catch((err) => toast(`Shader files unavailable: ${err.message}`, "error"));
+  const techniques = new Map(techList.techniques.map((t) => [t.name, t]));
+  const targetInfo = techList.targets || {};
+
+  const doc = new PresetDocument();
+  const stream = new FrameStream(streamUrl(token));
+  const preview = new Preview({
+    element: $("preview"),
+    canvas: $("frame"),
+    statusEl: $("preview-status"),
+    fpsEl: $("stat-fps"),
+    latencyEl: $("stat-latency"),
+    serverEl: $("stat-server"),
+  });
+  const editor = new ShaderEditor({ tabsEl: $("tabs"), editorsEl: $("editors"), infoEl: $("editor-info") });
+  const fileInput = $("mesh-file");
+  const controls = new ControlsPanel({
+    container: $("controls-body"),
+    doc,
+    schema,
+    techniques: techList.techniques,
+    meshes: () => meshes,
+    onUpload: () => fileInput.click(),
+    images: () => images,
+    onImageUpload: async (file) => {
+      try {
+        const info = await uploadImage(file);
+        images = await getJSON("/api/images");
+        toast(`${file.name}: ${info.width ?? "?"}×${info.height ?? "?"}`, "ok");
+        return info.image;
+      } catch (err) {
+        toast(`Upload failed: ${err.message}`, "error");
+        return null;
+      }
+    },
+  });
+  const timeline = new Timeline({
+    root: $("timeline"),
+    playButton: $("btn-play"),
+    scrub: $("time-scrub"),
+    readout: $("time-readout"),
+  });
+  const browser = new PresetBrowser({ list: $("preset-list"), filter: $("preset-filter"), broken: $("preset-broken") });
+  const camera = new CameraController({
+    element: $("preview"),
+    canvas: $("frame"),
+    doc,
+    gizmo: $("light-gizmo"),
+    onTool: (tool) => {
+      for (const name of ["orbit", "pan", "light"]) $(`tool-${name}`).setAttribute("aria-pressed", String(name === tool));
+    },
+  });
+  const targetSelect = $("target-select");
+  const live = new LiveSession({
+    doc,
+    stream,
+    preview,
+    editor,
+    controls,
+    timeline,
+    getTarget: () => targetSelect.value || "final",
+    onFirstFrame: () => browser.showThumbnails(),
+  });
+  const tabs = new ShaderTabs({
+    doc,
+    editor,
+    catalogue,
+    techniques,
+    openSelect: $("open-file"),
+    revertButton: $("btn-revert-file"),
+    onDerived: ({ uniforms, animated }) => {
+      timeline.setAnimated(animated);
+      applyUserUniforms(uniforms);
+    },
+  });
+  preview.onFit = () => camera.drawGizmo();
+  const actions = new PresetActions({ doc, browser, editor, beforeOpen: () => preview.setState("waiting") });
+
+  /** User uniforms get controls; a newly declared one gets its default written into the
+   * preset, so the first frame uses the annotated value rather than GL's 0. Values of uniforms
+   * no longer declared are left alone (the server skips undeclared names; deleting them would
+   * make a freshly opened preset dirty). */
+  function applyUserUniforms(list) {
+    const supported = Boolean(controls.form.deref(schema).properties?.uniforms);
+    const shown = supported ? list : [];
+    const changed = controls.setUniforms(shown);
+    const current = doc.get(["uniforms"]) || {};
+    const missing = shown.filter((u) => !(u.name in current));
+    if (missing.length) {
+      const next = { ...current };
+      for (const u of missing) next[u.name] = controls.form.defaultsFor(uniformSchema(u));
+      doc.set(["uniforms"], next, { origin: "uniforms", structural: true });
+    } else if (changed) {
+      controls.rebuild();
+    }
+  }
+
+  function updateTargets() {
+    const p = doc.preset;
+    const entries = p ? [p.material, ...(p.edges || []), ...(p.post || [])].filter(Boolean) : [];
+    const names = [...BASE_TARGETS];
+    for (const e of entries) for (const t of techniques.get(e.technique)?.targets ?? []) if (!names.includes(t)) names.push(t);
+    const keep = names.includes(targetSelect.value) ? targetSelect.value : "final";
+    targetSelect.replaceChildren(...names.map((n) => h("option", { value: n, title: targetInfo[n] || "" }, n)));
+    targetSelect.value = keep;
+  }
+
+  function updateTitle() {
+    $("doc-name").textContent = doc.name || "—";
+    $("doc-dirty").hidden = !doc.dirty;
+    document.title = `${doc.dirty ? "● " : ""}${doc.name || "toonlab"} · toonlab`;
+    $("btn-save").disabled = !doc.preset;
+  }
+
+  // -- document events ------------------------------------------------------------------------
+  let rebuildQueued = false;
+  let refreshQueued = false;
+  doc.addEventListener("load", () => {
+    controls.rebuild();
+    updateTargets();
+    updateTitle();
+    tabs.extra.clear();
+    tabs.sync({ reset: true });
+    live.changed();
+  });
+  doc.addEventListener("change", (e) => {
+    const { path, structural, origin } = e.detail;
+    if (structural && !rebuildQueued) {
+      rebuildQueued = true;
+      queueMicrotask(() => {
+        rebuildQueued = false;
+        controls.rebuild();
+      });
+    } else if (origin !== "controls" && !refreshQueued) {
+      refreshQueued = true;
+      requestAnimationFrame(() => {
+        refreshQueued = false;
+        controls.refresh();
+      });
+    }
+    if (structural && ["material", "edges", "post"].includes(path[0])) {
+      updateTargets();
+      tabs.sync();
+    }
+    if (origin !== "camera") camera.drawGizmo();
+    live.changed();
+  });
+  doc.addEventListener("dirty", updateTitle);
+
+  // -- stream events --------------------------------------------------------------------------
+  stream.addEventListener("status", (e) => {
+    const el = $("conn");
+    el.dataset.state = e.detail.state;
+    el.textContent = e.detail.state === "closed" && e.detail.reason ? e.detail.reason : e.detail.state;
+  });
+  stream.addEventListener("changed", async (e) => {
+    const { kind, path } = e.detail;
+    if (kind === "shader") {
+      if (await tabs.reloadFromDisk(path)) toast(`Reloaded ${path} from disk`);
+    } else if (kind === "preset") {
+      await actions.refreshList().catch(() => {});
+      browser.refreshThumbnails();
+      if (path !== doc.name) return;
+      const onDisk = await getJSON(`/api/presets/${encodeURIComponent(path)}`).catch(() => null);
+      // Our own save comes back as a change too: nothing to do when the file is what we saved.
+      if (!onDisk || canonical(onDisk) === doc.savedText) return;
+      if (doc.dirty) {
+        toast(`${path} changed on disk; you have unsaved edits (saving will replace it)`, "error");
+      } else {
+        doc.load(onDisk);
+        toast(`Reloaded ${path}: it changed on disk`);
+      }
+    }
+  });
+
+  // -- toolbar --------------------------------------------------------------------------------
+  $("btn-save").addEventListener("click", () => actions.save());
+  $("btn-save-as").addEventListener("click", () => actions.saveAs());
+  $("btn-duplicate").addEventListener("click", () => actions.duplicate());
+  $("btn-delete").addEventListener("click", () => actions.remove());
+  $("btn-help").addEventListener("click", () => $("dlg-help").showModal());
+  targetSelect.addEventListener("change", () => live.changed());
+  for (const name of ["orbit", "pan", "light"]) $(`tool-${name}`).addEventListener("click", () => camera.setTool(name));
+  $("btn-reset-camera").addEventListener("click", () => camera.reset());
+  $("btn-export-png").addEventListener("click", () =>
+    downloadPng(preview.lastBlob, `${doc.name || "frame"}-${preview.lastMeta?.target || targetSelect.value}.png`),
+  );
+  $("btn-copy-curl").addEventListener("click", async () => {
+    const text = curlCommand({ preset: doc.preset, target: targetSelect.value, time: timeline.time });
+    toast((await copyText(text)) ? "curl command copied" : "Could not copy to the clipboard", "ok");
+  });
+  browser.addEventListener("pick", (e) => actions.open(e.detail.name));
+  window.addEventListener("hashchange", () => {
+    const name = hashName();
+    if (name && name !== doc.name) actions.open(name);
+  });
+
+  // -- meshes: pick a file or drop one on the preview -----------------------------------------
+  async function upload(file) {
+    const ext = file.name.split(".").pop().toLowerCase();
+    if (meshes.formats?.length && !meshes.formats.includes(ext)) {
+      toast(`${file.name}: use ${meshes.formats.join(", ")}`, "error");
+      return;
+    }
+    const note = toast(`Uploading ${file.name}…`);
+    try {
+      const info = await uploadMesh(file);
+      meshes = await getJSON("/api/meshes");
+      doc.set(["scene", "mesh", "source"], info.source, { structural: true, origin: "upload" });
+      toast(`${file.name}: ${info.triangles.toLocaleString()} triangles`, "ok");
+    } catch (err) {
+      toast(`Upload failed: ${err.message}`, "error");
+    } finally {
+      note.remove();
+    }
+  }
+  fileInput.addEventListener("change", () => {
+    if (fileInput.files[0]) upload(fileInput.files[0]);
+    fileInput.value = "";
+  });
+  fileInput.accept = (meshes.formats || []).map((f) => `.${f}`).join(",") || fileInput.accept;
+  installDrop($("preview"), $("drop-hint"), upload);
+
+  // -- keys -----------------------------------------------------------------------------------
+  window.addEventListener(
+    "keydown",
+    (e) => {
+      const mod = e.ctrlKey || e.metaKey;
+      if (mod && e.key.toLowerCase() === "s") {
+        e.preventDefault();
+        if (e.shiftKey) actions.saveAs();
+        else actions.save();
+      }
+    },
+    true,
+  );
+  $("preview").addEventListener("keydown", (e) => {
+    if (e.ctrlKey || e.metaKey || e.altKey) return;
+    const key = e.key.toLowerCase();
+    const tools = { o: "orbit", p: "pan", l: "light" };
+    if (tools[key]) camera.setTool(tools[key]);
+    else if (key === "r") camera.reset();
+    else if (key === " ") timeline.toggle();
+    else return;
+    e.preventDefault();
+  });
+  document.addEventListener("keydown", (e) => {
+    if (e.key === "?" && !e.target.closest("input, textarea, select, .cm-editor")) $("dlg-help").showModal();
+  });
+  window.addEventListener("beforeunload", (e) => {
+    if (!doc.dirty) return;
+    e.preventDefault();
+    e.returnValue = "";
+  });
+  installSplitter($("splitter"), $("layout"));
+
+  // For the browser tests and the benchmark: the live objects, read-only by convention.
+  window.toonlab = { doc, stream, preview, editor, controls, tabs, actions, camera, timeline, live };
+
+  // -- go -------------------------------------------------------------------------------------
+  browser.setPresets(presetList);
+  stream.connect();
+  const wanted = hashName();
+  const first = [wanted, DEFAULT_PRESET, presetList.presets[0]?.name].find((n) => n && browser.has(n));
+  if (wanted && first !== wanted) toast(`No preset named “${wanted}”`, "error");
+  if (first) await actions.open(first, { force: true });
+  else toast("No presets in the presets folder", "error");
+}
+
+function installDrop(zone, hint, onFile) {
+  let depth = 0;
+  const hasFiles = (e) => [...(e.dataTransfer?.types || [])].includes("Files");
+  zone.addEventListener("dragenter", (e) => {
+    if (!hasFiles(e)) return;
+    depth++;
+    zone.classList.add("drop-target");
+    hint.hidden = false;
+  });
+  zone.addEventListener("dragover", (e) => {
+    if (hasFiles(e)) e.preventDefault();
+  });
+  const leave = () => {
+    depth = 0;
+    zone.classList.remove("drop-target");
+    hint.hidden = true;
+  };
+  zone.addEventListener("dragleave", () => {
+    if (--depth <= 0) leave();
+  });
+  zone.addEventListener("drop", (e) => {
+    if (!hasFiles(e)) return;
+    e.preventDefault();
+    leave();
+    const file = e.dataTransfer.files[0];
+    if (file) onFile(file);
+  });
+}
+
+boot().catch((err) => {
+  console.error(err);
+  toast(`toonlab could not start: ${err.message}`, "error", 60_000);
+});

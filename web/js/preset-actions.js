@@ -1,0 +1,152 @@
+// Open, save, save as, duplicate and delete presets, with the questions a careful tool asks:
+// unsaved edits are never dropped without a yes, delete is confirmed, overwriting another
+// preset is confirmed. The URL's fragment names the open preset (#cel-two-tone-teapot).
+
+import { ApiError, deletePreset, getJSON, putPreset, tokenMissing } from "./api.js";
+import { askName, confirmDialog, toast } from "./dialogs.js";
+import { canonical } from "./dom.js";
+
+const NAME_RE = /^[A-Za-z0-9][A-Za-z0-9_-]{0,63}$/;
+
+export class PresetActions {
+  constructor({ doc, browser, editor, beforeOpen }) {
+    this.doc = doc;
+    this.browser = browser;
+    this.editor = editor;
+    this.beforeOpen = beforeOpen || (() => {});
+    this.busy = false;
+  }
+
+  async refreshList() {
+    this.browser.setPresets(await getJSON("/api/presets"));
+    this.browser.select(this.doc.name);
+  }
+
+  /** Open a preset by name; asks first when there are unsaved edits. Returns true if opened. */
+  async open(name, { force = false } = {}) {
+    if (name === this.doc.name && !force) return true;
+    if (!force && this.doc.dirty) {
+      const ok = await confirmDialog({
+        title: "Discard unsaved changes?",
+        text: `“${this.doc.name}” has unsaved changes. Open “${name}” and lose them?`,
+        ok: "Discard and open",
+      });
+      if (!ok) {
+        setHash(this.doc.name);
+        return false;
+      }
+    }
+    let preset;
+    try {
+      preset = await getJSON(`/api/presets/${encodeURIComponent(name)}`);
+    } catch (err) {
+      toast(`Could not open ${name}: ${err.message}`, "error");
+      setHash(this.doc.name);
+      return false;
+    }
+    this.beforeOpen();
+    this.doc.load(preset);
+    this.browser.select(name);
+    setHash(name);
+    return true;
+  }
+
+  async save() {
+    if (!this.doc.preset) return;
+    this.editor.flush();
+    await this._put(this.doc.name, { open: false });
+  }
+
+  async saveAs() {
+    if (!this.doc.preset) return;
+    this.editor.flush();
+    const name = await askName({
+      title: "Save as",
+      value: this.freeName(`${this.doc.name}-copy`),
+      validate: (n) => (NAME_RE.test(n) ? "" : "letters, digits, '_' or '-', not starting with '_' or '-'"),
+    });
+    if (!name) return;
+    if (name !== this.doc.name && this.browser.has(name)) {
+      const ok = await confirmDialog({ title: "Replace preset?", text: `A preset named “${name}” exists. Replace it?`, ok: "Replace" });
+      if (!ok) return;
+    }
+    await this._put(name, { open: true });
+  }
+
+  /** The current state, edits included, as a new preset with a free name; then open it. */
+  async duplicate() {
+    if (!this.doc.preset) return;
+    this.editor.flush();
+    await this._put(this.freeName(`${this.doc.name}-copy`), { open: true });
+  }
+
+  async remove() {
+    const name = this.doc.name;
+    if (!name) return;
+    const ok = await confirmDialog({
+      title: "Delete preset?",
+      text: `Delete “${name}”? This removes presets/${name}.json from disk.`,
+      ok: "Delete",
+    });
+    if (!ok) return;
+    try {
+      await deletePreset(name);
+    } catch (err) {
+      toast(`Delete failed: ${err.message}`, "error");
+      return;
+    }
+    toast(`Deleted ${name}`, "ok");
+    this.browser.setPresets(await getJSON("/api/presets"));
+    const next = this.browser.presets[0]?.name;
+    if (next) await this.open(next, { force: true });
+  }
+
+  freeName(base) {
+    const stem = base.slice(0, 58);
+    if (!this.browser.has(stem)) return stem;
+    for (let i = 2; ; i++) if (!this.browser.has(`${stem}-${i}`)) return `${stem}-${i}`;
+  }
+
+  async _put(name, { open }) {
+    if (this.busy) return;
+    if (tokenMissing) {
+      toast("This page has no write token (open it from the server, not a file)", "error");
+      return;
+    }
+    this.busy = true;
+    try {
+      const body = { ...this.doc.preset, name };
+      const { preset } = await putPreset(name, body);
+      if (open || canonical(preset) !== canonical(body)) {
+        // A new name, or the server normalised something (defaults filled in): reload from it.
+        this.beforeOpen();
+        this.doc.load(preset);
+      } else {
+        this.doc.markSaved(preset);
+      }
+      setHash(name);
+      toast(`Saved ${name}`, "ok");
+      this.browser.setPresets(await getJSON("/api/presets"));
+      this.browser.refreshThumbnails();
+      this.browser.select(name);
+    } catch (err) {
+      const text = err instanceof ApiError ? err.message : String(err);
+      toast(`Save failed:\n${text}`, "error");
+    } finally {
+      this.busy = false;
+    }
+  }
+}
+
+export function setHash(name) {
+  const hash = `#${encodeURIComponent(name)}`;
+  if (location.hash !== hash) history.replaceState(null, "", hash);
+}
+
+export function hashName() {
+  try {
+    return decodeURIComponent(location.hash.slice(1));
+  } catch {
+    return "";
+  }
+}
