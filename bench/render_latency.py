@@ -95,7 +95,7 @@ def children(pid: int) -> list[int]:
     return out
 
 
-def through_server(runs: int) -> tuple[list[float], dict[str, int]]:
+def through_server(runs: int, parts: dict[str, list[float]]) -> tuple[list[float], dict[str, int]]:
     port = free_port()
     env = {**os.environ, "TOONLAB_PORT": str(port)}
     proc = subprocess.Popen(
@@ -122,6 +122,8 @@ def through_server(runs: int) -> tuple[list[float], dict[str, int]]:
                 reply = client.post("/api/render", json=REFERENCE)
                 reply.raise_for_status()
                 times.append((time.perf_counter() - start) * 1000)
+                for key in ("x-render-ms", "x-encode-ms", "x-roundtrip-ms"):
+                    parts.setdefault(key, []).append(float(reply.headers[key]))
             memory = {"server": peak_kib(proc.pid)}
             for i, child in enumerate(children(proc.pid)):
                 memory[f"child{i} (worker or spare)"] = peak_kib(child)
@@ -136,7 +138,8 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=40)
     args = parser.parse_args()
     floor_ms, triangles, png = floor(args.runs)
-    server_ms, memory = through_server(args.runs)
+    parts: dict[str, list[float]] = {}
+    server_ms, memory = through_server(args.runs, parts)
     f_med, s_med = statistics.median(floor_ms), statistics.median(server_ms)
     p95 = lambda xs: sorted(xs)[int(0.95 * (len(xs) - 1))]  # noqa: E731
     print(
@@ -148,6 +151,13 @@ def main() -> None:
         f"POST /api/render via server:            median {s_med:.1f} ms, p95 {p95(server_ms):.1f}"
     )
     print(f"ratio server/floor: {s_med / f_med:.2f}x  (target <= 1.3x)")
+    med = {k: statistics.median(v) for k, v in parts.items()}
+    print(
+        f"  of which: worker render {med['x-render-ms']:.1f} + encode {med['x-encode-ms']:.1f} ms; "
+        f"worker round trip (pipe, thread hop) "
+        f"{med['x-roundtrip-ms'] - med['x-render-ms'] - med['x-encode-ms']:.1f} ms; "
+        f"HTTP, routing, validation {s_med - med['x-roundtrip-ms']:.1f} ms"
+    )
     print("peak memory (VmHWM): " + ", ".join(f"{k} {v / 1024:.0f} MiB" for k, v in memory.items()))
     print("PNG encoder (Pillow zlib) on the reference frame:")
     for level, ms, size in encoder_table(png):

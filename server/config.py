@@ -37,6 +37,9 @@ class Settings(BaseSettings):
     egl_device: int | None = Field(
         None, description="EGL device index (TOONLAB_EGL_DEVICE); unset picks the default display"
     )
+    llvmpipe_threads: int | None = Field(
+        None, ge=1, le=16, description="llvmpipe rasteriser threads; unset: 4 per core, max 16"
+    )
     job_deadline_s: float = Field(5.0, gt=0, le=600, description="Per-render deadline")
     worker_start_timeout_s: float = Field(60.0, gt=0)
     max_size: int = Field(2048, ge=16, le=8192, description="Largest output width or height")

@@ -7,6 +7,7 @@ import hashlib
 import json
 from collections import OrderedDict
 from pathlib import Path
+from time import perf_counter
 from typing import Any
 
 from ..preset import Preset
@@ -51,7 +52,10 @@ class RenderService:
             if hit is not None:
                 self._png_cache.move_to_end(key)
                 return hit
+        start = perf_counter()
         reply = await self.call({"op": "render", "preset": body, "target": target, "time": time})
+        # Worker job including the pipe and the thread hop: what serving adds to a render.
+        reply["roundtrip_ms"] = (perf_counter() - start) * 1000.0
         if cache:
             self._png_cache[key] = reply
             while len(self._png_cache) > 64:

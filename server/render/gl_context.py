@@ -6,17 +6,33 @@ hangs, moderngl#414, and a runaway shader must be killable with its process).
 
 from __future__ import annotations
 
+import os
+
 import moderngl
 
 REQUIRED_GL = 330
 
 
-def create_context(device_index: int | None = None) -> moderngl.Context:
+def llvmpipe_threads(requested: int | None = None) -> int:
+    """How many rasteriser threads llvmpipe should use: the request, else 4 per core (at most
+    16, llvmpipe's limit). Measured on a 2-core machine (bench/README.md): 8 threads render the
+    reference scene in ~10 ms against ~15 ms with llvmpipe's default of one per core, and lose
+    less after idle gaps, as a server's renders always have. GPUs ignore the variable."""
+    if requested:
+        return max(1, min(16, requested))
+    return max(1, min(16, 4 * (os.cpu_count() or 1)))
+
+
+def create_context(device_index: int | None = None, threads: int | None = None) -> moderngl.Context:
     """A core-profile context of at least GL 3.3 on the EGL device ``device_index``.
 
     With no index, EGL's default display is used: the GPU where one is set up, otherwise
-    Mesa's llvmpipe. ``TOONLAB_EGL_DEVICE`` picks another device (see config.Settings).
+    Mesa's llvmpipe. ``TOONLAB_EGL_DEVICE`` picks another device and
+    ``TOONLAB_LLVMPIPE_THREADS`` the rasteriser threads (see config.Settings); an
+    ``LP_NUM_THREADS`` already in the environment wins.
     """
+    # Read by llvmpipe when EGL starts it, so it must be set before the first context.
+    os.environ.setdefault("LP_NUM_THREADS", str(llvmpipe_threads(threads)))
     kwargs: dict[str, object] = {"backend": "egl", "require": REQUIRED_GL}
     if device_index is not None:
         kwargs["device_index"] = device_index

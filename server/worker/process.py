@@ -38,7 +38,7 @@ USER_ERRORS: tuple[tuple[type[Exception], str], ...] = (
 def worker_main(conn: Connection, config: WorkerConfig) -> None:
     """Entry point of the spawned process."""
     try:
-        ctx = create_context(config.egl_device)
+        ctx = create_context(config.egl_device, config.llvmpipe_threads)
     except Exception as exc:
         conn.send({"ok": False, "kind": "startup", "detail": str(exc)})
         return

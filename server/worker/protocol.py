@@ -17,6 +17,7 @@ class WorkerConfig:
     uploads_dir: str
     textures_dir: str
     egl_device: int | None
+    llvmpipe_threads: int | None
     max_triangles: int
     png_compress_level: int
 
@@ -28,6 +29,7 @@ class WorkerConfig:
             str(s.uploads_dir),
             str(s.textures_dir),
             s.egl_device,
+            s.llvmpipe_threads,
             s.max_triangles,
             s.png_compress_level,
         )

@@ -58,6 +58,7 @@ def png_response(reply: dict[str, Any]) -> Response:
         headers={
             "X-Render-Ms": f"{reply['render_ms']:.2f}",
             "X-Encode-Ms": f"{reply['encode_ms']:.2f}",
+            "X-Roundtrip-Ms": f"{reply.get('roundtrip_ms', 0.0):.2f}",
             "X-Built": json.dumps(reply["built"], separators=(",", ":")),
             "Cache-Control": "no-store",
         },
