@@ -45,16 +45,7 @@ CHROMIUM_ARGS = [
     "--disable-component-update",
     "--disable-sync",
 ]
-NAME = "bench-reference"
-
-
-def reference_preset() -> dict:
-    data = json.loads((REPO / "presets" / "cel-two-tone-teapot.json").read_text())
-    data["name"] = NAME
-    data["description"] = "browser_latency.py reference: two-tone cel, 512x512, teapot detail 32"
-    data["size"] = [512, 512]
-    data["scene"]["mesh"]["detail"] = 32
-    return data
+from bench.reference import NAME, reference_preset  # noqa: E402
 
 
 def percentile(values: list[float], q: float) -> float:

@@ -1,6 +1,7 @@
 """Foundation benchmark: the in-process floor against POST /api/render through the server.
 
-Reference scene: two-tone cel, 512x512, the Utah teapot at detail 32 (65,280 triangles).
+Reference scene (bench/reference.py): the default preset, two-tone cel at 512x512 with 4x MSAA,
+the Utah teapot at detail 32 (65,280 triangles); --samples 1 measures it without MSAA.
 Prints the floor (render + readback + PNG encode in one process, no server), the median
 latency of POST /api/render through a running `toonlab serve`, their ratio, the peak memory
 (VmHWM) of the server and its worker processes, and the PNG encoder's speed against size at
@@ -24,14 +25,10 @@ import httpx
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from bench.reference import reference_preset  # noqa: E402
 from server.preset import Preset  # noqa: E402
 
-REFERENCE = {
-    "name": "bench-reference",
-    "size": [512, 512],
-    "scene": {"mesh": {"source": "builtin:teapot", "detail": 32}},
-    "material": {"technique": "cel", "params": {"mode": "two_tone", "threshold": 0.5}},
-}
+REFERENCE: dict = reference_preset()
 
 
 def floor(runs: int) -> tuple[list[float], int, bytes]:
@@ -126,7 +123,9 @@ def through_server(runs: int, parts: dict[str, list[float]]) -> tuple[list[float
                     parts.setdefault(key, []).append(float(reply.headers[key]))
             memory = {"server": peak_kib(proc.pid)}
             for i, child in enumerate(children(proc.pid)):
-                memory[f"child{i} (worker or spare)"] = peak_kib(child)
+                cmdline = Path(f"/proc/{child}/cmdline").read_bytes()
+                role = "resource tracker" if b"resource_tracker" in cmdline else "render worker"
+                memory[f"{role} #{i}"] = peak_kib(child)
         return times, memory
     finally:
         proc.terminate()
@@ -135,16 +134,38 @@ def through_server(runs: int, parts: dict[str, list[float]]) -> tuple[list[float
 
 def main() -> None:
     parser = argparse.ArgumentParser()
-    parser.add_argument("--runs", type=int, default=40)
+    parser.add_argument("--runs", type=int, default=40, help="requests per round")
+    parser.add_argument(
+        "--rounds",
+        type=int,
+        default=3,
+        help="floor and server measured alternately, this many times",
+    )
+    parser.add_argument("--samples", type=int, choices=(1, 2, 4, 8), help="override MSAA")
     args = parser.parse_args()
-    floor_ms, triangles, png = floor(args.runs)
+    if args.samples:
+        REFERENCE["samples"] = args.samples
+    floor_ms: list[float] = []
+    server_ms: list[float] = []
     parts: dict[str, list[float]] = {}
-    server_ms, memory = through_server(args.runs, parts)
+    # This machine is noisy (2 shared cores): alternate the two so that both see the same
+    # background, and report each round's ratio beside the pooled one.
+    for round_no in range(1, args.rounds + 1):
+        f, triangles, png = floor(args.runs)
+        srv, memory = through_server(args.runs, parts)
+        floor_ms += f
+        server_ms += srv
+        print(
+            f"round {round_no}: floor {statistics.median(f):.1f} ms, server "
+            f"{statistics.median(srv):.1f} ms, ratio "
+            f"{statistics.median(srv) / statistics.median(f):.2f}x"
+        )
     f_med, s_med = statistics.median(floor_ms), statistics.median(server_ms)
     p95 = lambda xs: sorted(xs)[int(0.95 * (len(xs) - 1))]  # noqa: E731
     print(
-        f"reference scene: two-tone cel, 512x512, teapot {triangles} triangles, "
-        f"{args.runs} runs each"
+        f"reference scene: two-tone cel, 512x512, {REFERENCE['samples']}x MSAA, teapot "
+        f"{triangles} triangles, "
+        f"{args.runs} requests x {args.rounds} rounds each"
     )
     print(f"in-process floor (render+readback+PNG): median {f_med:.1f} ms, p95 {p95(floor_ms):.1f}")
     print(

@@ -251,7 +251,9 @@ def test_index_page_carries_the_token(client):
     scripts = re.findall(r'<script[^>]+src="([^"]+)"', r.text)
     assert scripts, "the page loads its code as modules"
     for src in scripts:
-        assert client.get(src).status_code == 200, src
+        module = client.get(src)
+        assert module.status_code == 200, src
+        assert module.headers["cache-control"] == "no-cache"  # revalidated, never run stale
 
 
 def test_mesh_upload_then_render(client):

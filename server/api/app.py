@@ -10,7 +10,7 @@ from typing import Any
 from fastapi import FastAPI, Request, WebSocket
 from fastapi.encoders import jsonable_encoder
 from fastapi.exceptions import RequestValidationError
-from fastapi.responses import HTMLResponse, JSONResponse
+from fastapi.responses import HTMLResponse, JSONResponse, Response
 from fastapi.staticfiles import StaticFiles
 
 from ..config import Settings, get_settings
@@ -25,6 +25,16 @@ from .stream import StreamHub, StreamSession
 from .watch import watch_folders
 
 TOKEN_PLACEHOLDER = "{{TOONLAB_TOKEN}}"
+
+
+class RevalidatedStaticFiles(StaticFiles):
+    """The page's files with ``Cache-Control: no-cache``: the browser revalidates (ETag) on each
+    load, so a pulled or edited module is never run stale beside fresh ones."""
+
+    def file_response(self, *args: Any, **kwargs: Any) -> Response:
+        response = super().file_response(*args, **kwargs)
+        response.headers["Cache-Control"] = "no-cache"
+        return response
 
 
 def create_app(settings: Settings | None = None, pool: WorkerPool | None = None) -> FastAPI:
@@ -98,7 +108,7 @@ def create_app(settings: Settings | None = None, pool: WorkerPool | None = None)
         )
 
     if settings.web_dir.is_dir():
-        app.mount("/", StaticFiles(directory=settings.web_dir), name="web")
+        app.mount("/", RevalidatedStaticFiles(directory=settings.web_dir), name="web")
 
     app.add_middleware(HostAllowList, allowed=settings.allowed_hosts)
     return app
