@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import json
-import os
 import re
-import tempfile
 from pathlib import Path
 
+from .atomic import fsync_dir, write_atomic
 from .preset import NAME_RE, Preset
 
 
@@ -58,27 +57,15 @@ class PresetStore:
         return good, bad
 
     def save(self, preset: Preset) -> bool:
-        """Write atomically (temp file in the same folder, fsync, rename); True if created."""
+        """Write atomically (see server/atomic.py); True if the preset is new."""
         path = self.path(preset.name)
-        self.folder.mkdir(parents=True, exist_ok=True)
         created = not path.exists()
-        text = dumps(preset.model_dump(mode="json"))
-        fd, tmp = tempfile.mkstemp(prefix=f".{preset.name}.", suffix=".tmp", dir=self.folder)
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as f:
-                f.write(text)
-                f.flush()
-                os.fsync(f.fileno())
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
-        _fsync_dir(self.folder)
+        write_atomic(path, dumps(preset.model_dump(mode="json")).encode("utf-8"))
         return created
 
     def delete(self, name: str) -> None:
         self.path(name).unlink()  # FileNotFoundError when absent
-        _fsync_dir(self.folder)
+        fsync_dir(self.folder)
 
 
 SCALAR_LIST_RE = re.compile(r"\[\s+([^\[\]{}]*?)\s+\]")
@@ -88,17 +75,3 @@ def dumps(data: object) -> str:
     """Indented JSON with short lists of numbers or strings kept on one line."""
     text = json.dumps(data, indent=2, ensure_ascii=False)
     return SCALAR_LIST_RE.sub(lambda m: "[" + re.sub(r",\s+", ", ", m.group(1)) + "]", text) + "\n"
-
-
-def _fsync_dir(folder: Path) -> None:
-    """Make the rename itself durable (POSIX); harmless where directories cannot be opened."""
-    try:
-        fd = os.open(folder, os.O_RDONLY)
-    except OSError:
-        return
-    try:
-        os.fsync(fd)
-    except OSError:
-        pass
-    finally:
-        os.close(fd)

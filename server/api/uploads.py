@@ -4,12 +4,12 @@ file name, and content-addressed atomic storage in the uploads folder."""
 from __future__ import annotations
 
 import hashlib
-import os
 import re
-import tempfile
 from pathlib import Path
 
 from fastapi import HTTPException, Request
+
+from ..atomic import write_atomic
 
 FILENAME_RE = re.compile(r"^[A-Za-z0-9_\-. ]{1,128}$")
 
@@ -58,18 +58,8 @@ def content_name(data: bytes, suffix: str) -> str:
 
 
 def store(folder: Path, name: str, data: bytes) -> Path:
-    """Write atomically (temp file, fsync, rename) unless the same content is already there."""
-    folder.mkdir(parents=True, exist_ok=True)
+    """Store atomically unless the same content (same name) is already there."""
     path = folder / name
     if not path.exists():
-        fd, tmp = tempfile.mkstemp(dir=folder, prefix=".", suffix=".tmp")
-        try:
-            with os.fdopen(fd, "wb") as f:
-                f.write(data)
-                f.flush()
-                os.fsync(f.fileno())
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        write_atomic(path, data)
     return path
