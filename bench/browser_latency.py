@@ -23,15 +23,11 @@ import argparse
 import json
 import os
 import shutil
-import socket
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
-
-import httpx
 
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
@@ -46,6 +42,7 @@ CHROMIUM_ARGS = [
     "--disable-sync",
 ]
 from bench.reference import NAME, reference_preset  # noqa: E402
+from server.devserver import dev_server  # noqa: E402
 
 
 def percentile(values: list[float], q: float) -> float:
@@ -94,41 +91,16 @@ def measure_floor(frames: int) -> dict:
     }
 
 
-def start_server(tmp: Path) -> tuple[subprocess.Popen, str]:
+def server_env(tmp: Path) -> dict[str, str]:
+    """Settings for a server whose only preset is the reference scene."""
     presets = tmp / "presets"
     presets.mkdir()
     (presets / f"{NAME}.json").write_text(json.dumps(reference_preset(), indent=2))
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    env = {k: v for k, v in os.environ.items() if not k.startswith("TOONLAB_")}
-    env.update(
-        PYTHONPATH=str(REPO),
-        TOONLAB_PRESETS_DIR=str(presets),
-        TOONLAB_UPLOADS_DIR=str(tmp / "uploads"),
-        TOONLAB_MESHES_DIR=str(tmp / "meshes"),
-    )
-    log = (tmp / "server.log").open("wb")
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "server.cli", "serve", "--port", str(port)],
-        cwd=REPO,
-        env=env,
-        stdout=log,
-        stderr=subprocess.STDOUT,
-    )
-    url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 90
-    while time.monotonic() < deadline:
-        if proc.poll() is not None:
-            raise SystemExit(f"server exited: {(tmp / 'server.log').read_text()[-2000:]}")
-        try:
-            if httpx.get(f"{url}/healthz", timeout=2).status_code == 200:
-                return proc, url
-        except httpx.HTTPError:
-            pass
-        time.sleep(0.25)
-    proc.kill()
-    raise SystemExit("server did not start")
+    return {
+        "TOONLAB_PRESETS_DIR": str(presets),
+        "TOONLAB_UPLOADS_DIR": str(tmp / "uploads"),
+        "TOONLAB_MESHES_DIR": str(tmp / "meshes"),
+    }
 
 
 SLIDER = """document.querySelector(
@@ -246,15 +218,10 @@ def main() -> int:
 
     floor = measure_floor(args.floor_frames)
     tmp = Path(tempfile.mkdtemp(prefix="toonlab-bench-"))
-    proc, url = start_server(tmp)
     try:
-        live = measure_browser(url, args.changes, args.drag_seconds)
+        with dev_server(server_env(tmp), tmp / "server.log") as dev:
+            live = measure_browser(dev.url, args.changes, args.drag_seconds)
     finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=15)
-        except subprocess.TimeoutExpired:
-            proc.kill()
         shutil.rmtree(tmp, ignore_errors=True)
 
     p95_ratio = live["latency_ms_p95"] / floor["frame_ms_median"]

@@ -12,11 +12,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import socket
 import statistics
-import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -26,6 +24,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from bench.reference import reference_preset  # noqa: E402
+from server.devserver import dev_server  # noqa: E402
 from server.preset import Preset  # noqa: E402
 
 REFERENCE: dict = reference_preset()
@@ -66,12 +65,6 @@ def encoder_table(png: bytes) -> list[tuple[int, float, int]]:
     return rows
 
 
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def peak_kib(pid: int) -> int:
     for line in Path(f"/proc/{pid}/status").read_text().splitlines():
         if line.startswith("VmHWM:"):
@@ -93,43 +86,27 @@ def children(pid: int) -> list[int]:
 
 
 def through_server(runs: int, parts: dict[str, list[float]]) -> tuple[list[float], dict[str, int]]:
-    port = free_port()
-    env = {**os.environ, "TOONLAB_PORT": str(port)}
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "server.cli", "serve"],
-        cwd=ROOT,
-        env=env,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
-    base = f"http://127.0.0.1:{port}"
-    try:
-        with httpx.Client(base_url=base, timeout=30) as client:
-            for _ in range(200):
-                try:
-                    if client.get("/healthz").status_code == 200:
-                        break
-                except httpx.TransportError:
-                    time.sleep(0.1)
-            for _ in range(3):
-                client.post("/api/render", json=REFERENCE).raise_for_status()
-            times = []
-            for _ in range(runs):
-                start = time.perf_counter()
-                reply = client.post("/api/render", json=REFERENCE)
-                reply.raise_for_status()
-                times.append((time.perf_counter() - start) * 1000)
-                for key in ("x-render-ms", "x-encode-ms", "x-roundtrip-ms"):
-                    parts.setdefault(key, []).append(float(reply.headers[key]))
-            memory = {"server": peak_kib(proc.pid)}
-            for i, child in enumerate(children(proc.pid)):
-                cmdline = Path(f"/proc/{child}/cmdline").read_bytes()
-                role = "resource tracker" if b"resource_tracker" in cmdline else "render worker"
-                memory[f"{role} #{i}"] = peak_kib(child)
+    with (
+        tempfile.TemporaryDirectory() as tmp,
+        dev_server({}, Path(tmp) / "server.log") as dev,
+        httpx.Client(base_url=dev.url, timeout=30) as client,
+    ):
+        for _ in range(3):
+            client.post("/api/render", json=REFERENCE).raise_for_status()
+        times = []
+        for _ in range(runs):
+            start = time.perf_counter()
+            reply = client.post("/api/render", json=REFERENCE)
+            reply.raise_for_status()
+            times.append((time.perf_counter() - start) * 1000)
+            for key in ("x-render-ms", "x-encode-ms", "x-roundtrip-ms"):
+                parts.setdefault(key, []).append(float(reply.headers[key]))
+        memory = {"server": peak_kib(dev.process.pid)}
+        for i, child in enumerate(children(dev.process.pid)):
+            cmdline = Path(f"/proc/{child}/cmdline").read_bytes()
+            role = "resource tracker" if b"resource_tracker" in cmdline else "render worker"
+            memory[f"{role} #{i}"] = peak_kib(child)
         return times, memory
-    finally:
-        proc.terminate()
-        proc.wait(timeout=20)
 
 
 def main() -> None:

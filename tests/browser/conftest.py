@@ -7,16 +7,14 @@ from __future__ import annotations
 import os
 import re
 import shutil
-import socket
 import subprocess
-import sys
-import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import httpx
 import pytest
+
+from server.devserver import dev_server
 
 REPO = Path(__file__).resolve().parents[2]
 CHROMIUM = os.environ.get("TOONLAB_CHROMIUM", "/usr/bin/chromium")
@@ -61,12 +59,6 @@ class Server:
         return int(self.url.rsplit(":", 1)[1].rstrip("/"))
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 @pytest.fixture(scope="session")
 def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
     if not Path(CHROMIUM).exists():
@@ -76,45 +68,17 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
     shaders = tmp / "shaders"
     shutil.copytree(REPO / "presets", presets)
     shutil.copytree(REPO / "shaders", shaders)
-    env = {k: v for k, v in os.environ.items() if not k.startswith("TOONLAB_")}
-    env.update(
-        PYTHONPATH=str(REPO),
-        TOONLAB_PRESETS_DIR=str(presets),
-        TOONLAB_SHADERS_DIR=str(shaders),
-        TOONLAB_UPLOADS_DIR=str(tmp / "uploads"),
-        TOONLAB_MESHES_DIR=str(tmp / "meshes"),
-    )
-    port = _free_port()
-    log = tmp / "server.log"
-    with log.open("wb") as out:
-        process = subprocess.Popen(
-            [sys.executable, "-m", "server.cli", "serve", "--port", str(port)],
-            cwd=REPO,
-            env=env,
-            stdout=out,
-            stderr=subprocess.STDOUT,
-        )
-    url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 90
-    while True:
-        if process.poll() is not None:
-            pytest.fail(f"the server exited ({process.returncode}):\n{log.read_text()[-3000:]}")
-        try:
-            if httpx.get(f"{url}/healthz", timeout=2).status_code == 200:
-                break
-        except httpx.HTTPError:
-            pass
-        if time.monotonic() > deadline:
-            process.kill()
-            pytest.fail(f"the server did not come up:\n{log.read_text()[-3000:]}")
-        time.sleep(0.25)
-    yield Server(url, presets, shaders, tmp / "uploads", log, process)
-    process.terminate()
+    env = {
+        "TOONLAB_PRESETS_DIR": str(presets),
+        "TOONLAB_SHADERS_DIR": str(shaders),
+        "TOONLAB_UPLOADS_DIR": str(tmp / "uploads"),
+        "TOONLAB_MESHES_DIR": str(tmp / "meshes"),
+    }
     try:
-        process.wait(timeout=15)
-    except subprocess.TimeoutExpired:
-        process.kill()
-        process.wait()
+        with dev_server(env, tmp / "server.log") as dev:
+            yield Server(dev.url, presets, shaders, tmp / "uploads", dev.log, dev.process)
+    except RuntimeError as exc:
+        pytest.fail(str(exc))
 
 
 @pytest.fixture(scope="session")

@@ -1,0 +1,77 @@
+"""Run ``toonlab serve`` in a subprocess on a free port and wait until it answers: the one way
+the browser tests and the benchmarks start a real server."""
+
+from __future__ import annotations
+
+import os
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+import httpx
+
+from .config import REPO_ROOT
+
+
+@dataclass(frozen=True)
+class DevServer:
+    url: str
+    port: int
+    process: subprocess.Popen
+    log: Path
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@contextmanager
+def dev_server(
+    env: Mapping[str, str], log: Path, start_timeout: float = 90.0
+) -> Iterator[DevServer]:
+    """The server with ``env`` (TOONLAB_* settings) on top of this environment less its own
+    TOONLAB_* variables; its output goes to ``log``. Raises RuntimeError, with the log's tail,
+    when it exits or does not answer /healthz in time; stops it on exit."""
+    port = free_port()
+    full = {k: v for k, v in os.environ.items() if not k.startswith("TOONLAB_")}
+    full.update(PYTHONPATH=str(REPO_ROOT), **env)
+    log.parent.mkdir(parents=True, exist_ok=True)
+    with log.open("wb") as out:
+        process = subprocess.Popen(
+            [sys.executable, "-m", "server.cli", "serve", "--port", str(port)],
+            cwd=REPO_ROOT,
+            env=full,
+            stdout=out,
+            stderr=subprocess.STDOUT,
+        )
+    url = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + start_timeout
+        while True:
+            if process.poll() is not None:
+                raise RuntimeError(
+                    f"the server exited ({process.returncode}):\n{log.read_text()[-3000:]}"
+                )
+            try:
+                if httpx.get(f"{url}/healthz", timeout=2).status_code == 200:
+                    break
+            except httpx.HTTPError:
+                pass
+            if time.monotonic() > deadline:
+                raise RuntimeError(f"the server did not come up:\n{log.read_text()[-3000:]}")
+            time.sleep(0.25)
+        yield DevServer(url, port, process, log)
+    finally:
+        process.terminate()
+        try:
+            process.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
