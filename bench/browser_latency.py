@@ -32,17 +32,8 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
-CHROMIUM = os.environ.get("TOONLAB_CHROMIUM", "/usr/bin/chromium")
-CHROMIUM_ARGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--no-first-run",
-    "--disable-component-update",
-    "--disable-sync",
-]
 from bench.reference import NAME, reference_preset  # noqa: E402
-from server.devserver import dev_server  # noqa: E402
+from server.devserver import CHROMIUM, CHROMIUM_ARGS, dev_server  # noqa: E402
 
 
 def percentile(values: list[float], q: float) -> float:

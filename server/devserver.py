@@ -1,5 +1,5 @@
 """Run ``toonlab serve`` in a subprocess on a free port and wait until it answers: the one way
-the browser tests and the benchmarks start a real server."""
+the browser tests and the benchmarks start a real server, and the Chromium they drive."""
 
 from __future__ import annotations
 
@@ -16,6 +16,18 @@ from pathlib import Path
 import httpx
 
 from .config import REPO_ROOT
+
+# Debian's Chromium (Playwright cannot download its own here), headless. Without the
+# background-networking flags it keeps trying hosts this machine cannot reach.
+CHROMIUM = os.environ.get("TOONLAB_CHROMIUM", "/usr/bin/chromium")
+CHROMIUM_ARGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--no-first-run",
+    "--disable-component-update",
+    "--disable-sync",
+]
 
 
 @dataclass(frozen=True)

@@ -14,18 +14,9 @@ from pathlib import Path
 
 import pytest
 
-from server.devserver import dev_server
+from server.devserver import CHROMIUM, CHROMIUM_ARGS, dev_server
 
 REPO = Path(__file__).resolve().parents[2]
-CHROMIUM = os.environ.get("TOONLAB_CHROMIUM", "/usr/bin/chromium")
-CHROMIUM_ARGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--no-first-run",
-    "--disable-component-update",
-    "--disable-sync",
-]
 ARTIFACTS = Path(os.environ.get("TOONLAB_BROWSER_ARTIFACTS", REPO / "var" / "browser-failures"))
 
 playwright_api = pytest.importorskip("playwright.sync_api", reason="pip install playwright")
