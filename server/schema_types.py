@@ -6,7 +6,7 @@ import math
 import re
 from typing import Annotated, Any
 
-from pydantic import AfterValidator, BeforeValidator, Field, WithJsonSchema
+from pydantic import AfterValidator, BeforeValidator, WithJsonSchema
 
 HEX_RE = re.compile(r"^#[0-9a-fA-F]{6}$")
 
@@ -52,5 +52,3 @@ def _nonzero(v: tuple[float, float, float]) -> tuple[float, float, float]:
 
 
 Direction = Annotated[Vec3, AfterValidator(_nonzero)]
-
-Unit = Annotated[float, Field(ge=0.0, le=1.0)]

@@ -112,8 +112,3 @@ def create_app(settings: Settings | None = None, pool: WorkerPool | None = None)
 
     app.add_middleware(HostAllowList, allowed=settings.allowed_hosts)
     return app
-
-
-def app_factory() -> Any:
-    """For ``uvicorn --factory server.api.app:app_factory``."""
-    return create_app()

@@ -14,7 +14,6 @@ from urllib.parse import urlsplit
 from starlette.types import ASGIApp, Receive, Scope, Send
 
 LOOPBACK_HOSTS = ("localhost", "127.0.0.1", "[::1]")
-TOKEN_HEADER = "x-toonlab-token"
 
 
 def split_host(host: str) -> str:

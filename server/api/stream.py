@@ -39,8 +39,6 @@ class StreamSession:
         self.wake = asyncio.Event()
         # A frame is two messages (metadata, then PNG); nothing may come between them.
         self.send_lock = asyncio.Lock()
-        self.frames_sent = 0
-        self.states_received = 0
         self.closed = False
 
     async def run(self) -> None:
@@ -84,7 +82,6 @@ class StreamSession:
                 await self._error(None, 400, f"message is not JSON: {exc}")
                 continue
             if kind == "state":
-                self.states_received += 1
                 self.pending = message
                 self.wake.set()
             elif kind == "ack":
@@ -175,7 +172,6 @@ class StreamSession:
         if self.closed:
             return
         self.in_flight = meta["seq"]
-        self.frames_sent += 1
         async with self.send_lock:
             await self.ws.send_text(json.dumps(meta, separators=(",", ":")))
             await self.ws.send_bytes(png)
