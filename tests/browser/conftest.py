@@ -16,6 +16,8 @@ import pytest
 
 from server.devserver import CHROMIUM, CHROMIUM_ARGS, dev_server
 
+from .pageutil import WAIT_MS
+
 REPO = Path(__file__).resolve().parents[2]
 ARTIFACTS = Path(os.environ.get("TOONLAB_BROWSER_ARTIFACTS", REPO / "var" / "browser-failures"))
 
@@ -92,7 +94,7 @@ def page(browser, server: Server, request: pytest.FixtureRequest):  # noqa: ANN2
         lambda m: m.type == "error" and pg.console_errors.append(m.text),  # type: ignore[attr-defined]
     )
     pg.on("pageerror", lambda e: pg.console_errors.append(f"pageerror: {e}"))  # type: ignore[attr-defined]
-    pg.set_default_timeout(20_000)
+    pg.set_default_timeout(WAIT_MS)
     yield pg
     report = getattr(request.node, "rep_call", None)
     if report is not None and report.failed:

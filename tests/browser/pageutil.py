@@ -11,6 +11,11 @@ import io
 import numpy as np
 from PIL import Image
 
+# How long any wait in the browser tests may take. Waits end as soon as their condition holds,
+# so this only matters on a loaded machine (seen: a 20 s wait missed once while a second test
+# suite shared the 2 cores).
+WAIT_MS = 45_000
+
 
 def open_app(page, server, preset: str | None = None) -> int:  # noqa: ANN001
     """Load the page (optionally at #preset) and wait for its first live frame; returns its seq."""
@@ -29,7 +34,7 @@ def frame_seq(page) -> int:  # noqa: ANN001
     return int(page.get_attribute("#preview", "data-seq"))
 
 
-def wait_new_frame(page, after: int, timeout: float = 20_000) -> int:  # noqa: ANN001
+def wait_new_frame(page, after: int, timeout: float = WAIT_MS) -> int:  # noqa: ANN001
     """Wait until a frame newer than `after` is painted and nothing newer is pending."""
     page.wait_for_function(
         "(after) => { const p = document.querySelector('#preview');"
@@ -40,7 +45,7 @@ def wait_new_frame(page, after: int, timeout: float = 20_000) -> int:  # noqa: A
     return frame_seq(page)
 
 
-def wait_settled(page, timeout: float = 20_000) -> int:  # noqa: ANN001
+def wait_settled(page, timeout: float = WAIT_MS) -> int:  # noqa: ANN001
     """Wait until the frame on screen answers the newest state sent (the page is caught up)."""
     page.wait_for_function(
         "() => { const t = window.toonlab; const p = document.querySelector('#preview');"

@@ -4,6 +4,7 @@ after the fix, user uniforms from annotations, animation from u_time, hot reload
 from __future__ import annotations
 
 from .pageutil import (
+    WAIT_MS,
     canvas_pixels,
     differs,
     doc_get,
@@ -145,7 +146,7 @@ def test_a_shader_changed_on_disk_reloads_in_its_tab(page, server) -> None:
         page.wait_for_function(
             "(p) => window.toonlab.editor.getText(p).includes('Hot reloaded.')",
             arg=FRAG,
-            timeout=20_000,
+            timeout=WAIT_MS,
         )
         assert not page.locator("#doc-dirty").is_visible()
     finally:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import json
 
-from .pageutil import doc_get, field, open_app, wait_new_frame, wait_settled
+from .pageutil import WAIT_MS, doc_get, field, open_app, wait_new_frame, wait_settled
 
 VICTIM = "cel-lake-ramp-teapot"  # only these tests change it
 
@@ -111,7 +111,7 @@ def test_a_preset_changed_on_disk_reloads_when_not_edited(page, server) -> None:
     try:
         path.write_text(json.dumps(data, indent=2))
         page.wait_for_function(
-            "() => window.toonlab.doc.preset.material.params.threshold === 0.35", timeout=20_000
+            "() => window.toonlab.doc.preset.material.params.threshold === 0.35", timeout=WAIT_MS
         )
         number = field(page, "material.params.threshold").locator('input[type="number"]')
         assert number.input_value() == "0.35"
