@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
-from typing import Any
+import asyncio
+from collections.abc import Callable, Coroutine
+from concurrent.futures import ThreadPoolExecutor
+from typing import Any, TypeVar
 
 from server.preset import Preset
+
+T = TypeVar("T")
 
 TOKEN = {"X-Toonlab-Token": "test-token"}
 
@@ -43,3 +48,10 @@ def ortho_sphere(
             "material": {"technique": technique, "params": params},
         }
     )
+
+
+def run_async(main: Callable[[], Coroutine[Any, Any, T]]) -> T:
+    """asyncio.run(main()) in a thread of its own: Playwright's sync API keeps an event loop
+    running on the main thread for the whole session once a browser test has run."""
+    with ThreadPoolExecutor(1) as pool:
+        return pool.submit(lambda: asyncio.run(main())).result()

@@ -13,6 +13,7 @@ from typing import Any
 from ..preset import Preset
 from ..worker.pool import WorkerPool
 from ..worker.protocol import WorkerError
+from .turns import INTERACTIVE, REQUEST, Turns
 
 
 class Busy(WorkerError):
@@ -23,25 +24,34 @@ class RenderService:
     def __init__(self, pool: WorkerPool, shaders_dir: Path, max_waiting: int = 16) -> None:
         self.pool = pool
         self.shaders_dir = shaders_dir
-        self._slots = asyncio.Semaphore(max_waiting)
-        self._waiting = 0
+        self.turns = Turns()
         self.max_waiting = max_waiting
         self._png_cache: OrderedDict[str, dict[str, Any]] = OrderedDict()
 
-    async def call(self, job: dict[str, Any], deadline: float | None = None) -> dict[str, Any]:
-        if self._waiting >= self.max_waiting:
-            raise Busy("busy", f"{self._waiting} renders are already waiting; try again shortly")
-        self._waiting += 1
-        try:
-            async with self._slots:
-                return await asyncio.to_thread(self.pool.call, job, deadline)
-        finally:
-            self._waiting -= 1
+    async def call(
+        self, job: dict[str, Any], deadline: float | None = None, interactive: bool = False
+    ) -> dict[str, Any]:
+        """Run a worker job in a thread, in turn. A live stream has at most one job queued by
+        design, so only requests are capped (a 503 rather than an ever longer queue)."""
+        if not interactive and self.turns.waiting >= self.max_waiting:
+            raise Busy(
+                "busy", f"{self.turns.waiting} renders are already waiting; try again shortly"
+            )
+        return await self.turns.run(
+            INTERACTIVE if interactive else REQUEST,
+            lambda: asyncio.to_thread(self.pool.call, job, deadline),
+        )
 
     async def render(
-        self, preset: Preset, target: str = "final", time: float = 0.0, cache: bool = False
+        self,
+        preset: Preset,
+        target: str = "final",
+        time: float = 0.0,
+        cache: bool = False,
+        interactive: bool = False,
     ) -> dict[str, Any]:
-        """Render to PNG in the worker; ``cache`` keeps recent results by content (thumbnails)."""
+        """Render to PNG in the worker; ``cache`` keeps recent results by content (thumbnails);
+        ``interactive`` (the live stream) goes ahead of queued requests."""
         body = preset.model_dump(mode="json")
         key = ""
         if cache:
@@ -53,7 +63,8 @@ class RenderService:
                 self._png_cache.move_to_end(key)
                 return hit
         start = perf_counter()
-        reply = await self.call({"op": "render", "preset": body, "target": target, "time": time})
+        job = {"op": "render", "preset": body, "target": target, "time": time}
+        reply = await self.call(job, interactive=interactive)
         # Worker job including the pipe and the thread hop: what serving adds to a render.
         reply["roundtrip_ms"] = (perf_counter() - start) * 1000.0
         if cache:
