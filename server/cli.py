@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import ipaddress
 import json
+import logging
 import sys
 from pathlib import Path
 
@@ -50,6 +51,7 @@ def cmd_serve(args: argparse.Namespace) -> int:
             "add yours with --allow-host.",
             file=sys.stderr,
         )
+    _log_to_stderr()
     app = create_app(settings)
     print(f"toonlab: http://{settings.host}:{settings.port}/  (write token: {app.state.token})")
     uvicorn.run(
@@ -60,6 +62,15 @@ def cmd_serve(args: argparse.Namespace) -> int:
         log_level="info",
     )
     return 0
+
+
+def _log_to_stderr() -> None:
+    """Our own messages (stream errors, file watching) beside uvicorn's, in its format."""
+    handler = logging.StreamHandler()
+    handler.setFormatter(logging.Formatter("%(levelname)s:     %(name)s: %(message)s"))
+    logger = logging.getLogger("toonlab")
+    logger.addHandler(handler)
+    logger.setLevel(logging.INFO)
 
 
 def _parse_size(text: str) -> tuple[int, int]:

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import asyncio
 import json
 import shutil
+import threading
 import time
 from collections.abc import Iterator
 
@@ -131,6 +133,33 @@ def test_errors_keep_the_stream_alive(stream_client):
         assert meta["seq"] == 4
 
 
+def test_an_unexpected_failure_is_reported_and_the_next_state_still_renders(
+    stream_client, monkeypatch
+):
+    service = stream_client.app.state.render
+    real = service.render
+    calls = []
+
+    async def flaky(*args, **kwargs):
+        calls.append(kwargs)
+        if len(calls) == 1:
+            raise RuntimeError("boom")
+        return await real(*args, **kwargs)
+
+    monkeypatch.setattr(service, "render", flaky)
+    with stream_client.websocket_connect(URL, headers=ORIGIN) as ws:
+        ws.receive_text()
+        ws.send_text(json.dumps(state(1)))
+        err = next_message(ws)
+        assert (err["type"], err["seq"], err["status"]) == ("error", 1, 500)
+        assert "boom" in err["detail"]
+        ws.send_text(json.dumps(state(2)))
+        meta, _ = receive_frame(ws)
+        assert meta["seq"] == 2
+    # The stream's renders go ahead of queued requests.
+    assert all(c.get("interactive") is True for c in calls)
+
+
 def test_shader_file_change_reaches_the_page_and_rerenders(stream_client):
     shaders = stream_client.app.state.settings.shaders_dir
     frag = shaders / "cel" / "cel.frag"
@@ -215,3 +244,52 @@ def test_next_frame_is_rendered_ahead_while_one_is_in_flight(stream_client):
         ws.send_text(json.dumps({"type": "ack", "seq": 1}))
         meta, _ = receive_frame(ws)
         assert meta["seq"] == 2 and session.held is None
+
+
+def test_a_held_frame_never_follows_a_newer_one(stream_client, monkeypatch):
+    """Frame 1 is on its way, 2 is rendered ahead and held, and the ack for 1 arrives while 3
+    renders: 3 goes straight out, and 2 must be dropped, not sent after 3 (seen in the browser:
+    an old image put back on screen after the drag that moved past it)."""
+    started = {seq: threading.Event() for seq in (1, 2, 3, 4)}
+    release_3 = threading.Event()
+
+    async def render(preset, target, time, interactive=False):
+        seq = round(preset.material.params.threshold * 10)
+        started[seq].set()
+        if seq == 3:
+            await asyncio.to_thread(release_3.wait, 10)
+        png = b"frame %d" % seq
+        return {
+            "render_ms": 1.0,
+            "encode_ms": 1.0,
+            "built": {},
+            "width": 1,
+            "height": 1,
+            "png": png,
+        }
+
+    monkeypatch.setattr(stream_client.app.state.render, "render", render)
+    with stream_client.websocket_connect(URL, headers=ORIGIN) as ws:
+        ws.receive_text()
+        ws.send_text(json.dumps(state(1, threshold=0.1)))
+        assert next_message(ws)["seq"] == 1
+        assert ws.receive_bytes() == b"frame 1"
+        ws.send_text(json.dumps(state(2, threshold=0.2)))
+        assert started[2].wait(5)
+        ws.send_text(json.dumps(state(3, threshold=0.3)))
+        assert started[3].wait(5)  # 2 is rendered and held; 3 is rendering
+        [session] = stream_client.app.state.hub.sessions
+        assert session.held is not None and session.held[0]["seq"] == 2
+        ws.send_text(json.dumps({"type": "ack", "seq": 1}))
+        for _ in range(200):
+            if session.in_flight is None:
+                break
+            time.sleep(0.01)
+        release_3.set()
+        assert next_message(ws)["seq"] == 3
+        assert ws.receive_bytes() == b"frame 3"
+        ws.send_text(json.dumps({"type": "ack", "seq": 3}))
+        ws.send_text(json.dumps(state(4, threshold=0.4)))
+        meta = next_message(ws)
+        assert meta["seq"] == 4, f"frame {meta['seq']} came after frame 3"
+        assert ws.receive_bytes() == b"frame 4"

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import asyncio
 import json
+import logging
 from typing import Any
 
 from fastapi import HTTPException, WebSocket, WebSocketDisconnect
@@ -22,6 +23,8 @@ from ..worker.protocol import WorkerError
 from .errors import http_error
 from .render_service import RenderService
 from .routes.render import check_renderable
+
+log = logging.getLogger("toonlab.stream")
 
 # A client that never acknowledges a frame is not waited for forever.
 ACK_TIMEOUT_S = 10.0
@@ -114,13 +117,17 @@ class StreamSession:
             # frame in flight, still latest wins (a newer state replaces a held frame).
             state, self.pending = self.pending, None
             result = await self._render(state)
-            if result is None:
-                self.held = None  # an error for a newer state: an older frame must not follow
-            elif self.in_flight is None:
-                await self._send_frame(*result)
-            else:
-                self.held = result
-                self.wake.set()  # re-check: the ack may have come during the render
+            if result is None or self.in_flight is None:
+                # Whatever was held is older than this answer (an error or a frame) and must not
+                # follow it: the ack may have come during this render, which then goes straight
+                # out, and a held frame sent after it would put an old image back on screen.
+                self.held = None
+            if result is not None:
+                if self.in_flight is None:
+                    await self._send_frame(*result)
+                else:
+                    self.held = result
+                    self.wake.set()  # re-check: the ack may have come during the render
 
     async def _render(self, state: dict[str, Any]) -> tuple[dict[str, Any], bytes] | None:
         """(frame metadata, PNG) for a state, or None after sending the error it caused."""
@@ -149,10 +156,14 @@ class StreamSession:
             return None
         self.last_state = state
         try:
-            reply = await self.service.render(preset, str(target), time)
+            reply = await self.service.render(preset, str(target), time, interactive=True)
         except WorkerError as exc:
             http = http_error(exc)
             await self._error(seq, http.status_code, http.detail)
+            return None
+        except Exception as exc:  # a bug here must not end the session's render loop silently
+            log.exception("stream: render of state %s failed", seq)
+            await self._error(seq, 500, f"internal error while rendering: {exc!r}")
             return None
         meta = {
             "type": "frame",
@@ -177,6 +188,8 @@ class StreamSession:
             await self.ws.send_bytes(png)
 
     async def _error(self, seq: Any, status: int, detail: Any) -> None:
+        # Logged so that a page stuck on an error can be explained from the server's log.
+        log.info("stream: state %s answered %s: %s", seq, status, str(detail)[:300])
         if not self.closed:
             await self.send_json({"type": "error", "seq": seq, "status": status, "detail": detail})
 

@@ -97,6 +97,10 @@ def page(browser, server: Server, request: pytest.FixtureRequest):  # noqa: ANN2
     pg.set_default_timeout(WAIT_MS)
     yield pg
     report = getattr(request.node, "rep_call", None)
+    if report is not None and report.passed and not pg.is_closed():
+        # The server sends frames in order; the page drops (and counts) any that are not.
+        stale = pg.evaluate("() => window.toonlab?.live.staleFrames ?? 0")
+        assert stale == 0, f"{stale} frame(s) arrived after a newer one"
     if report is not None and report.failed:
         ARTIFACTS.mkdir(parents=True, exist_ok=True)
         name = re.sub(r"[^A-Za-z0-9_.-]+", "_", request.node.nodeid)

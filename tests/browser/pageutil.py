@@ -10,6 +10,7 @@ import io
 
 import numpy as np
 from PIL import Image
+from playwright.sync_api import TimeoutError as PlaywrightTimeout
 
 # How long any wait in the browser tests may take. Waits end as soon as their condition holds,
 # so this only matters on a loaded machine (seen: a 20 s wait missed once while a second test
@@ -36,24 +37,46 @@ def frame_seq(page) -> int:  # noqa: ANN001
 
 def wait_new_frame(page, after: int, timeout: float = WAIT_MS) -> int:  # noqa: ANN001
     """Wait until a frame newer than `after` is painted and nothing newer is pending."""
-    page.wait_for_function(
+    _wait_preview(
+        page,
         "(after) => { const p = document.querySelector('#preview');"
         " return p.dataset.state === 'live' && Number(p.dataset.seq) > after; }",
-        arg=after,
-        timeout=timeout,
+        after,
+        timeout,
     )
     return frame_seq(page)
 
 
 def wait_settled(page, timeout: float = WAIT_MS) -> int:  # noqa: ANN001
     """Wait until the frame on screen answers the newest state sent (the page is caught up)."""
-    page.wait_for_function(
+    _wait_preview(
+        page,
         "() => { const t = window.toonlab; const p = document.querySelector('#preview');"
         " return p.dataset.state === 'live' && t.live.pendingSince === null"
         " && Number(p.dataset.seq) === t.stream.seq; }",
-        timeout=timeout,
+        None,
+        timeout,
     )
     return frame_seq(page)
+
+
+def _wait_preview(page, predicate: str, arg: object, timeout: float) -> None:  # noqa: ANN001
+    """wait_for_function, but a timeout says where the preview stood (which frame is up,
+    which state was sent last, the status line), so a failure in CI can be explained."""
+    try:
+        page.wait_for_function(predicate, arg=arg, timeout=timeout)
+    except PlaywrightTimeout:
+        where = page.evaluate(
+            "() => { const t = window.toonlab; const p = document.querySelector('#preview');"
+            " const s = document.querySelector('#preview-status');"
+            " return { state: p.dataset.state, painted: p.dataset.seq, sent: t.stream.seq,"
+            " pending: t.live.pendingSince, connection: t.stream.state,"
+            " status: s.hidden ? null : s.textContent,"
+            " recent: t.preview.stats.log.slice(-5) }; }"
+        )
+        raise AssertionError(
+            f"the preview did not get there in {timeout:.0f} ms: {where}"
+        ) from None
 
 
 def canvas_pixels(page) -> np.ndarray:  # noqa: ANN001

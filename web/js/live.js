@@ -4,6 +4,8 @@
 
 import { describeError } from "./api.js";
 
+const BUSY_RETRY_MS = [250, 500, 1000, 2000, 4000];
+
 export class LiveSession {
   constructor({ doc, stream, preview, editor, controls, timeline, getTarget, onFirstFrame }) {
     this.doc = doc;
@@ -18,6 +20,9 @@ export class LiveSession {
     this.errorSeq = -1;
     this.hasFrame = false;
     this.framesSeen = 0;
+    this.busyRetries = 0;
+    this.paintedSeq = -1;
+    this.staleFrames = 0; // frames that came after a newer one (a server bug if ever > 0)
 
     stream.addEventListener("frame", (e) => this._frame(e.detail));
     stream.addEventListener("error", (e) => this._error(e.detail));
@@ -40,6 +45,15 @@ export class LiveSession {
   }
 
   async _frame({ meta, blob, sentAt }) {
+    // Sequence numbers only grow (across reconnects too): a frame older than the one on screen
+    // answers a state the user has moved past, and painting it would step the image back.
+    if (meta.seq < this.paintedSeq) {
+      this.staleFrames += 1;
+      console.warn(`toonlab: frame ${meta.seq} arrived after frame ${this.paintedSeq}; not shown`);
+      this.stream.ack(meta.seq);
+      return;
+    }
+    this.paintedSeq = meta.seq;
     try {
       await this.preview.paint(blob, meta, sentAt);
     } catch (err) {
@@ -48,6 +62,7 @@ export class LiveSession {
       this.stream.ack(meta.seq); // always: an unacked frame stalls the stream
     }
     this.hasFrame = true;
+    this.busyRetries = 0;
     if (this.framesSeen++ === 0) this.onFirstFrame();
     if (meta.seq > this.errorSeq) this._clearErrors();
     // Animation: ask for the next time as soon as this frame is up.
@@ -62,10 +77,18 @@ export class LiveSession {
     this.preview.hideStatus();
   }
 
-  _error({ seq, status, detail }) {
+  _error({ seq, status, detail, latest }) {
     this.errorSeq = seq;
     this.preview.setState(this.hasFrame ? "stale" : "waiting");
     const stale = this.hasFrame ? "Showing the last good frame.\n" : "";
+    // 503: the renderer is busy or (re)starting, a passing state: ask again, a little later
+    // each time, rather than leave the preview stale until the next edit.
+    if (status === 503 && latest && this.busyRetries < BUSY_RETRY_MS.length) {
+      const delay = BUSY_RETRY_MS[this.busyRetries++];
+      this.preview.showStatus(`${stale}${describeError(status, detail)}\nTrying again in ${delay} ms…`, { kind: "info" });
+      setTimeout(() => this.changed(), delay);
+      return;
+    }
     if (detail && typeof detail === "object" && !Array.isArray(detail) && Array.isArray(detail.errors)
         && detail.errors.some((e) => e.file)) {
       const errors = detail.errors.filter((e) => e.file);
