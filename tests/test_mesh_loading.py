@@ -9,7 +9,7 @@ import pytest
 import trimesh
 
 from server.render.meshes.builtin import load_builtin
-from server.render.meshes.geometry import corner_normals, vertex_rows, weld
+from server.render.meshes.geometry import corner_normals, index_rows, vertex_rows, weld
 from server.render.meshes.loader import MeshError, parse_mesh_bytes, resolve_mesh
 from server.render.meshes.mesh import make_mesh
 
@@ -113,6 +113,25 @@ def test_material_ids_reach_the_vertex_rows():
     rows = vertex_rows(part, "flat")
     assert set(np.unique(rows[:, 6]).tolist()) == {0.0, 1.0}
     assert part.material_names == ("steel", "brass")
+
+
+def test_indexing_shares_identical_corners_and_draws_the_same_triangles():
+    teapot = load_builtin("teapot", 8)
+    for normals, at_most in (("smooth", 0.3), ("flat", 1.0)):
+        rows = vertex_rows(teapot, normals)
+        vertices, indices = index_rows(rows)
+        assert indices.dtype == np.uint32 and len(indices) == len(rows)
+        assert np.array_equal(vertices[indices], rows)  # the same corners, bit for bit
+        assert len(np.unique(vertices, axis=0)) == len(vertices)
+        assert len(vertices) <= at_most * len(rows), normals
+    # Flat normals: corners of faces meeting at an angle stay apart; smooth ones are shared
+    # (a welded closed mesh has about half as many vertices as triangles).
+    smooth, _ = index_rows(vertex_rows(teapot, "smooth"))
+    assert len(smooth) < 0.6 * teapot.triangle_count + 100
+    # Different material ids at one position are different vertices.
+    part = load_builtin("part", None)
+    vertices, indices = index_rows(vertex_rows(part, "smooth"))
+    assert np.array_equal(vertices[indices], vertex_rows(part, "smooth"))
 
 
 def test_io_object_accepted_by_trimesh_for_gltf_text():

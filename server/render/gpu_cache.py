@@ -15,7 +15,7 @@ from typing import Any
 
 import moderngl
 
-from .meshes.geometry import VERTEX_ATTRIBUTES, VERTEX_FORMAT, vertex_rows
+from .meshes.geometry import VERTEX_ATTRIBUTES, VERTEX_FORMAT, index_rows, vertex_rows
 from .meshes.mesh import MeshData
 from .plan import ProgramSpec, TextureSpec
 from .shader_errors import ShaderBuildError, parse_log
@@ -73,12 +73,16 @@ class CacheStats:
 
 @dataclass
 class MeshBuffer:
+    """A mesh on the GPU: distinct vertices and the uint32 indices that draw its triangles."""
+
     vbo: moderngl.Buffer
-    vertex_count: int
+    ibo: moderngl.Buffer
+    index_count: int
     key: str
 
     def release(self) -> None:
         self.vbo.release()
+        self.ibo.release()
 
 
 @dataclass
@@ -142,9 +146,15 @@ class GpuCache:
         cached = self.buffers.get(key)
         if cached is not None:
             return cached
-        rows = vertex_rows(mesh, normals, crease_angle)
+        vertices, indices = index_rows(vertex_rows(mesh, normals, crease_angle))
         self.stats.meshes_uploaded += 1
-        return self.buffers.put(key, MeshBuffer(self.ctx.buffer(rows.tobytes()), len(rows), key))
+        buffer = MeshBuffer(
+            self.ctx.buffer(vertices.tobytes()),
+            self.ctx.buffer(indices.tobytes()),
+            len(indices),
+            key,
+        )
+        return self.buffers.put(key, buffer)
 
     def vao(self, program: moderngl.Program, buffer: MeshBuffer) -> moderngl.VertexArray:
         key = (program.glo, buffer.key)
@@ -160,7 +170,8 @@ class GpuCache:
             else:
                 fmt.append(f"{int(part[:-1]) * 4}x")  # 'Nf' is N four-byte floats
         content = [(buffer.vbo, " ".join(fmt), *names)]
-        return self.vaos.put(key, self.ctx.vertex_array(program, content))
+        vao = self.ctx.vertex_array(program, content, index_buffer=buffer.ibo, index_element_size=4)
+        return self.vaos.put(key, vao)
 
     def texture(self, spec: TextureSpec) -> moderngl.Texture:
         key = spec.digest()

@@ -127,7 +127,8 @@ def corner_normals(mesh: MeshData, angle_deg: float) -> np.ndarray:
 def vertex_rows(mesh: MeshData, normals: str, crease_angle: float = 30.0) -> np.ndarray:
     """Interleaved float32 rows (position, normal, material id), three per triangle.
 
-    Drawn unindexed so that each face can carry its own material id and flat normal.
+    One row per triangle corner, so that each face can carry its own material id and flat
+    normal; ``index_rows`` then shares the corners that came out identical.
     """
     angle = {"smooth": 180.0, "flat": 0.0, "auto": crease_angle}[normals]
     corner_n = corner_normals(mesh, angle)
@@ -136,3 +137,20 @@ def vertex_rows(mesh: MeshData, normals: str, crease_angle: float = 30.0) -> np.
     rows[:, :, 3:6] = corner_n
     rows[:, :, 6] = mesh.face_material[:, None]
     return rows.reshape(-1, 7)
+
+
+def index_rows(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(distinct rows, uint32 indices into them, three per triangle): ``rows[i] == out[idx[i]]``.
+
+    Corners that share a position, normal and material id become one vertex, shaded once: on
+    llvmpipe vertex shading runs on one thread, and an unindexed 65k-triangle teapot spent
+    ~5 ms a frame shading each smooth vertex six times. Distinct rows keep the order of their
+    first use, so neighbouring triangles still fetch neighbouring vertices.
+    """
+    flat = np.ascontiguousarray(rows)
+    keys = flat.view(np.dtype((np.void, flat.dtype.itemsize * flat.shape[1]))).ravel()
+    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+    order = np.argsort(first, kind="stable")  # distinct ids by first use
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    return flat[first[order]], rank[inverse.ravel()].astype(np.uint32)
