@@ -11,7 +11,7 @@ from typing import Any
 import pytest
 
 from server.api.render_service import Busy, RenderService
-from server.api.turns import INTERACTIVE, REQUEST, Turns
+from server.api.turns import INTERACTIVE, INTERACTIVE_STREAK, REQUEST, Turns
 
 from .helpers import run_async
 
@@ -107,6 +107,40 @@ def test_a_caller_cancelled_while_its_job_runs_keeps_the_turn_until_the_job_ends
         assert not rec.overlapped
 
     run_async(main)
+
+
+def test_a_request_is_not_starved_by_a_stream_of_interactive_jobs() -> None:
+    async def main() -> list[str]:
+        turns, rec = Turns(), Recorder()
+        first = asyncio.create_task(turns.run(REQUEST, rec.job("busy", gate=True)))
+        await settle()
+        request = asyncio.create_task(turns.run(REQUEST, rec.job("request")))
+        live = [asyncio.create_task(turns.run(INTERACTIVE, rec.job(f"live{i}"))) for i in range(8)]
+        await settle()
+        rec.gates["busy"].set()
+        await asyncio.gather(first, request, *live)
+        return rec.started
+
+    started = run_async(main)
+    assert started.index("request") == 1 + INTERACTIVE_STREAK
+    assert started[1 : 1 + INTERACTIVE_STREAK] == [f"live{i}" for i in range(INTERACTIVE_STREAK)]
+
+
+def test_a_caller_cancelled_just_as_it_is_handed_the_turn_passes_it_on() -> None:
+    async def main() -> list[str]:
+        turns, rec = Turns(), Recorder()
+        await turns._acquire(REQUEST)  # this test holds the turn by hand
+        handed = asyncio.create_task(turns.run(REQUEST, rec.job("handed")))
+        after = asyncio.create_task(turns.run(REQUEST, rec.job("after")))
+        await settle()
+        turns._release()  # the turn goes to `handed`, which has not resumed yet...
+        handed.cancel()  # ...and is cancelled before it can
+        await asyncio.wait_for(after, 1)
+        with pytest.raises(asyncio.CancelledError):
+            await handed
+        return rec.started
+
+    assert run_async(main) == ["after"]
 
 
 class SlowPool:

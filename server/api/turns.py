@@ -3,34 +3,37 @@
 The pool serialises jobs behind a thread lock, which hands the worker to whichever waiting
 thread the OS wakes first. When a page opens, its twenty thumbnails would then stand between a
 slider drag and its frame. Here the web process queues jobs itself and hands the turn to the
-most urgent waiter (lowest priority number, then first come), so the stream never waits behind
-more than the one job already running.
+live stream's job first, so a drag never waits behind more than the one job already running.
+Requests are not starved when several pages stream at once: after INTERACTIVE_STREAK turns in
+a row to the stream, a waiting request gets the next one.
 """
 
 from __future__ import annotations
 
 import asyncio
-import heapq
-import itertools
+from collections import deque
 from collections.abc import Awaitable, Callable
 from typing import TypeVar
 
 T = TypeVar("T")
 
-# Priorities: smaller goes first.
 INTERACTIVE = 0  # the live stream
 REQUEST = 1  # REST renders, uploads, thumbnails
+INTERACTIVE_STREAK = 4
 
 
 class Turns:
     def __init__(self) -> None:
         self._running = False
-        self._waiting: list[tuple[int, int, asyncio.Future[None]]] = []
-        self._order = itertools.count()
+        self._queues: dict[int, deque[asyncio.Future[None]]] = {
+            INTERACTIVE: deque(),
+            REQUEST: deque(),
+        }
+        self._streak = 0  # interactive turns in a row while a request waited
 
     @property
     def waiting(self) -> int:
-        return sum(1 for *_, fut in self._waiting if not fut.done())
+        return sum(1 for q in self._queues.values() for fut in q if not fut.done())
 
     async def run(self, priority: int, start: Callable[[], Awaitable[T]]) -> T:
         """Wait for a turn, then await `start()`; the turn passes on when that work ends.
@@ -47,11 +50,11 @@ class Turns:
         return await asyncio.shield(work)
 
     async def _acquire(self, priority: int) -> None:
-        if not self._running and not self._waiting:
+        if not self._running and not self.waiting:
             self._running = True
             return
         fut: asyncio.Future[None] = asyncio.get_running_loop().create_future()
-        heapq.heappush(self._waiting, (priority, next(self._order), fut))
+        self._queues[priority].append(fut)
         try:
             await fut
         except asyncio.CancelledError:
@@ -60,9 +63,20 @@ class Turns:
             raise
 
     def _release(self) -> None:
-        while self._waiting:
-            *_, fut = heapq.heappop(self._waiting)
+        while True:
+            fut = self._next()
+            if fut is None:
+                self._running = False
+                return
             if not fut.done():  # a waiter that was cancelled is skipped
                 fut.set_result(None)
                 return
-        self._running = False
+
+    def _next(self) -> asyncio.Future[None] | None:
+        live, requests = self._queues[INTERACTIVE], self._queues[REQUEST]
+        if live and not (requests and self._streak >= INTERACTIVE_STREAK):
+            if requests:
+                self._streak += 1
+            return live.popleft()
+        self._streak = 0
+        return requests.popleft() if requests else None
