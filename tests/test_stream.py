@@ -128,9 +128,17 @@ def test_errors_keep_the_stream_alive(stream_client):
         assert next_message(ws)["status"] == 400
         ws.send_text(json.dumps(state(3, target="nope")))
         assert next_message(ws)["detail"][0]["loc"] == ["query", "target"]
-        ws.send_text(json.dumps(state(4)))
+        # What once ended the session's render loop (float(10**400) overflows) or its
+        # receive loop (JSON nested past the recursion limit): each is a clear answer now.
+        ws.send_text(json.dumps(state(5, time=10**400)))
+        err = next_message(ws)
+        assert (err["seq"], err["status"], err["detail"][0]["loc"]) == (5, 422, ["time"])
+        ws.send_text("[" * 100_000 + "]" * 100_000)
+        err = next_message(ws)
+        assert err["status"] == 400 and "not JSON" in err["detail"]
+        ws.send_text(json.dumps(state(6)))
         meta, _ = receive_frame(ws)
-        assert meta["seq"] == 4
+        assert meta["seq"] == 6
 
 
 def test_an_unexpected_failure_is_reported_and_the_next_state_still_renders(
@@ -293,3 +301,27 @@ def test_a_held_frame_never_follows_a_newer_one(stream_client, monkeypatch):
         meta = next_message(ws)
         assert meta["seq"] == 4, f"frame {meta['seq']} came after frame 3"
         assert ws.receive_bytes() == b"frame 4"
+
+
+def test_an_unacknowledged_frame_is_given_up_on_even_while_states_keep_coming(
+    stream_client, monkeypatch
+):
+    """A page that stops acking (a hung paint) but keeps sending states is not waited on
+    forever: the ack deadline counts from when the frame was sent, not from the last state."""
+    import server.api.stream as stream_module
+
+    monkeypatch.setattr(stream_module, "ACK_TIMEOUT_S", 0.5)
+    with stream_client.websocket_connect(URL, headers=ORIGIN) as ws:
+        ws.receive_text()
+        ws.send_text(json.dumps(state(1, threshold=0.2)))
+        receive_frame(ws)  # never acked
+        [session] = stream_client.app.state.hub.sessions
+        seq = 2
+        start = time.monotonic()
+        while time.monotonic() - start < 3.0 and session.in_flight == 1:
+            ws.send_text(json.dumps(state(seq, threshold=0.2 + 0.01 * seq)))  # every 0.1 s
+            seq += 1
+            time.sleep(0.1)
+        assert session.in_flight != 1, "still waiting for the ack of frame 1 after 3 s"
+        meta, _ = receive_frame(ws)
+        assert meta["seq"] > 1

@@ -38,6 +38,7 @@ class StreamSession:
         self.pending: dict[str, Any] | None = None
         self.last_state: dict[str, Any] | None = None
         self.in_flight: int | None = None
+        self.sent_at = 0.0  # loop time when the frame in flight was sent
         self.held: tuple[dict[str, Any], bytes] | None = None  # rendered ahead, awaiting an ack
         self.wake = asyncio.Event()
         # A frame is two messages (metadata, then PNG); nothing may come between them.
@@ -81,7 +82,7 @@ class StreamSession:
             try:
                 message = json.loads(text)
                 kind = message.get("type") if isinstance(message, dict) else None
-            except json.JSONDecodeError as exc:
+            except (json.JSONDecodeError, RecursionError) as exc:  # RecursionError: [[[[…]]]]
                 await self._error(None, 400, f"message is not JSON: {exc}")
                 continue
             if kind == "state":
@@ -98,25 +99,24 @@ class StreamSession:
 
     async def _render_loop(self) -> None:
         while not self.closed:
-            if self.in_flight is not None:
-                try:
-                    await asyncio.wait_for(self.wake.wait(), ACK_TIMEOUT_S)
-                except TimeoutError:
-                    self.in_flight = None  # give up waiting for that ack
-            else:
-                await self.wake.wait()
-            self.wake.clear()
+            await self._wait()
             if self.in_flight is None and self.held is not None:
                 frame, self.held = self.held, None
                 await self._send_frame(*frame)
-                continue
+                # No `continue`: a state that came meanwhile is rendered ahead now, not after
+                # the ack for the frame just sent.
             if self.pending is None:
                 continue
             # Render ahead: while the last frame is still on its way to the page, the next
             # state is already rendered and held, and sent the moment the ack comes. Still one
             # frame in flight, still latest wins (a newer state replaces a held frame).
             state, self.pending = self.pending, None
-            result = await self._render(state)
+            try:
+                result = await self._render(state)
+            except Exception as exc:  # a bug must not end this session's renders silently
+                log.exception("stream: state %s failed", state.get("seq"))
+                await self._error(state.get("seq"), 500, f"internal error: {exc!r}")
+                result = None
             if result is None or self.in_flight is None:
                 # Whatever was held is older than this answer (an error or a frame) and must not
                 # follow it: the ack may have come during this render, which then goes straight
@@ -129,6 +129,19 @@ class StreamSession:
                     self.held = result
                     self.wake.set()  # re-check: the ack may have come during the render
 
+    async def _wait(self) -> None:
+        """Until something happens (a state, an ack); while a frame is unacknowledged, at most
+        until ACK_TIMEOUT_S after it was sent, however many states come meanwhile."""
+        if self.in_flight is None:
+            await self.wake.wait()
+        else:
+            left = self.sent_at + ACK_TIMEOUT_S - asyncio.get_running_loop().time()
+            try:
+                await asyncio.wait_for(self.wake.wait(), max(left, 0.0))
+            except TimeoutError:
+                self.in_flight = None  # give up waiting for that ack
+        self.wake.clear()
+
     async def _render(self, state: dict[str, Any]) -> tuple[dict[str, Any], bytes] | None:
         """(frame metadata, PNG) for a state, or None after sending the error it caused."""
         seq = state.get("seq")
@@ -137,7 +150,7 @@ class StreamSession:
             time = float(state.get("time") or 0.0)
             if not 0.0 <= time <= 1e6:
                 raise ValueError
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):  # float(10**400) overflows
             await self._error(
                 seq,
                 422,
@@ -161,10 +174,6 @@ class StreamSession:
             http = http_error(exc)
             await self._error(seq, http.status_code, http.detail)
             return None
-        except Exception as exc:  # a bug here must not end the session's render loop silently
-            log.exception("stream: render of state %s failed", seq)
-            await self._error(seq, 500, f"internal error while rendering: {exc!r}")
-            return None
         meta = {
             "type": "frame",
             "seq": seq,
@@ -183,6 +192,7 @@ class StreamSession:
         if self.closed:
             return
         self.in_flight = meta["seq"]
+        self.sent_at = asyncio.get_running_loop().time()
         async with self.send_lock:
             await self.ws.send_text(json.dumps(meta, separators=(",", ":")))
             await self.ws.send_bytes(png)

@@ -21,7 +21,9 @@ export class LiveSession {
     this.hasFrame = false;
     this.framesSeen = 0;
     this.busyRetries = 0;
+    this.retryTimer = 0;
     this.paintedSeq = -1;
+    this.painting = Promise.resolve(); // paints run one after another, in arrival order
     this.staleFrames = 0; // frames that came after a newer one (a server bug if ever > 0)
 
     stream.addEventListener("frame", (e) => this._frame(e.detail));
@@ -30,8 +32,13 @@ export class LiveSession {
   }
 
   /** Something in the state changed: send it once this task is done (one send per event). */
-  changed(at = performance.now()) {
+  changed(at = performance.now(), { retry = false } = {}) {
     if (!this.doc.preset) return;
+    if (!retry) {
+      // A new change is a new try: a pending busy retry is superseded by it.
+      clearTimeout(this.retryTimer);
+      this.busyRetries = 0;
+    }
     if (this.pendingSince !== null) return;
     this.pendingSince = at;
     queueMicrotask(() => {
@@ -44,7 +51,15 @@ export class LiveSession {
     });
   }
 
-  async _frame({ meta, blob, sentAt }) {
+  _frame(detail) {
+    // Decoding takes a while; were two frames ever decoding at once, the older must not be
+    // drawn last.
+    this.painting = this.painting
+      .then(() => this._paint(detail))
+      .catch((err) => console.error("toonlab: handling a frame failed", err)); // the chain goes on
+  }
+
+  async _paint({ meta, blob, sentAt }) {
     // Sequence numbers only grow (across reconnects too): a frame older than the one on screen
     // answers a state the user has moved past, and painting it would step the image back.
     if (meta.seq < this.paintedSeq) {
@@ -86,7 +101,7 @@ export class LiveSession {
     if (status === 503 && latest && this.busyRetries < BUSY_RETRY_MS.length) {
       const delay = BUSY_RETRY_MS[this.busyRetries++];
       this.preview.showStatus(`${stale}${describeError(status, detail)}\nTrying again in ${delay} ms…`, { kind: "info" });
-      setTimeout(() => this.changed(), delay);
+      this.retryTimer = setTimeout(() => this.changed(performance.now(), { retry: true }), delay);
       return;
     }
     if (detail && typeof detail === "object" && !Array.isArray(detail) && Array.isArray(detail.errors)
