@@ -12,7 +12,8 @@ The reference scene: two-tone cel (cel-two-tone-teapot) at 512x512 on builtin:te
    next vsync), one change at a time from idle; median and p95.
 3. sustained fps: the slider moved on every animation frame (60 Hz, like a mouse drag) for a
    few seconds; frames painted per second. Latest wins, so the rate is the pipeline's, with
-   no backlog.
+   no backlog. Measured twice: full quality (no pointer held: the same scene as the floor), then
+   as a person's drag with the pointer held, when the page asks for drafts (no multisampling).
 
 Targets (issue 4): p95 latency <= 2x the floor's frame time; sustained fps >= 0.9 / floor.
 """
@@ -177,6 +178,11 @@ def measure_browser(url: str, changes: int, drag_seconds: float) -> dict:
             )
             page.wait_for_timeout(60)  # from idle, each change
         drag = page.evaluate(DRAG, drag_seconds)
+        # The same drag as a person's: the pointer held down, so the page asks for drafts
+        # (no multisampling) while it lasts (web/js/drafts.js).
+        page.evaluate("window.toonlab.live.draft.dragging = true")
+        drafted = page.evaluate(DRAG, drag_seconds)
+        page.evaluate("window.toonlab.live.draft.dragging = false")
         browser.close()
     canvas = [s["canvas"] for s in samples]
     vsync = [s["vsync"] for s in samples]
@@ -188,6 +194,10 @@ def measure_browser(url: str, changes: int, drag_seconds: float) -> dict:
         "server_render_ms_median": statistics.median(s["render_ms"] for s in samples),
         "server_encode_ms_median": statistics.median(s["encode_ms"] for s in samples),
         "drag_fps": drag["frames"] / drag["seconds"],
+        "draft_drag_fps": drafted["frames"] / drafted["seconds"],
+        "draft_drag_latency_ms_median": statistics.median(drafted["latencies"])
+        if drafted["latencies"]
+        else None,
         "drag_inputs_per_s": drag["inputs"] / drag["seconds"],
         "drag_latency_ms_median": statistics.median(drag["latencies"])
         if drag["latencies"]
@@ -245,6 +255,11 @@ def main() -> int:
         f"slider drag:         {live['drag_fps']:.1f} fps sustained "
         f"({fps_ratio:.2f} of floor; target >= 0.9), {live['drag_inputs_per_s']:.0f} inputs/s, "
         f"frame latency median {live['drag_latency_ms_median']:.1f} ms"
+    )
+    print(
+        f"drafts while dragging: {live['draft_drag_fps']:.1f} fps sustained "
+        f"({live['draft_drag_fps'] / floor['fps']:.2f} of the full-quality floor), frame latency "
+        f"median {live['draft_drag_latency_ms_median']:.1f} ms (a person's drag: pointer held)"
     )
     print(
         f"  the worker meanwhile: {live['drag_server_ms_median']:.1f} ms render + encode per frame "

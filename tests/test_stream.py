@@ -325,3 +325,27 @@ def test_an_unacknowledged_frame_is_given_up_on_even_while_states_keep_coming(
         assert session.in_flight != 1, "still waiting for the ack of frame 1 after 3 s"
         meta, _ = receive_frame(ws)
         assert meta["seq"] > 1
+
+
+def test_a_draft_state_renders_without_multisampling_and_says_so(stream_client):
+    msaa = ortho_sphere({"threshold": 0.4}, size=64).model_dump(mode="json")
+    msaa["samples"] = 4
+    single = {**msaa, "samples": 1}
+    with stream_client.websocket_connect(URL, headers=ORIGIN) as ws:
+        ws.receive_text()
+        ws.send_text(json.dumps({"type": "state", "seq": 1, "preset": msaa, "draft": True}))
+        meta, draft = receive_frame(ws)
+        assert meta["draft"] is True
+        ws.send_text(json.dumps({"type": "ack", "seq": 1}))
+        ws.send_text(json.dumps({"type": "state", "seq": 2, "preset": msaa}))
+        meta, full = receive_frame(ws)
+        assert meta["draft"] is False
+        ws.send_text(json.dumps({"type": "ack", "seq": 2}))
+        # Already single-sampled: nothing to save, so not a draft.
+        ws.send_text(json.dumps({"type": "state", "seq": 3, "preset": single, "draft": True}))
+        meta, _ = receive_frame(ws)
+        assert meta["draft"] is False
+    one = decode_png(stream_client.post("/api/render", json=single).content)
+    four = decode_png(stream_client.post("/api/render", json=msaa).content)
+    assert np.array_equal(draft, one) and np.array_equal(full, four)
+    assert not np.array_equal(one, four)  # the edges differ: multisampling did something

@@ -168,6 +168,11 @@ class StreamSession:
             await self._error(seq, exc.status_code, exc.detail)
             return None
         self.last_state = state
+        # A draft (asked for while the user drags): the same state without multisampling, two
+        # to three times faster on llvmpipe; the page asks for the full frame on release.
+        draft = state.get("draft") is True and preset.samples > 1
+        if draft:
+            preset = preset.model_copy(update={"samples": 1})
         try:
             reply = await self.service.render(preset, str(target), time, interactive=True)
         except WorkerError as exc:
@@ -184,6 +189,7 @@ class StreamSession:
             "height": reply["height"],
             "target": target,
             "time": time,
+            "draft": draft,
             "bytes": len(reply["png"]),
         }
         return meta, reply["png"]

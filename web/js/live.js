@@ -7,7 +7,7 @@ import { describeError } from "./api.js";
 const BUSY_RETRY_MS = [250, 500, 1000, 2000, 4000];
 
 export class LiveSession {
-  constructor({ doc, stream, preview, editor, controls, timeline, getTarget, onFirstFrame }) {
+  constructor({ doc, stream, preview, editor, controls, timeline, getTarget, onFirstFrame, draft }) {
     this.doc = doc;
     this.stream = stream;
     this.preview = preview;
@@ -16,6 +16,7 @@ export class LiveSession {
     this.timeline = timeline;
     this.getTarget = getTarget;
     this.onFirstFrame = onFirstFrame || (() => {});
+    this.draft = draft || { take: () => false }; // drafts.js: draft frames while dragging
     this.pendingSince = null; // earliest change not yet sent
     this.errorSeq = -1;
     this.hasFrame = false;
@@ -45,7 +46,12 @@ export class LiveSession {
       const since = this.pendingSince;
       this.pendingSince = null;
       this.stream.send(
-        { preset: this.doc.preset, target: this.getTarget(), time: this.timeline.tick() },
+        {
+          preset: this.doc.preset,
+          target: this.getTarget(),
+          time: this.timeline.tick(),
+          draft: this.draft.take(),
+        },
         since,
       );
     });

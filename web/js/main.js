@@ -8,6 +8,7 @@ import { ControlsPanel } from "./controls.js";
 import { toast } from "./dialogs.js";
 import { $, canonical, h } from "./dom.js";
 import { ShaderEditor } from "./editor.js";
+import { DraftWhileDragging } from "./drafts.js";
 import { copyText, curlCommand, downloadPng } from "./export.js";
 import { LiveSession } from "./live.js";
 import { PresetActions, hashName } from "./preset-actions.js";
@@ -96,6 +97,7 @@ async function boot() {
     timeline,
     getTarget: () => targetSelect.value || "final",
     onFirstFrame: () => browser.showThumbnails(),
+    draft: new DraftWhileDragging({ toggle: $("draft-toggle"), onRelease: () => live.changed() }),
   });
   const tabs = new ShaderTabs({
     doc,

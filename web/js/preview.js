@@ -65,8 +65,10 @@ export class Preview {
     }
     this.stats.log.push({ seq: meta.seq, at: now, latency, render_ms: meta.render_ms, encode_ms: meta.encode_ms });
     if (this.stats.log.length > 2000) this.stats.log.splice(0, 1000);
-    this.serverEl.textContent = `render ${fmtMs(meta.render_ms)} · png ${fmtMs(meta.encode_ms)}`;
+    const draft = meta.draft ? " · draft" : "";
+    this.serverEl.textContent = `render ${fmtMs(meta.render_ms)} · png ${fmtMs(meta.encode_ms)}${draft}`;
     this.el.dataset.seq = String(meta.seq);
+    this.el.dataset.draft = meta.draft ? "true" : "false";
     this.setState("live");
     this._showFps();
     this.el.dispatchEvent(new CustomEvent("painted", { detail: { seq: meta.seq, at: now, latency, meta } }));
