@@ -151,7 +151,7 @@ def _progress(done: int, total: int, label: str) -> None:
 
 def cmd_regress(args: argparse.Namespace) -> int:
     from .preset_store import PresetStore
-    from .regress import Regression, write_junit
+    from .regress import Regression, write_json, write_junit
 
     settings = get_settings()
     store = PresetStore(settings.presets_dir)
@@ -201,7 +201,32 @@ def cmd_regress(args: argparse.Namespace) -> int:
     if args.junit:
         write_junit(outcomes, Path(args.junit))
         print(f"JUnit report: {args.junit}")
+    if args.json:
+        write_json(outcomes, renderer, Path(args.json))
+        print(f"JSON report: {args.json}")
     return 1 if bad or broken else 0
+
+
+def cmd_gl(args: argparse.Namespace) -> int:
+    """The EGL devices and what each renders with (the setting TOONLAB_EGL_DEVICE picks one)."""
+    from .render.gl_context import create_context, describe
+
+    found = []
+    for index in range(args.max_devices):
+        try:
+            ctx = create_context(index)
+        except RuntimeError as exc:
+            if index == 0:
+                print(f"no EGL device: {exc}", file=sys.stderr)
+                return 1
+            break  # EGL numbers its devices from 0 up: the first failure is the end
+        info = describe(ctx)
+        ctx.release()
+        found.append({"device": index, **info})
+        print(f"device {index}: {info['renderer']} | {info['version']}")
+    if args.json:
+        Path(args.json).write_text(json.dumps(found, indent=2, default=str))
+    return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -244,7 +269,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="folder for actual and diff images of failures",
     )
     regress.add_argument("--preset", action="append", help="only this preset (repeatable)")
+    regress.add_argument("--json", metavar="FILE", help="write every preset's outcome as JSON")
     regress.set_defaults(func=cmd_regress)
+
+    gl = sub.add_parser("gl", help="list the EGL devices and their renderers")
+    gl.add_argument("--json", metavar="FILE", help="also write them, with their limits, as JSON")
+    gl.add_argument("--max-devices", type=int, default=16, help=argparse.SUPPRESS)
+    gl.set_defaults(func=cmd_gl)
     return parser
 
 

@@ -63,6 +63,7 @@ class Outcome:
     seconds: float
     fraction: float = 0.0
     golden_renderer: str | None = None
+    max_channel_diff: int | None = None  # the largest difference on any channel, 0..255
 
 
 RenderFn = Callable[[Preset], bytes]
@@ -115,6 +116,7 @@ class Regression:
                 elapsed,
                 result.fraction,
                 made_by,
+                result.max_channel_diff,
             )
         self._write_report(preset.name, png, result.diff_image)
         return Outcome(
@@ -125,6 +127,7 @@ class Regression:
             elapsed,
             result.fraction,
             made_by,
+            result.max_channel_diff,
         )
 
     def _write_report(self, name: str, png: bytes, diff: np.ndarray | None) -> None:
@@ -155,3 +158,25 @@ def write_junit(outcomes: list[Outcome], path: Path) -> None:
             ET.SubElement(case, "error", message=o.message)
     path.parent.mkdir(parents=True, exist_ok=True)
     ET.ElementTree(suite).write(path, encoding="utf-8", xml_declaration=True)
+
+
+def write_json(outcomes: list[Outcome], renderer: str, path: Path) -> None:
+    """Every preset's outcome, for the record (e.g. the GPU check: how far goldens carry)."""
+    record = {
+        "renderer": renderer,
+        "tolerance": {"channel": CHANNEL_THRESHOLD, "max_fraction": MAX_DIFF_FRACTION},
+        "presets": [
+            {
+                "name": o.name,
+                "status": o.status,
+                "fraction_differing": o.fraction,
+                "max_channel_diff": o.max_channel_diff,
+                "golden_renderer": o.golden_renderer,
+                "seconds": round(o.seconds, 3),
+                "message": o.message,
+            }
+            for o in outcomes
+        ],
+    }
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(record, indent=2))

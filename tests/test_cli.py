@@ -64,3 +64,32 @@ def test_serve_refuses_other_addresses_without_expose():
     done = toonlab("serve", "--host", "0.0.0.0", "--port", "8999", timeout=30)
     assert done.returncode == 2
     assert "--expose" in done.stderr and "0.0.0.0" in done.stderr
+
+
+def test_gl_lists_the_devices_and_regress_writes_a_record_per_preset(tmp_path):
+    gl = toonlab("gl", "--json", str(tmp_path / "gl.json"))
+    assert gl.returncode == 0, gl.stderr
+    devices = json.loads((tmp_path / "gl.json").read_text())
+    first = devices[0]
+    assert first["device"] == 0 and gl.stdout.startswith(f"device 0: {first['renderer']} |")
+    assert first["limits"]["max_texture_size"] >= 2048
+
+    record_file = tmp_path / "record.json"
+    done = toonlab(
+        "regress",
+        "--preset",
+        "cel-two-tone-teapot",
+        "--json",
+        str(record_file),
+        "--report",
+        str(tmp_path / "report"),
+    )
+    assert done.returncode == 0, done.stdout + done.stderr
+    record = json.loads(record_file.read_text())
+    assert record["renderer"].startswith(first["renderer"])
+    assert record["tolerance"] == {"channel": 8, "max_fraction": 0.005}
+    [entry] = record["presets"]
+    assert (entry["name"], entry["status"]) == ("cel-two-tone-teapot", "passed")
+    assert entry["fraction_differing"] <= 0.005
+    assert isinstance(entry["max_channel_diff"], int) and 0 <= entry["max_channel_diff"] <= 255
+    assert entry["golden_renderer"]
