@@ -349,3 +349,33 @@ def test_a_draft_state_renders_without_multisampling_and_says_so(stream_client):
     four = decode_png(stream_client.post("/api/render", json=msaa).content)
     assert np.array_equal(draft, one) and np.array_equal(full, four)
     assert not np.array_equal(one, four)  # the edges differ: multisampling did something
+
+
+def test_a_late_ack_does_not_release_a_second_sending_of_the_same_state(stream_client, monkeypatch):
+    """Frame for state 1 sent; its ack is late (given up on); a shader file change re-renders
+    state 1 and sends it again. The late ack of the first sending must not count for the
+    second: frames carry their own number, and the page acks that."""
+    import server.api.stream as stream_module
+
+    monkeypatch.setattr(stream_module, "ACK_TIMEOUT_S", 0.3)
+    with stream_client.websocket_connect(URL, headers=ORIGIN) as ws:
+        ws.receive_text()
+        ws.send_text(json.dumps(state(1)))
+        first, _ = receive_frame(ws)
+        [session] = stream_client.app.state.hub.sessions
+        for _ in range(200):  # the ack deadline passes
+            if session.in_flight is None:
+                break
+            time.sleep(0.01)
+        assert session.in_flight is None
+        monkeypatch.setattr(stream_module, "ACK_TIMEOUT_S", 30.0)  # from now on, wait for acks
+        stream_client.portal.call(session.rerender)
+        second, _ = receive_frame(ws)
+        assert second["seq"] == first["seq"] == 1 and second["frame"] > first["frame"]
+        ws.send_text(json.dumps({"type": "ack", "seq": 1, "frame": first["frame"]}))  # late
+        ws.send_text(json.dumps(state(2)))
+        time.sleep(0.3)
+        assert session.in_flight == 1 and session.in_flight_frame == second["frame"]
+        ws.send_text(json.dumps({"type": "ack", "seq": 1, "frame": second["frame"]}))
+        meta, _ = receive_frame(ws)
+        assert meta["seq"] == 2

@@ -37,7 +37,11 @@ class StreamSession:
         self.settings = settings
         self.pending: dict[str, Any] | None = None
         self.last_state: dict[str, Any] | None = None
-        self.in_flight: int | None = None
+        self.in_flight: int | None = None  # the seq of the frame on its way to the page
+        # Which sending of it: a re-render (a shader file changed) sends the same seq again,
+        # and a late ack for the first copy must not release the second.
+        self.in_flight_frame = 0
+        self.frames_sent = 0
         self.sent_at = 0.0  # loop time when the frame in flight was sent
         self.held: tuple[dict[str, Any], bytes] | None = None  # rendered ahead, awaiting an ack
         self.wake = asyncio.Event()
@@ -89,7 +93,12 @@ class StreamSession:
                 self.pending = message
                 self.wake.set()
             elif kind == "ack":
-                if message.get("seq") == self.in_flight:
+                frame = message.get("frame")
+                if self.in_flight is not None and (
+                    frame == self.in_flight_frame
+                    if frame is not None
+                    else message.get("seq") == self.in_flight
+                ):
                     self.in_flight = None
                     self.wake.set()
             else:
@@ -197,7 +206,9 @@ class StreamSession:
     async def _send_frame(self, meta: dict[str, Any], png: bytes) -> None:
         if self.closed:
             return
-        self.in_flight = meta["seq"]
+        self.frames_sent += 1
+        meta = {**meta, "frame": self.frames_sent}
+        self.in_flight, self.in_flight_frame = meta["seq"], self.frames_sent
         self.sent_at = asyncio.get_running_loop().time()
         async with self.send_lock:
             await self.ws.send_text(json.dumps(meta, separators=(",", ":")))

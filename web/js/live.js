@@ -71,7 +71,7 @@ export class LiveSession {
     if (meta.seq < this.paintedSeq) {
       this.staleFrames += 1;
       console.warn(`toonlab: frame ${meta.seq} arrived after frame ${this.paintedSeq}; not shown`);
-      this.stream.ack(meta.seq);
+      this.stream.ack(meta.seq, meta.frame);
       return;
     }
     this.paintedSeq = meta.seq;
@@ -80,7 +80,7 @@ export class LiveSession {
     } catch (err) {
       console.warn("toonlab: could not paint a frame", err);
     } finally {
-      this.stream.ack(meta.seq); // always: an unacked frame stalls the stream
+      this.stream.ack(meta.seq, meta.frame); // always: an unacked frame stalls the stream
     }
     this.hasFrame = true;
     this.busyRetries = 0;

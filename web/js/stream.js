@@ -54,8 +54,9 @@ export class FrameStream extends EventTarget {
     if (this.ws?.readyState === WebSocket.OPEN) this._sendState(state, changedAt);
   }
 
-  ack(seq) {
-    if (this.ws?.readyState === WebSocket.OPEN) this.ws.send(JSON.stringify({ type: "ack", seq }));
+  /** Acknowledge a frame (its seq, and `frame`, which sending of that seq it was). */
+  ack(seq, frame) {
+    if (this.ws?.readyState === WebSocket.OPEN) this.ws.send(JSON.stringify({ type: "ack", seq, frame }));
   }
 
   _sendState(state, changedAt) {
