@@ -136,6 +136,12 @@ def test_errors_keep_the_stream_alive(stream_client):
         ws.send_text("[" * 100_000 + "]" * 100_000)
         err = next_message(ws)
         assert err["status"] == 400 and "not JSON" in err["detail"]
+        for seq in (None, "7", True, 1.5):  # frames are ordered and acked by it
+            bad_seq = state(0)
+            bad_seq["seq"] = seq
+            ws.send_text(json.dumps(bad_seq))
+            err = next_message(ws)
+            assert err["status"] == 400 and "'seq'" in err["detail"], seq
         ws.send_text(json.dumps(state(6)))
         meta, _ = receive_frame(ws)
         assert meta["seq"] == 6
@@ -377,5 +383,22 @@ def test_a_late_ack_does_not_release_a_second_sending_of_the_same_state(stream_c
         time.sleep(0.3)
         assert session.in_flight == 1 and session.in_flight_frame == second["frame"]
         ws.send_text(json.dumps({"type": "ack", "seq": 1, "frame": second["frame"]}))
+        meta, _ = receive_frame(ws)
+        assert meta["seq"] == 2
+
+
+def test_an_ack_with_a_malformed_frame_number_falls_back_to_its_seq(stream_client):
+    with stream_client.websocket_connect(URL, headers=ORIGIN) as ws:
+        ws.receive_text()
+        ws.send_text(json.dumps(state(1)))
+        receive_frame(ws)
+        [session] = stream_client.app.state.hub.sessions
+        ws.send_text(json.dumps({"type": "ack", "seq": 1, "frame": "1"}))
+        for _ in range(200):  # released by the seq (the deadline would take 10 s)
+            if session.in_flight is None:
+                break
+            time.sleep(0.01)
+        assert session.in_flight is None
+        ws.send_text(json.dumps(state(2)))
         meta, _ = receive_frame(ws)
         assert meta["seq"] == 2

@@ -90,13 +90,17 @@ class StreamSession:
                 await self._error(None, 400, f"message is not JSON: {exc}")
                 continue
             if kind == "state":
+                if not _is_int(message.get("seq")):
+                    # Frames are acked and ordered by it: without one, one-in-flight fails.
+                    await self._error(None, 400, "a state needs 'seq', an integer that grows")
+                    continue
                 self.pending = message
                 self.wake.set()
             elif kind == "ack":
                 frame = message.get("frame")
                 if self.in_flight is not None and (
                     frame == self.in_flight_frame
-                    if frame is not None
+                    if _is_int(frame)
                     else message.get("seq") == self.in_flight
                 ):
                     self.in_flight = None
@@ -219,6 +223,10 @@ class StreamSession:
         log.info("stream: state %s answered %s: %s", seq, status, str(detail)[:300])
         if not self.closed:
             await self.send_json({"type": "error", "seq": seq, "status": status, "detail": detail})
+
+
+def _is_int(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
 
 
 class StreamHub:

@@ -3,6 +3,8 @@ when it is let go, and none at all with the stage's draft box unticked."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import httpx
 
 from .pageutil import canvas_pixels, differs, field, frame_seq, open_app, png_pixels, wait_settled
@@ -67,3 +69,18 @@ def test_with_the_draft_box_off_every_frame_is_full_quality(page, server) -> Non
     page.reload()
     open_app(page, server)
     assert not page.locator("#draft-toggle").is_checked()
+
+
+def test_png_export_of_a_draft_on_screen_downloads_the_full_frame(page, server) -> None:
+    open_app(page, server)
+    seq = frame_seq(page)
+    _press_and_move(page, 0.7)
+    assert _wait_frame_after(page, seq)["draft"] is True
+    page.locator("#btn-export-png").focus()
+    with page.expect_download() as info:
+        page.keyboard.press("Enter")  # the mouse is still held on the slider
+    data = Path(info.value.path()).read_bytes()
+    page.mouse.up()
+    preset = page.evaluate("window.toonlab.doc.preset")
+    full = httpx.post(f"{server.url}/api/render", json=preset, timeout=60).content
+    assert not differs(png_pixels(data), png_pixels(full), min_fraction=0.0)

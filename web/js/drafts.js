@@ -18,6 +18,9 @@ export class DraftWhileDragging {
     // Capture phase: the camera captures the pointer and the slider is native; both still let
     // the event pass through the document and the window on its way.
     document.addEventListener("pointerdown", (e) => {
+      // The primary button or first touch only: a right-click opens a menu that can swallow
+      // the pointerup, and a drag that never ends would make every later frame a draft.
+      if (e.button !== 0 || !e.isPrimary) return;
       if (e.target instanceof Element && e.target.closest(DRAGGABLE)) this.dragging = true;
     }, true);
     const end = () => {
@@ -30,7 +33,11 @@ export class DraftWhileDragging {
     };
     window.addEventListener("pointerup", end, true);
     window.addEventListener("pointercancel", end, true);
+    window.addEventListener("contextmenu", end, true);
     window.addEventListener("blur", end);
+    document.addEventListener("visibilitychange", end);
+    // A release the page never heard of (outside the window, say): no button is down any more.
+    window.addEventListener("pointermove", (e) => e.buttons === 0 && end(), true);
   }
 
   /** Whether the state being sent now may be rendered as a draft. */

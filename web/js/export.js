@@ -1,12 +1,27 @@
-// Export: the frame on screen as the server's own PNG bytes, and a curl command that renders the
-// same frame through the REST API (POST /api/render needs no token: it changes nothing).
+// Export: the frame on screen as the server's own PNG bytes (a draft frame is rendered in full
+// first), and a curl command that renders the same frame through the REST API
+// (POST /api/render needs no token: it changes nothing).
 
 import { toast } from "./dialogs.js";
 
-export function downloadPng(blob, filename) {
+/** Download the frame on screen; a draft (drawn while dragging) is rendered in full first. */
+export async function downloadPng({ blob, meta, preset, target, time, filename }) {
   if (!blob) {
     toast("No frame yet", "error");
     return;
+  }
+  if (meta?.draft) {
+    const query = new URLSearchParams({ target, time: String(time) });
+    const r = await fetch(`/api/render?${query}`, {
+      method: "POST",
+      headers: { "Content-Type": "application/json" },
+      body: JSON.stringify(preset),
+    });
+    if (!r.ok) {
+      toast(`Could not render the full frame (${r.status})`, "error");
+      return;
+    }
+    blob = await r.blob();
   }
   const url = URL.createObjectURL(blob);
   const a = Object.assign(document.createElement("a"), { href: url, download: filename });

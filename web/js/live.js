@@ -82,6 +82,9 @@ export class LiveSession {
     } finally {
       this.stream.ack(meta.seq, meta.frame); // always: an unacked frame stalls the stream
     }
+    // Backstop: a draft answering the newest state while nothing is being dragged (the release
+    // went unseen, or the full frame failed and this is what is left) asks for the full frame.
+    if (meta.draft && !this.draft.dragging && meta.seq === this.stream.seq) this.changed();
     this.hasFrame = true;
     this.busyRetries = 0;
     if (this.framesSeen++ === 0) this.onFirstFrame();

@@ -220,9 +220,18 @@ async function boot() {
   targetSelect.addEventListener("change", () => live.changed());
   for (const name of ["orbit", "pan", "light"]) $(`tool-${name}`).addEventListener("click", () => camera.setTool(name));
   $("btn-reset-camera").addEventListener("click", () => camera.reset());
-  $("btn-export-png").addEventListener("click", () =>
-    downloadPng(preview.lastBlob, `${doc.name || "frame"}-${preview.lastMeta?.target || targetSelect.value}.png`),
-  );
+  $("btn-export-png").addEventListener("click", () => {
+    const meta = preview.lastMeta;
+    const target = meta?.target || targetSelect.value;
+    downloadPng({
+      blob: preview.lastBlob,
+      meta,
+      preset: doc.preset,
+      target,
+      time: meta?.time ?? timeline.time,
+      filename: `${doc.name || "frame"}-${target}.png`,
+    });
+  });
   $("btn-copy-curl").addEventListener("click", async () => {
     const text = curlCommand({ preset: doc.preset, target: targetSelect.value, time: timeline.time });
     toast((await copyText(text)) ? "curl command copied" : "Could not copy to the clipboard", "ok");
