@@ -18,7 +18,7 @@ from server.config import REPO_ROOT
 from server.render.png import decode_png
 
 from .conftest import make_settings
-from .helpers import ortho_sphere
+from .helpers import ortho_sphere, wait_until
 
 ORIGIN = {"origin": "http://127.0.0.1:8000"}
 # Absolute: the test client's websocket_connect ignores base_url (its default host is refused).
@@ -249,11 +249,8 @@ def test_next_frame_is_rendered_ahead_while_one_is_in_flight(stream_client):
         receive_frame(ws)
         ws.send_text(json.dumps(state(2, threshold=0.7)))
         [session] = stream_client.app.state.hub.sessions
-        for _ in range(200):  # wait for the render, not for a fixed time
-            if session.held is not None:
-                break
-            time.sleep(0.05)
-        assert session.held is not None and session.held[0]["seq"] == 2
+        assert wait_until(lambda: session.held is not None)  # the render, not a fixed time
+        assert session.held[0]["seq"] == 2
         assert session.in_flight == 1  # still only one frame on its way
         ws.send_text(json.dumps({"type": "ack", "seq": 1}))
         meta, _ = receive_frame(ws)
@@ -295,10 +292,7 @@ def test_a_held_frame_never_follows_a_newer_one(stream_client, monkeypatch):
         [session] = stream_client.app.state.hub.sessions
         assert session.held is not None and session.held[0]["seq"] == 2
         ws.send_text(json.dumps({"type": "ack", "seq": 1}))
-        for _ in range(200):
-            if session.in_flight is None:
-                break
-            time.sleep(0.01)
+        wait_until(lambda: session.in_flight is None)
         release_3.set()
         assert next_message(ws)["seq"] == 3
         assert ws.receive_bytes() == b"frame 3"
@@ -369,11 +363,7 @@ def test_a_late_ack_does_not_release_a_second_sending_of_the_same_state(stream_c
         ws.send_text(json.dumps(state(1)))
         first, _ = receive_frame(ws)
         [session] = stream_client.app.state.hub.sessions
-        for _ in range(200):  # the ack deadline passes
-            if session.in_flight is None:
-                break
-            time.sleep(0.01)
-        assert session.in_flight is None
+        assert wait_until(lambda: session.in_flight is None)  # the ack deadline passes
         monkeypatch.setattr(stream_module, "ACK_TIMEOUT_S", 30.0)  # from now on, wait for acks
         stream_client.portal.call(session.rerender)
         second, _ = receive_frame(ws)
@@ -394,11 +384,8 @@ def test_an_ack_with_a_malformed_frame_number_falls_back_to_its_seq(stream_clien
         receive_frame(ws)
         [session] = stream_client.app.state.hub.sessions
         ws.send_text(json.dumps({"type": "ack", "seq": 1, "frame": "1"}))
-        for _ in range(200):  # released by the seq (the deadline would take 10 s)
-            if session.in_flight is None:
-                break
-            time.sleep(0.01)
-        assert session.in_flight is None
+        # Released by the seq: the 10 s deadline would not be over within 2 s.
+        assert wait_until(lambda: session.in_flight is None, timeout=2.0)
         ws.send_text(json.dumps(state(2)))
         meta, _ = receive_frame(ws)
         assert meta["seq"] == 2

@@ -107,6 +107,12 @@ def field(page, path: str):  # noqa: ANN001, ANN201
 
 def drag_slider(page, path: str, fraction: float) -> None:  # noqa: ANN001
     """Drag a slider's thumb with the mouse to `fraction` (0..1) of its track."""
+    press_slider(page, path, fraction)
+    page.mouse.up()
+
+
+def press_slider(page, path: str, fraction: float) -> None:  # noqa: ANN001
+    """Press a slider's thumb and move it to `fraction` of its track; the button stays down."""
     slider = field(page, path).locator('input[type="range"]')
     box = slider.bounding_box()
     assert box, f"no slider for {path}"
@@ -121,7 +127,6 @@ def drag_slider(page, path: str, fraction: float) -> None:  # noqa: ANN001
     page.mouse.move(start, y)
     page.mouse.down()
     page.mouse.move(end, y, steps=8)
-    page.mouse.up()
 
 
 def doc_get(page, path: str):  # noqa: ANN001, ANN201

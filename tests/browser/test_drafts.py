@@ -7,24 +7,17 @@ from pathlib import Path
 
 import httpx
 
-from .pageutil import canvas_pixels, differs, field, frame_seq, open_app, png_pixels, wait_settled
+from .pageutil import (
+    canvas_pixels,
+    differs,
+    frame_seq,
+    open_app,
+    png_pixels,
+    press_slider,
+    wait_settled,
+)
 
 SLIDER = "material.params.threshold"
-
-
-def _press_and_move(page, fraction: float) -> None:  # noqa: ANN001
-    """Mouse down on the threshold slider's thumb and move it to `fraction`; stays pressed."""
-    slider = field(page, SLIDER).locator('input[type="range"]')
-    box = slider.bounding_box()
-    assert box
-    lo, hi = float(slider.get_attribute("min")), float(slider.get_attribute("max"))
-    value = float(slider.input_value())
-    thumb = min(16.0, box["width"] / 4)
-    track = box["width"] - thumb
-    y = box["y"] + box["height"] / 2
-    page.mouse.move(box["x"] + thumb / 2 + track * (value - lo) / (hi - lo), y)
-    page.mouse.down()
-    page.mouse.move(box["x"] + thumb / 2 + track * fraction, y, steps=6)
 
 
 def _wait_frame_after(page, seq: int) -> dict:  # noqa: ANN001
@@ -39,7 +32,7 @@ def test_dragging_a_slider_shows_drafts_then_the_full_frame_on_release(page, ser
     assert page.locator("#draft-toggle").is_checked()  # on by default
     assert page.evaluate("window.toonlab.doc.preset.samples") > 1  # else drafts change nothing
     seq = frame_seq(page)
-    _press_and_move(page, 0.8)
+    press_slider(page, SLIDER, 0.8)
     meta = _wait_frame_after(page, seq)  # a frame painted while the mouse is still down
     assert meta["draft"] is True
     assert page.get_attribute("#preview", "data-draft") == "true"
@@ -60,7 +53,7 @@ def test_with_the_draft_box_off_every_frame_is_full_quality(page, server) -> Non
     open_app(page, server)
     page.locator("#draft-toggle").uncheck()
     seq = frame_seq(page)
-    _press_and_move(page, 0.2)
+    press_slider(page, SLIDER, 0.2)
     meta = _wait_frame_after(page, seq)
     assert meta["draft"] is False
     page.mouse.up()
@@ -74,7 +67,7 @@ def test_with_the_draft_box_off_every_frame_is_full_quality(page, server) -> Non
 def test_png_export_of_a_draft_on_screen_downloads_the_full_frame(page, server) -> None:
     open_app(page, server)
     seq = frame_seq(page)
-    _press_and_move(page, 0.7)
+    press_slider(page, SLIDER, 0.7)
     assert _wait_frame_after(page, seq)["draft"] is True
     page.locator("#btn-export-png").focus()
     with page.expect_download() as info:
