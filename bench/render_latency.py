@@ -25,6 +25,7 @@ sys.path.insert(0, str(ROOT))
 
 from bench.reference import reference_preset  # noqa: E402
 from server.devserver import dev_server  # noqa: E402
+from server.pipeline import plan_frame  # noqa: E402
 from server.preset import Preset  # noqa: E402
 
 REFERENCE: dict = reference_preset()
@@ -36,7 +37,9 @@ def floor(runs: int) -> tuple[list[float], int, bytes]:
     from server.render.renderer import Renderer
 
     ctx = create_context()
-    renderer = Renderer(ctx, ROOT / "shaders", ROOT / "meshes", ROOT / "var" / "uploads")
+    renderer = Renderer(
+        ctx, ROOT / "shaders", ROOT / "meshes", ROOT / "var" / "uploads", planner=plan_frame
+    )
     preset = Preset.model_validate(REFERENCE)
     mesh = renderer.mesh(preset.scene.mesh.source, preset.scene.mesh.detail)
     png = b""

@@ -40,6 +40,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from server.pipeline import plan_frame
 from server.render.renderer import Renderer
 from server.schema_types import rgb
 
@@ -255,7 +256,14 @@ def textured(gl_ctx, tmp_path: Path):
     for name, (w, h) in TONE_MAPS.items():
         picture = np.round(coords_picture(w, h, top_down=True) * 255).astype(np.uint8)
         Image.fromarray(picture).save(folder / f"{name}.png")
-    r = Renderer(gl_ctx, SHADERS, tmp_path / "meshes", tmp_path / "uploads", textures_dir=folder)
+    r = Renderer(
+        gl_ctx,
+        SHADERS,
+        tmp_path / "meshes",
+        tmp_path / "uploads",
+        textures_dir=folder,
+        planner=plan_frame,
+    )
     yield r
     assert gl_ctx.error == "GL_NO_ERROR"
     r.cache.release()

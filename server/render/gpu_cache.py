@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import moderngl
+import numpy as np
 
 from .meshes.geometry import VERTEX_ATTRIBUTES, VERTEX_FORMAT, index_rows, vertex_rows
 from .meshes.mesh import MeshData
@@ -73,16 +74,20 @@ class CacheStats:
 
 @dataclass
 class MeshBuffer:
-    """A mesh on the GPU: distinct vertices and the uint32 indices that draw its triangles."""
+    """Geometry on the GPU: vertex rows in ``fmt`` (one attribute name per part) and, for the
+    shaded mesh, the uint32 indices that draw its triangles (``ibo`` None: draw rows in order)."""
 
     vbo: moderngl.Buffer
-    ibo: moderngl.Buffer
+    ibo: moderngl.Buffer | None
     index_count: int
     key: str
+    fmt: str = VERTEX_FORMAT
+    attributes: tuple[str, ...] = VERTEX_ATTRIBUTES
 
     def release(self) -> None:
         self.vbo.release()
-        self.ibo.release()
+        if self.ibo is not None:
+            self.ibo.release()
 
 
 @dataclass
@@ -112,14 +117,15 @@ class GpuCache:
         self.ctx = ctx
         self.stats = CacheStats()
         self.programs = LRU(64)
-        self.buffers = LRU(8)
+        self.buffers = LRU(16)
         self.vaos = LRU(64)
         self.textures = LRU(64)
         # moderngl re-binds the framebuffer it last saw bound after creating a new one; if that
         # one was released, the re-bind of a deleted name is GL_INVALID_OPERATION. So bind a
         # 1×1 framebuffer that is never released before releasing any target.
         self.idle = ctx.simple_framebuffer((1, 1))
-        self.targets = LRU(16, before_release=self.idle.use)
+        # One target per named pass of a frame: room for a long edge + post chain.
+        self.targets = LRU(64, before_release=self.idle.use)
 
     def program(self, spec: ProgramSpec, files: ShaderFiles) -> moderngl.Program:
         defines = dict(spec.defines)
@@ -163,7 +169,7 @@ class GpuCache:
             return cached
         # Attributes a shader does not use are optimised away; skip them with padding.
         fmt, names = [], []
-        for part, name in zip(VERTEX_FORMAT.split(), VERTEX_ATTRIBUTES, strict=True):
+        for part, name in zip(buffer.fmt.split(), buffer.attributes, strict=True):
             if name in program:
                 fmt.append(part)
                 names.append(name)
@@ -172,6 +178,20 @@ class GpuCache:
         content = [(buffer.vbo, " ".join(fmt), *names)]
         vao = self.ctx.vertex_array(program, content, index_buffer=buffer.ibo, index_element_size=4)
         return self.vaos.put(key, vao)
+
+    def rows_buffer(
+        self, key: str, make_rows: Callable[[], np.ndarray], fmt: str, attributes: tuple[str, ...]
+    ) -> MeshBuffer:
+        """Unindexed float32 rows (edge lines, expanded faces) built once per ``key``."""
+        cached = self.buffers.get(key)
+        if cached is not None:
+            return cached
+        rows = np.ascontiguousarray(make_rows(), dtype=np.float32)
+        self.stats.meshes_uploaded += 1
+        # A zero-size buffer is a GL error: one dummy row, drawn zero times.
+        data = rows.tobytes() if len(rows) else bytes(4 * sum(int(p[:-1]) for p in fmt.split()))
+        buffer = MeshBuffer(self.ctx.buffer(data), None, len(rows), key, fmt, attributes)
+        return self.buffers.put(key, buffer)
 
     def texture(self, spec: TextureSpec) -> moderngl.Texture:
         key = spec.digest()

@@ -1,20 +1,27 @@
 """What a technique asks the render core to draw, as plain data (no GL here).
 
-Techniques return these; the worker's executor turns them into GL objects, cached by content
-hash, so a parameter that is only a uniform never recompiles or re-uploads anything.
+Techniques return these; the render core executes them, turning each into GL objects cached by
+content hash, so a parameter that is only a uniform never recompiles or re-uploads anything.
+The render core never imports the techniques: a preset becomes a ``FramePlan`` (the material's
+scene pass, then every edge and post pass in order) in ``server/pipeline.py``, and the renderer
+runs that list.
+
+Passes read and write render targets by name. ``IMAGE`` is the image so far (the scene pass's
+``color`` at first); a pass that ``advances`` replaces it, so the last one is ``final``.
 """
 
 from __future__ import annotations
 
 import hashlib
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Literal
 
 import numpy as np
 
 Filter = Literal["nearest", "linear"]
 Wrap = Literal["clamp", "repeat"]
-UniformValue = float | int | bool | tuple[float, ...] | list[tuple[float, ...]]
+UniformValue = float | int | bool | tuple[float, ...] | list[tuple[float, ...]] | list[float]
 
 
 @dataclass(frozen=True)
@@ -64,3 +71,103 @@ def ramp_texture(colors: np.ndarray, filter: Filter = "nearest") -> TextureSpec:
     """A 1D ramp texture from (W, 3|4) colours in 0..1."""
     data = np.clip(np.round(np.asarray(colors, dtype=np.float64) * 255.0), 0, 255)
     return TextureSpec(data.astype(np.uint8)[None, :, :], filter=filter)
+
+
+# -- scene knowledge a builder may use (no GL) -------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SceneInfo:
+    """What a builder may know of the scene without GL: lights, output size, time, and where
+    user-supplied images live (tone maps, ramps: named from textures_dir or uploaded)."""
+
+    light_count: int
+    width: int
+    height: int
+    time: float = 0.0
+    textures_dir: Path | None = None
+    uploads_dir: Path | None = None
+    samples: int = 1
+
+
+# -- passes after the scene pass ---------------------------------------------------------------
+
+IMAGE = "@image"  # as an input: the image so far
+GBUFFER = "gbuffer"  # normal (RGB, n * 0.5 + 0.5, view space) and linear depth (A), float
+Geometry = Literal["mesh", "smooth_mesh", "edge_lines", "expansion"]
+Cull = Literal["none", "front", "back"]
+
+
+@dataclass
+class MeshDraw:
+    """One draw of geometry derived from the scene's mesh, with its fixed-function state.
+
+    geometry: ``mesh`` (the shaded mesh with the preset's normals), ``smooth_mesh`` (the same
+    positions with smooth normals averaged per welded position: outline normals), ``edge_lines``
+    (two vertices per edge with both face normals, GL_LINES) or ``expansion`` (faces with their
+    face normal plus the quads that join neighbouring faces' offset copies).
+    polygon_offset: (factor, units) as glPolygonOffset takes them; negative pulls toward the eye.
+    """
+
+    program: ProgramSpec
+    geometry: Geometry = "mesh"
+    uniforms: dict[str, UniformValue] = field(default_factory=dict)
+    textures: dict[str, TextureSpec] = field(default_factory=dict)
+    cull: Cull = "none"
+    polygon_offset: tuple[float, float] = (0.0, 0.0)
+    depth_test: bool = True
+    depth_write: bool = True
+    color_write: bool = True
+    # edge_lines and expansion: the crease angle (degrees between face normals) that classifies.
+    crease_angle: float = 60.0
+
+
+@dataclass
+class LayerPass:
+    """Mesh draws into a fresh RGBA target with its own depth buffer (cleared to transparent),
+    multisampled like the scene; with ``composite`` the layer is then blended over the image
+    (source-over, premultiplied by its alpha) and the result becomes the image."""
+
+    name: str
+    draws: list[MeshDraw]
+    composite: bool = True
+
+
+@dataclass
+class ScreenPass:
+    """A full-screen program writing ``outputs`` colour attachments of a new target ``name``.
+
+    inputs map sampler uniforms to target names (``IMAGE``, ``GBUFFER``, ``color`` or an
+    earlier pass's name); ``advances`` makes the output the image. ``dtype`` f4 keeps signed or
+    unbounded values (filter intermediates); the inspector shows such a target clamped to 0..1.
+    """
+
+    name: str
+    program: ProgramSpec
+    inputs: dict[str, str] = field(default_factory=dict)
+    uniforms: dict[str, UniformValue] = field(default_factory=dict)
+    textures: dict[str, TextureSpec] = field(default_factory=dict)
+    dtype: Literal["f1", "f4"] = "f1"
+    outputs: int = 1
+    advances: bool = False
+
+
+Pass = LayerPass | ScreenPass
+
+
+@dataclass
+class FramePlan:
+    """Everything a frame runs after the mesh is known: the scene pass, then the passes."""
+
+    material: MaterialPlan
+    passes: list[Pass] = field(default_factory=list)
+
+    def target_names(self) -> list[str]:
+        names = ["final", "color", "normal", "depth"]
+        for p in self.passes:
+            if p.name not in names:
+                names.append(p.name)
+        return names
+
+    def needs_gbuffer(self) -> bool:
+        return any(GBUFFER in p.inputs.values() for p in self.passes if isinstance(p, ScreenPass))

@@ -1,31 +1,38 @@
-"""Render a preset: scene pass, optional G-buffer, then (later) edge and post passes.
+"""Render a preset: the scene pass, then each edge and post pass of its plan, in order.
 
-The pipeline owns its render targets through the GPU cache and reads back the one the caller
-asked for ('final' by default, or any intermediate target for the pass inspector).
+The renderer is the composer: it is handed a planner (``server.pipeline.plan_frame``) that
+turns a preset into a ``FramePlan``, runs the scene pass, the G-buffer when a pass or the
+caller needs it, then every pass through the runners in ``passes/``, and reads back the one
+target the caller asked for ('final' by default, or any intermediate for the pass inspector).
+It never imports the techniques.
 """
 
 from __future__ import annotations
 
 import struct
 import time as clock
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import moderngl
 import numpy as np
 
-from .. import techniques
-from ..preset import Preset
 from ..schema_types import rgb
-from ..techniques.base import SceneInfo
 from .camera import CameraMatrices, camera_matrices
 from .gpu_cache import GpuCache, Target
 from .meshes.loader import resolve_mesh
 from .meshes.mesh import MeshData
-from .plan import MaterialPlan, ProgramSpec
+from .passes import FrameState, composite, fullscreen, run_layer, run_screen
+from .plan import GBUFFER, FramePlan, LayerPass, MaterialPlan, ProgramSpec, SceneInfo
 from .shader_source import ShaderFiles
-from .targets import available_targets
 from .uniforms import scene_uniforms, set_uniforms
+
+if TYPE_CHECKING:  # the preset model imports the technique registry; only its type is used
+    from ..preset import Preset
+
+Planner = Callable[["Preset", SceneInfo], FramePlan]
 
 GBUFFER_PROGRAM = ProgramSpec("scene/mesh.vert", "gbuffer/normal_depth.frag")
 SHOW_DEPTH_PROGRAM = ProgramSpec("post/fullscreen.vert", "post/show_depth.frag")
@@ -55,6 +62,8 @@ class Renderer:
         uploads_dir: Path,
         max_triangles: int = 2_000_000,
         textures_dir: Path | None = None,
+        *,
+        planner: Planner,
     ) -> None:
         self.ctx = ctx
         self.cache = GpuCache(ctx)
@@ -63,23 +72,16 @@ class Renderer:
         self.uploads_dir = uploads_dir
         self.textures_dir = textures_dir
         self.max_triangles = max_triangles
+        self.planner = planner
         self.max_samples = int(ctx.info.get("GL_MAX_SAMPLES", 1) or 1)
         self._meshes: dict[tuple[object, ...], MeshData] = {}
 
     # -- public ---------------------------------------------------------------------------
 
     def render(self, preset: Preset, target: str = "final", time: float = 0.0) -> Frame:
-        known = available_targets(preset)
-        if target not in known:
-            raise TargetError(f"unknown target {target!r}; this preset has: {', '.join(known)}")
         before = self.cache.stats.snapshot()
         start = clock.perf_counter()
-        files = ShaderFiles(self.shaders_dir, preset.shaders)
-        spec = preset.scene.mesh
-        mesh = self.mesh(spec.source, spec.detail)
-        buffer = self.cache.mesh_buffer(mesh, spec.normals, spec.crease_angle)
-        cam = camera_matrices(preset.scene.camera, preset.width, preset.height)
-        common = scene_uniforms(preset, cam, time)
+        samples = min(preset.samples, self.max_samples)
         info = SceneInfo(
             len(preset.scene.lights),
             preset.width,
@@ -87,20 +89,57 @@ class Renderer:
             time,
             self.textures_dir,
             self.uploads_dir,
+            samples,
         )
-        entry = preset.material
-        plan: MaterialPlan = techniques.get(entry.technique).build(entry.params, info)
-
-        color = self._scene_pass(preset, plan, files, buffer, common)
-        if target in ("final", "color"):
-            out = color
-        else:
-            gbuffer = self._gbuffer_pass(preset, files, buffer, common)
-            out = gbuffer if target == "normal" else self._show_depth(preset, files, gbuffer, cam)
-        pixels = self._read(out)
+        plan = self.planner(preset, info)
+        known = plan.target_names()
+        if target not in known:
+            raise TargetError(f"unknown target {target!r}; this preset has: {', '.join(known)}")
+        spec = preset.scene.mesh
+        mesh = self.mesh(spec.source, spec.detail)
+        cam = camera_matrices(preset.scene.camera, preset.width, preset.height)
+        frame = FrameState(
+            self.ctx,
+            self.cache,
+            ShaderFiles(self.shaders_dir, preset.shaders),
+            mesh,
+            spec.normals,
+            spec.crease_angle,
+            scene_uniforms(preset, cam, time),
+            preset.width,
+            preset.height,
+            samples,
+        )
+        out = self._run(preset, plan, frame, cam, target)
+        pixels = self._read(out, over_white=target in frame.layers)
         elapsed = (clock.perf_counter() - start) * 1000.0
         after = self.cache.stats.snapshot()
         return Frame(pixels, elapsed, {k: after[k] - before[k] for k in after})
+
+    def _run(
+        self, preset: Preset, plan: FramePlan, frame: FrameState, cam: CameraMatrices, target: str
+    ) -> Target:
+        image = frame.targets["color"] = self._scene_pass(preset, plan.material, frame)
+        if target == "color":
+            return image
+        if plan.needs_gbuffer() or target in ("normal", "depth"):
+            frame.targets[GBUFFER] = self._gbuffer_pass(frame)
+            if target == "normal":
+                return frame.targets[GBUFFER]
+            if target == "depth":
+                return self._show_depth(frame, cam)
+        for step in plan.passes:
+            if isinstance(step, LayerPass):
+                layer = frame.targets[step.name] = run_layer(frame, step)
+                if step.composite:
+                    image = composite(frame, image, layer, step.name)
+            else:
+                out = frame.targets[step.name] = run_screen(frame, step, image)
+                if step.advances:
+                    image = out
+            if target == step.name:  # nothing later changes this target
+                return frame.targets[step.name]
+        return image
 
     def mesh(self, source: str, detail: int | None) -> MeshData:
         """CPU-side mesh, cached by source (and the file's size and mtime for user files)."""
@@ -123,50 +162,31 @@ class Renderer:
             self._meshes[key] = cached
         return cached
 
-    # -- passes ---------------------------------------------------------------------------
+    # -- the scene pass and the G-buffer --------------------------------------------------
 
-    def _color_target(self, w: int, h: int, samples: int, dtype: str = "f1") -> Target:
-        """A sampled colour texture + depth; with MSAA, a multisampled twin to resolve from."""
-        ctx = self.ctx
-
-        def make() -> Target:
-            tex = ctx.texture((w, h), 4, dtype=dtype)
-            tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
-            tex.repeat_x = tex.repeat_y = False
-            depth = ctx.depth_renderbuffer((w, h))
-            fbo = ctx.framebuffer([tex], depth)
-            extra: list[object] = []
-            if samples > 1:
-                rb = ctx.renderbuffer((w, h), 4, samples=samples, dtype=dtype)
-                mdepth = ctx.depth_renderbuffer((w, h), samples=samples)
-                extra = [ctx.framebuffer([rb], mdepth), rb, mdepth]
-            return Target(fbo, [tex], depth, extra)
-
-        return self.cache.target(("color", w, h, samples, dtype), make)
-
-    def _draw_mesh(self, target: Target, program: moderngl.Program, buffer, clear: tuple) -> None:
+    def _draw_mesh(
+        self, frame: FrameState, target: Target, program: moderngl.Program, clear: tuple
+    ) -> None:
         draw_fbo = target.extra[0] if target.extra else target.fbo
         draw_fbo.use()
         draw_fbo.clear(*clear, depth=1.0)
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.disable(moderngl.CULL_FACE)
+        buffer = self.cache.mesh_buffer(frame.mesh, frame.normals, frame.crease_split)
         self.cache.vao(program, buffer).render(moderngl.TRIANGLES)
         if target.extra:
             self.ctx.copy_framebuffer(target.fbo, draw_fbo)
 
-    def _scene_pass(
-        self, preset: Preset, plan: MaterialPlan, files: ShaderFiles, buffer, common: dict
-    ) -> Target:
-        program = self.cache.program(plan.program, files)
-        set_uniforms(program, common)
+    def _scene_pass(self, preset: Preset, plan: MaterialPlan, frame: FrameState) -> Target:
+        program = self.cache.program(plan.program, frame.files)
+        set_uniforms(program, frame.common)
         set_uniforms(program, plan.uniforms)
         self._custom_uniforms(program, preset)
         for unit, (name, spec) in enumerate(plan.textures.items()):
             self.cache.texture(spec).use(location=unit)
             set_uniforms(program, {name: unit})
-        samples = min(preset.samples, self.max_samples)
-        target = self._color_target(preset.width, preset.height, samples)
-        self._draw_mesh(target, program, buffer, (*rgb(preset.scene.background), 1.0))
+        target = frame.color_target("color")
+        self._draw_mesh(frame, target, program, (*rgb(preset.scene.background), 1.0))
         return target
 
     def _custom_uniforms(self, program: moderngl.Program, preset: Preset) -> None:
@@ -183,39 +203,43 @@ class Renderer:
                     f"component(s); got {value!r}"
                 ) from None
 
-    def _gbuffer_pass(self, preset: Preset, files: ShaderFiles, buffer, common: dict) -> Target:
+    def _gbuffer_pass(self, frame: FrameState) -> Target:
         """Normal (RGB) and linear depth (A) in one float target, the seed's layout."""
-        program = self.cache.program(GBUFFER_PROGRAM, files)
-        set_uniforms(program, common)
-        target = self._color_target(preset.width, preset.height, 1, dtype="f4")
-        self._draw_mesh(target, program, buffer, (0.5, 0.5, 1.0, 1.0))
+        program = self.cache.program(GBUFFER_PROGRAM, frame.files)
+        set_uniforms(program, frame.common)
+        target = frame.color_target(GBUFFER, samples=1, dtype="f4")
+        self._draw_mesh(frame, target, program, (0.5, 0.5, 1.0, 1.0))
         return target
 
-    def _show_depth(
-        self, preset: Preset, files: ShaderFiles, gbuffer: Target, cam: CameraMatrices
-    ) -> Target:
-        program = self.cache.program(SHOW_DEPTH_PROGRAM, files)
-        gbuffer.textures[0].use(location=0)
+    def _show_depth(self, frame: FrameState, cam: CameraMatrices) -> Target:
+        program = self.cache.program(SHOW_DEPTH_PROGRAM, frame.files)
+        frame.targets[GBUFFER].textures[0].use(location=0)
         # Meshes are normalised to the unit sphere at the origin: stretch grey over its depths.
         centre = float(np.dot(-cam.eye, cam.forward))
         span = cam.far - cam.near
         lo, hi = ((centre - 1.05 - cam.near) / span, (centre + 1.05 - cam.near) / span)
         set_uniforms(program, {"u_gbuffer": 0, "u_depth_range": (max(lo, 0.0), hi)})
-        target = self._color_target(preset.width, preset.height, 1)
-        self._fullscreen(target, program)
+        target = frame.color_target("show_depth", samples=1, depth=False)
+        fullscreen(frame, target, program)
         return target
 
-    def _fullscreen(self, target: Target, program: moderngl.Program) -> None:
-        target.fbo.use()
-        self.ctx.disable(moderngl.DEPTH_TEST)
-        vao = self.cache.vaos.get(("fullscreen", program.glo))
-        if vao is None:
-            vao = self.cache.vaos.put(
-                ("fullscreen", program.glo), self.ctx.vertex_array(program, [])
-            )
-        vao.render(moderngl.TRIANGLES, vertices=3)
+    def read_float(self, target: Target) -> np.ndarray:
+        """(H, W, 4) float32 of a target's first texture, top row first (tests, probes)."""
+        tex = target.textures[0]
+        w, h = tex.size
+        raw = tex.read(alignment=1)
+        dtype = np.uint8 if tex.dtype == "f1" else np.float32
+        values = np.frombuffer(raw, dtype=dtype).reshape(h, w, tex.components)
+        if dtype == np.uint8:
+            values = values.astype(np.float32) / 255.0
+        return np.ascontiguousarray(values[::-1])
 
-    def _read(self, target: Target) -> np.ndarray:
+    def _read(self, target: Target, over_white: bool = False) -> np.ndarray:
+        """RGB bytes of a target; an ink layer (transparent where no ink) is shown over white."""
+        if over_white:
+            rgba = self.read_float(target)
+            rgb_ = rgba[..., :3] + (1.0 - rgba[..., 3:4])
+            return np.clip(np.round(rgb_ * 255.0), 0, 255).astype(np.uint8)
         tex = target.textures[0]
         w, h = tex.size
         if tex.dtype == "f1":

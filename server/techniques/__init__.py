@@ -31,7 +31,12 @@ def get(name: str) -> Technique:
         ) from None
 
 
-# Importing a technique module registers it.
-from . import cel, gooch, tf2, xtoon  # noqa: E402, F401  (cel first: the default material)
+# Importing a technique module registers it, in this order: the materials (cel first, the
+# default), then the edge techniques in the lecture's order.
+# ruff: isort: off
+from . import cel, gooch, tf2, xtoon  # noqa: E402, F401
+from . import surface_angle, backface, edge_expansion, shell  # noqa: E402, F401
+from . import sobel, explicit_edges  # noqa: E402, F401
+# ruff: isort: on
 
 __all__ = ["REGISTRY", "SceneInfo", "Technique", "by_kind", "get", "register"]

@@ -4,25 +4,14 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any, Literal
 
 from pydantic import BaseModel
 
+from ..render.plan import SceneInfo
+
 TechniqueKind = Literal["material", "edge", "post"]
-
-
-@dataclass(frozen=True)
-class SceneInfo:
-    """What a builder may know of the scene without GL: lights, output size, time, and where
-    user-supplied images live (tone maps, ramps: named from textures_dir or uploaded)."""
-
-    light_count: int
-    width: int
-    height: int
-    time: float = 0.0
-    textures_dir: Path | None = None
-    uploads_dir: Path | None = None
+__all__ = ["SceneInfo", "Technique", "TechniqueKind"]
 
 
 @dataclass(frozen=True)
@@ -32,7 +21,8 @@ class Technique:
     title: str
     description: str
     params: type[BaseModel]
-    # material: (params, scene) -> MaterialPlan; edge/post kinds define their own plan types.
+    # material: (params, scene) -> MaterialPlan; edge and post: (params, scene) -> [Pass, ...]
+    # whose names are exactly ``targets`` (server/pipeline.py renames repeated entries).
     build: Callable[[Any, SceneInfo], Any]
     # Stage files under shaders/ that this technique's passes use (the editor's tabs).
     shader_files: tuple[str, ...]

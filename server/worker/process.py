@@ -17,6 +17,7 @@ from typing import Any
 
 from pydantic import ValidationError
 
+from ..pipeline import plan_frame
 from ..preset import Preset, clean_errors
 from ..render.gl_context import create_context, describe
 from ..render.images import ImageError, load_user_image
@@ -49,6 +50,7 @@ def worker_main(conn: Connection, config: WorkerConfig) -> None:
         Path(config.uploads_dir),
         config.max_triangles,
         Path(config.textures_dir),
+        planner=plan_frame,
     )
     conn.send({"ok": True, "ready": True, "pid": os.getpid(), "gl": describe(ctx)})
     while True:

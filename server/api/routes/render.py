@@ -8,8 +8,8 @@ from typing import Annotated, Any
 from fastapi import APIRouter, HTTPException, Query, Response
 
 from ...config import Settings
+from ...pipeline import TARGET_DESCRIPTIONS, available_targets
 from ...preset import Preset
-from ...render.targets import TARGET_DESCRIPTIONS, available_targets
 from ...worker.protocol import WorkerError
 from ..deps import JsonDep, ServiceDep, SettingsDep
 from ..errors import http_error

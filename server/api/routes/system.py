@@ -7,8 +7,8 @@ from typing import Any
 from fastapi import APIRouter, HTTPException
 
 from ... import techniques
+from ...pipeline import TARGET_DESCRIPTIONS
 from ...preset import Preset
-from ...render.targets import TARGET_DESCRIPTIONS
 from ...worker.protocol import WorkerError
 from ..deps import ServiceDep
 from ..errors import http_error

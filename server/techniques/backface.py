@@ -1,0 +1,65 @@
+"""Silhouette method 2, back-face biasing: after the front faces, the back faces are drawn in
+the ink colour, moved toward the eye, so they show just beyond the silhouette.
+
+Two biases, because the right one depends on the slopes of both faces at the silhouette:
+``constant`` moves every back-face vertex toward the eye by ``delta`` world units (the lecture's
+small delta: too small and the line breaks where the back face is steep, too large and back
+faces poke through thin parts); ``slope`` uses glPolygonOffset(-factor, -units), which adds
+``factor`` times the face's depth slope plus ``units`` of depth resolution, so steep back faces
+get more. The line width follows those slopes: no pixel width can be promised.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from ..render.plan import LayerPass, MeshDraw, ProgramSpec, SceneInfo
+from ..schema_types import Color, rgb
+from . import register
+from .base import Technique
+from .inking import INK_FRAG, depth_prepass, ink_field
+
+BIASED_VERT = "edges/biased.vert"
+
+
+class BackfaceParams(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    bias: Literal["constant", "slope"] = Field(
+        "slope",
+        description="constant: move back faces toward the eye by delta; "
+        "slope: glPolygonOffset(-factor, -units), scaled by each face's depth slope",
+    )
+    delta: float = Field(0.04, ge=0.0, le=1.0, description="constant bias, world units")
+    factor: float = Field(4.0, ge=0.0, le=64.0, description="slope bias: polygon offset factor")
+    units: float = Field(4.0, ge=0.0, le=4096.0, description="slope bias: polygon offset units")
+    color: Color = ink_field()
+
+
+def build(params: BackfaceParams, scene: SceneInfo) -> list[LayerPass]:
+    constant = params.bias == "constant"
+    back = MeshDraw(
+        ProgramSpec(BIASED_VERT, INK_FRAG),
+        uniforms={"u_ink": rgb(params.color), "u_bias": params.delta if constant else 0.0},
+        cull="front",  # draw only the back faces
+        polygon_offset=(0.0, 0.0) if constant else (-params.factor, -params.units),
+    )
+    front = depth_prepass()
+    front.cull = "back"
+    return [LayerPass("backface", [front, back])]
+
+
+register(
+    Technique(
+        name="backface",
+        kind="edge",
+        title="Silhouette: back-face biasing",
+        description=__doc__ or "",
+        params=BackfaceParams,
+        build=build,
+        shader_files=(BIASED_VERT, INK_FRAG),
+        targets=("backface",),
+    )
+)

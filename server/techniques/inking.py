@@ -1,0 +1,34 @@
+"""What the edge (inking) techniques share: the ink colour and width fields, the depth
+pre-pass that hides ink behind the surface, and the common vertex shader.
+
+Widths are in output pixels. The methods that draw geometry moved on screen (edge and shell
+expansion, explicit edges) honour them at any output size; back-face biasing, the surface angle
+and the image-space Sobel cannot: their stroke follows the mesh's slopes, its curvature and the
+filter's 3x3 footprint (see each module).
+"""
+
+from __future__ import annotations
+
+from pydantic import Field
+
+from ..render.plan import MeshDraw, ProgramSpec
+from ..schema_types import Color
+
+MESH_VERT = "scene/mesh.vert"
+DEPTH_ONLY = ProgramSpec(MESH_VERT, "edges/depth_only.frag")
+INK_FRAG = "edges/ink.frag"
+OFFSET_VERT = "edges/screen_offset.vert"
+MAX_WIDTH = 32.0
+
+
+def ink_field(default: Color = "#111111") -> Color:
+    return Field(default, description="Ink colour of the lines")
+
+
+def width_field(default: float = 3.0, what: str = "Line width") -> float:
+    return Field(default, ge=0.5, le=MAX_WIDTH, description=f"{what} in output pixels")
+
+
+def depth_prepass(geometry: str = "mesh") -> MeshDraw:
+    """The mesh's depth alone: the first draw of every geometric ink layer."""
+    return MeshDraw(DEPTH_ONLY, geometry=geometry, color_write=False)  # type: ignore[arg-type]

@@ -1,0 +1,58 @@
+"""Silhouette method 4, shell expansion (the inverted hull): the mesh pushed out along its
+vertex normals by ``width`` pixels on screen and only the shell's back faces drawn in ink, so
+the shell shows as a rim around the surface.
+
+Shared vertices need identical normals. With the shading normals of a hard-edged mesh (a cube
+with flat normals) each face's copy moves its own way and the shell tears open at the corners
+(three.js #19096): ``outline_normals: shading`` shows that gap; ``smooth`` (the default, the
+usual fix) pushes along a separate outline normal, averaged per welded position, so the shell
+stays closed. The width is honoured at any output size, measured outward from the silhouette.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from ..render.plan import LayerPass, MeshDraw, ProgramSpec, SceneInfo
+from ..schema_types import Color, rgb
+from . import register
+from .base import Technique
+from .inking import INK_FRAG, OFFSET_VERT, depth_prepass, ink_field, width_field
+
+
+class ShellParams(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    width: float = width_field()
+    outline_normals: Literal["smooth", "shading"] = Field(
+        "smooth",
+        description="smooth: one outline normal per welded position (closed shell); shading: "
+        "the mesh's own normals (opens gaps at hard corners)",
+    )
+    color: Color = ink_field()
+
+
+def build(params: ShellParams, scene: SceneInfo) -> list[LayerPass]:
+    shell = MeshDraw(
+        ProgramSpec(OFFSET_VERT, INK_FRAG),
+        geometry="smooth_mesh" if params.outline_normals == "smooth" else "mesh",
+        uniforms={"u_ink": rgb(params.color), "u_width": params.width},
+        cull="front",
+    )
+    return [LayerPass("shell", [depth_prepass(), shell])]
+
+
+register(
+    Technique(
+        name="shell",
+        kind="edge",
+        title="Silhouette: shell expansion (inverted hull)",
+        description=__doc__ or "",
+        params=ShellParams,
+        build=build,
+        shader_files=(OFFSET_VERT, INK_FRAG),
+        targets=("shell",),
+    )
+)

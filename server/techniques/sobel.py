@@ -1,0 +1,84 @@
+"""Silhouette method 5, image processing (Card and Mitchell 2002): the G-buffer (view-space
+normal in RGB, linear depth in A, rendered to a float texture) through a separable Sobel
+filter, one pass a texture, and the edges composited over the scene.
+
+Discontinuities of the normal (creases, and silhouettes against the background) and of the
+depth (silhouettes over the object itself) have separate thresholds; each detector and the
+whole filter can be switched off. It is Sobel on normal and depth, not on luminance (three.js's
+SobelOperatorShader filters luminance: a different thing). Normal magnitudes are measured on
+the encoded normal (n * 0.5 + 0.5, so half those of unit vectors), depth ones in view-space
+units. The 3x3 footprint makes lines about two pixels wide whatever the size: no width.
+"""
+
+from __future__ import annotations
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from ..render.plan import GBUFFER, IMAGE, ProgramSpec, SceneInfo, ScreenPass
+from ..schema_types import Color, rgb
+from . import register
+from .base import Technique
+from .inking import ink_field
+
+FULLSCREEN = "post/fullscreen.vert"
+FILES = ("edges/sobel_horizontal.frag", "edges/sobel_vertical.frag", "edges/sobel_composite.frag")
+
+
+class SobelParams(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    enabled: bool = Field(True, description="Sobel on/off: off leaves the image as it is")
+    use_normal: bool = Field(True, description="Ink discontinuities of the normal")
+    use_depth: bool = Field(True, description="Ink discontinuities of the depth")
+    normal_threshold: float = Field(
+        0.8, ge=0.0, le=8.0, description="Normal gradient magnitude over which to ink"
+    )
+    depth_threshold: float = Field(
+        0.4, ge=0.0, le=100.0, description="Depth gradient magnitude (view-space units)"
+    )
+    color: Color = ink_field()
+
+
+def build(params: SobelParams, scene: SceneInfo) -> list[ScreenPass]:
+    return [
+        ScreenPass(
+            "sobel.horizontal",
+            ProgramSpec(FULLSCREEN, FILES[0]),
+            inputs={"u_gbuffer": GBUFFER},
+            dtype="f4",
+            outputs=2,
+        ),
+        ScreenPass(
+            "sobel.edges",
+            ProgramSpec(FULLSCREEN, FILES[1]),
+            inputs={"u_horizontal": "sobel.horizontal"},
+            uniforms={
+                "u_normal_threshold": params.normal_threshold,
+                "u_depth_threshold": params.depth_threshold,
+                "u_use_normal": params.use_normal,
+                "u_use_depth": params.use_depth,
+            },
+            dtype="f4",
+        ),
+        ScreenPass(
+            "sobel",
+            ProgramSpec(FULLSCREEN, FILES[2]),
+            inputs={"u_image": IMAGE, "u_edges": "sobel.edges"},
+            uniforms={"u_ink": rgb(params.color), "u_enabled": params.enabled},
+            advances=True,
+        ),
+    ]
+
+
+register(
+    Technique(
+        name="sobel",
+        kind="edge",
+        title="Silhouette: image processing (Sobel on normal and depth)",
+        description=__doc__ or "",
+        params=SobelParams,
+        build=build,
+        shader_files=(FULLSCREEN, *FILES),
+        targets=("sobel.horizontal", "sobel.edges", "sobel"),
+    )
+)

@@ -1,0 +1,21 @@
+#version 330 core
+// Silhouette methods 3 and 4, edge and shell expansion: each vertex moved out along in_normal
+// (a face normal for edge expansion, a vertex normal for the shell) by u_width pixels on screen:
+// the normal is projected and the clip position offset in that direction, scaled by w so the
+// outline is u_width pixels wide at any depth and any output size.
+#include "lib/scene.glsl"
+
+in vec3 in_position;
+in vec3 in_normal;
+uniform float u_width;
+
+void main() {
+    vec4 world = u_model * vec4(in_position, 1.0);
+    vec3 n = normalize(u_normal_matrix * in_normal);
+    vec4 clip = u_proj * u_view * world;
+    vec4 clip_n = u_proj * u_view * vec4(n, 0.0);
+    vec2 dir = clip_n.xy * u_resolution;  // in pixels (up to a common factor)
+    float len = length(dir);
+    if (len > 1e-9) clip.xy += (dir / len) * (2.0 * u_width / u_resolution) * clip.w;
+    gl_Position = clip;
+}
