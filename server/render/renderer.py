@@ -75,6 +75,7 @@ class Renderer:
         self.planner = planner
         self.max_samples = int(ctx.info.get("GL_MAX_SAMPLES", 1) or 1)
         self._meshes: dict[tuple[object, ...], MeshData] = {}
+        self.last_targets: dict[str, Target] = {}
 
     # -- public ---------------------------------------------------------------------------
 
@@ -111,6 +112,7 @@ class Renderer:
             samples,
         )
         out = self._run(preset, plan, frame, cam, target)
+        self.last_targets = frame.targets  # what this frame made, for tests and probes
         pixels = self._read(out, over_white=target in frame.layers)
         elapsed = (clock.perf_counter() - start) * 1000.0
         after = self.cache.stats.snapshot()

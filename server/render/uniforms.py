@@ -7,14 +7,16 @@ so a user's edited shader may drop any of them. Arrays are padded to their decla
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import moderngl
 import numpy as np
 
-from ..preset import Preset
 from ..schema_types import rgb
 from .camera import CameraMatrices, euler_xyz, gl_matrix
+
+if TYPE_CHECKING:  # the preset model imports the technique registry; only its type is used
+    from ..preset import Preset
 
 MAX_LIGHTS = 4
 MAX_TINTS = 8
