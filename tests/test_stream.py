@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import asyncio
 import json
-import shutil
 import threading
 import time
 from collections.abc import Iterator
@@ -17,44 +15,14 @@ from starlette.websockets import WebSocketDisconnect
 from server.config import REPO_ROOT
 from server.render.png import decode_png
 
-from .conftest import make_settings
 from .helpers import ortho_sphere, wait_until
-
-ORIGIN = {"origin": "http://127.0.0.1:8000"}
-# Absolute: the test client's websocket_connect ignores base_url (its default host is refused).
-BASE = "ws://127.0.0.1:8000/api/stream"
-URL = BASE + "?token=test-token"
+from .streamutil import BASE, ORIGIN, URL, next_message, receive_frame, state, stream_app
 
 
 @pytest.fixture(scope="module")
 def stream_client(tmp_path_factory) -> Iterator[TestClient]:
-    from server.api.app import create_app
-
-    tmp = tmp_path_factory.mktemp("stream")
-    shutil.copytree(REPO_ROOT / "shaders", tmp / "shaders")
-    settings = make_settings(tmp, shaders_dir=tmp / "shaders")
-    with TestClient(create_app(settings), base_url="http://127.0.0.1:8000") as c:
+    with stream_app(tmp_path_factory.mktemp("stream")) as c:
         yield c
-
-
-def state(seq: int, threshold: float = 0.5, **extra) -> dict:
-    preset = ortho_sphere({"threshold": threshold}, size=48).model_dump(mode="json")
-    return {"type": "state", "seq": seq, "preset": preset, **extra}
-
-
-def next_message(ws, kinds=("frame", "error")) -> dict:
-    while True:
-        message = json.loads(ws.receive_text())
-        if message["type"] in kinds:
-            return message
-
-
-def receive_frame(ws) -> tuple[dict, np.ndarray]:
-    meta = next_message(ws)
-    assert meta["type"] == "frame", meta
-    png = ws.receive_bytes()
-    assert len(png) == meta["bytes"]
-    return meta, decode_png(png)
 
 
 def test_handshake_refused_for_another_origin_or_no_token(stream_client):
@@ -150,17 +118,17 @@ def test_errors_keep_the_stream_alive(stream_client):
 def test_an_unexpected_failure_is_reported_and_the_next_state_still_renders(
     stream_client, monkeypatch
 ):
-    service = stream_client.app.state.render
-    real = service.render
+    pool = stream_client.app.state.render.pool
+    real = pool.call
     calls = []
 
-    async def flaky(*args, **kwargs):
-        calls.append(kwargs)
+    def flaky(job, deadline=None):
+        calls.append(job["op"])
         if len(calls) == 1:
             raise RuntimeError("boom")
-        return await real(*args, **kwargs)
+        return real(job, deadline)
 
-    monkeypatch.setattr(service, "render", flaky)
+    monkeypatch.setattr(pool, "call", flaky)
     with stream_client.websocket_connect(URL, headers=ORIGIN) as ws:
         ws.receive_text()
         ws.send_text(json.dumps(state(1)))
@@ -170,8 +138,7 @@ def test_an_unexpected_failure_is_reported_and_the_next_state_still_renders(
         ws.send_text(json.dumps(state(2)))
         meta, _ = receive_frame(ws)
         assert meta["seq"] == 2
-    # The stream's renders go ahead of queued requests.
-    assert all(c.get("interactive") is True for c in calls)
+    assert calls == ["render", "render"]
 
 
 def test_shader_file_change_reaches_the_page_and_rerenders(stream_client):
@@ -264,11 +231,11 @@ def test_a_held_frame_never_follows_a_newer_one(stream_client, monkeypatch):
     started = {seq: threading.Event() for seq in (1, 2, 3, 4)}
     release_3 = threading.Event()
 
-    async def render(preset, target, time, interactive=False):
-        seq = round(preset.material.params.threshold * 10)
+    def render(job, deadline=None):  # the worker, in the thread the service calls it in
+        seq = round(job["preset"]["material"]["params"]["threshold"] * 10)
         started[seq].set()
         if seq == 3:
-            await asyncio.to_thread(release_3.wait, 10)
+            release_3.wait(10)
         png = b"frame %d" % seq
         return {
             "render_ms": 1.0,
@@ -279,7 +246,7 @@ def test_a_held_frame_never_follows_a_newer_one(stream_client, monkeypatch):
             "png": png,
         }
 
-    monkeypatch.setattr(stream_client.app.state.render, "render", render)
+    monkeypatch.setattr(stream_client.app.state.render.pool, "call", render)
     with stream_client.websocket_connect(URL, headers=ORIGIN) as ws:
         ws.receive_text()
         ws.send_text(json.dumps(state(1, threshold=0.1)))

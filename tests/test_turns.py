@@ -10,10 +10,10 @@ from typing import Any
 
 import pytest
 
-from server.api.render_service import Busy, RenderService
+from server.api.render_service import Busy, RenderArgs, RenderService
 from server.api.turns import INTERACTIVE, INTERACTIVE_STREAK, REQUEST, Turns
 
-from .helpers import run_async
+from .helpers import preset, run_async
 
 
 class Recorder:
@@ -59,7 +59,7 @@ def test_interactive_jobs_overtake_queued_requests_and_requests_keep_their_order
         await settle()
         live = asyncio.create_task(turns.run(INTERACTIVE, rec.job("live")))
         await settle()
-        assert turns.waiting == 4
+        assert (turns.waiting, turns.requests_waiting) == (4, 3)
         rec.gates["busy"].set()
         results = await asyncio.gather(first, *queued, live)
         assert not rec.overlapped
@@ -175,3 +175,79 @@ def test_service_caps_queued_requests_with_busy_but_never_the_stream(tmp_path) -
     assert [r["name"] for r in results[:3]] == ["r0", "r1", "r2"]
     assert results[4]["name"] == "live"
     assert calls == ["r0", "live", "r1", "r2"]
+
+
+def test_queued_stream_jobs_do_not_count_against_the_request_cap(tmp_path) -> None:
+    """24 streams each waiting with a job, more than the cap: requests still queue up to the
+    cap (the cap counts requests only), and the one past it is the only Busy."""
+
+    async def main() -> tuple[list[Any], int]:
+        pool = SlowPool(0.01)
+        service = RenderService(pool, tmp_path, max_waiting=2)  # type: ignore[arg-type]
+        first = asyncio.create_task(service.call({"name": "r0"}))
+        await settle()
+        live = [
+            asyncio.create_task(service.call({"name": f"live{i}"}, interactive=True))
+            for i in range(24)
+        ]
+        await settle()
+        requests = [asyncio.create_task(service.call({"name": f"r{i}"})) for i in (1, 2, 3)]
+        await settle()
+        waiting = service.turns.waiting
+        results = await asyncio.gather(first, *live, *requests, return_exceptions=True)
+        return results, waiting
+
+    results, waiting = run_async(main)
+    assert waiting == 26  # 24 streams and the two requests the cap lets in
+    assert [r["name"] for r in results[:-1]] == ["r0", *(f"live{i}" for i in range(24)), "r1", "r2"]
+    assert isinstance(results[-1], Busy) and "2 requests are already waiting" in results[-1].detail
+
+
+class RenderPool:
+    """A stand-in worker for render jobs: the first holds the worker until released."""
+
+    def __init__(self) -> None:
+        self.thresholds: list[float] = []
+        self.release = threading.Event()
+
+    def call(self, job: dict[str, Any], deadline: float | None = None) -> dict[str, Any]:
+        if job.get("name") == "busy":
+            self.release.wait(10)
+            return {"name": "busy"}
+        self.thresholds.append(job["preset"]["material"]["params"]["threshold"])
+        return {"png": b"", "threshold": self.thresholds[-1]}
+
+
+def test_render_newest_asks_what_to_render_when_its_turn_comes_and_goes_ahead(tmp_path) -> None:
+    """The stream's render is decided at its turn, not when it queued (the newest state then),
+    it goes ahead of requests queued before it, and nothing to render leaves the worker alone."""
+
+    async def main() -> tuple[list[Any], list[float], list[str]]:
+        pool = RenderPool()
+        service = RenderService(pool, tmp_path)  # type: ignore[arg-type]
+        newest = [RenderArgs(preset(material={"technique": "cel", "params": {"threshold": 0.1}}))]
+        asked: list[str] = []
+
+        def take() -> RenderArgs | None:
+            asked.append("take")
+            return newest.pop() if newest else None
+
+        busy = asyncio.create_task(service.call({"name": "busy"}))
+        await settle()
+        request = asyncio.create_task(
+            service.render(preset(material={"technique": "cel", "params": {"threshold": 0.9}}))
+        )
+        live = asyncio.create_task(service.render_newest(take))
+        await settle()
+        assert asked == []  # not while it waits
+        newest[0] = RenderArgs(preset(material={"technique": "cel", "params": {"threshold": 0.4}}))
+        pool.release.set()
+        results = await asyncio.gather(busy, live, request)
+        nothing = await service.render_newest(take)  # `take` has nothing: no worker call
+        return [*results, nothing], pool.thresholds, asked
+
+    results, thresholds, asked = run_async(main)
+    assert thresholds == [0.4, 0.9]  # the newest state, ahead of the request queued first
+    taken, reply = results[1]
+    assert taken.preset.material.params.threshold == 0.4 and reply["threshold"] == 0.4
+    assert results[3] is None and asked == ["take", "take"]

@@ -6,9 +6,11 @@ import asyncio
 import hashlib
 import json
 from collections import OrderedDict
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from time import perf_counter
-from typing import Any
+from typing import Any, TypeVar
 
 from ..preset import Preset
 from ..worker.pool import WorkerPool
@@ -17,7 +19,26 @@ from .turns import INTERACTIVE, REQUEST, Turns
 
 
 class Busy(WorkerError):
-    """Too many renders are already waiting."""
+    """Too many requests are already waiting."""
+
+
+@dataclass(frozen=True)
+class RenderArgs:
+    """What to render: a validated preset, a target name and a time in seconds."""
+
+    preset: Preset
+    target: str = "final"
+    time: float = 0.0
+
+    def job(self) -> dict[str, Any]:
+        return render_job(self.preset.model_dump(mode="json"), self.target, self.time)
+
+
+def render_job(body: dict[str, Any], target: str, time: float) -> dict[str, Any]:
+    return {"op": "render", "preset": body, "target": target, "time": time}
+
+
+Args = TypeVar("Args", bound=RenderArgs)
 
 
 class RenderService:
@@ -32,11 +53,12 @@ class RenderService:
         self, job: dict[str, Any], deadline: float | None = None, interactive: bool = False
     ) -> dict[str, Any]:
         """Run a worker job in a thread, in turn. A live stream has at most one job queued by
-        design, so only requests are capped (a 503 rather than an ever longer queue)."""
-        if not interactive and self.turns.waiting >= self.max_waiting:
-            raise Busy(
-                "busy", f"{self.turns.waiting} renders are already waiting; try again shortly"
-            )
+        design, so only requests are capped (a 503 rather than an ever longer queue), and only
+        waiting requests count against the cap: however many pages stream, requests are served
+        (every INTERACTIVE_STREAK + 1-th turn at worst, see turns.py)."""
+        waiting = self.turns.requests_waiting
+        if not interactive and waiting >= self.max_waiting:
+            raise Busy("busy", f"{waiting} requests are already waiting; try again shortly")
         return await self.turns.run(
             INTERACTIVE if interactive else REQUEST,
             lambda: asyncio.to_thread(self.pool.call, job, deadline),
@@ -48,10 +70,9 @@ class RenderService:
         target: str = "final",
         time: float = 0.0,
         cache: bool = False,
-        interactive: bool = False,
     ) -> dict[str, Any]:
-        """Render to PNG in the worker; ``cache`` keeps recent results by content (thumbnails);
-        ``interactive`` (the live stream) goes ahead of queued requests."""
+        """Render to PNG in the worker, as a request; ``cache`` keeps recent results by content
+        (thumbnails). The live stream renders through `render_newest` instead."""
         body = preset.model_dump(mode="json")
         key = ""
         if cache:
@@ -63,8 +84,7 @@ class RenderService:
                 self._png_cache.move_to_end(key)
                 return hit
         start = perf_counter()
-        job = {"op": "render", "preset": body, "target": target, "time": time}
-        reply = await self.call(job, interactive=interactive)
+        reply = await self.call(render_job(body, target, time))
         # Worker job including the pipe and the thread hop: what serving adds to a render.
         reply["roundtrip_ms"] = (perf_counter() - start) * 1000.0
         if cache:
@@ -72,6 +92,28 @@ class RenderService:
             while len(self._png_cache) > 64:
                 self._png_cache.popitem(last=False)
         return reply
+
+    async def render_newest(
+        self, take: Callable[[], Args | None]
+    ) -> tuple[Args, dict[str, Any]] | None:
+        """The live stream's render: wait for a turn ahead of requests, and only when it comes
+        ask `take` what to render. A state that arrived while the stream waited thus replaces
+        the one it queued for (latest wins in the queue too), and a stream never has more
+        than this one job waiting. None when `take` has nothing to render (the worker is not
+        called); otherwise what was taken and the worker's reply."""
+        taken: Args | None = None
+
+        async def start() -> dict[str, Any] | None:
+            nonlocal taken
+            taken = take()
+            if taken is None:
+                return None
+            return await asyncio.to_thread(self.pool.call, taken.job(), None)
+
+        reply = await self.turns.run(INTERACTIVE, start)
+        if taken is None or reply is None:
+            return None
+        return taken, reply
 
     def _shaders_stamp(self) -> list[tuple[str, int]]:
         """Which shader files exist and when they changed: a cached image must follow edits."""

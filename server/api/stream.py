@@ -12,6 +12,9 @@ from __future__ import annotations
 import asyncio
 import json
 import logging
+import math
+import sys
+from dataclasses import dataclass
 from typing import Any
 
 from fastapi import HTTPException, WebSocket, WebSocketDisconnect
@@ -21,13 +24,101 @@ from ..config import Settings
 from ..preset import Preset, clean_errors
 from ..worker.protocol import WorkerError
 from .errors import http_error
-from .render_service import RenderService
+from .render_service import RenderArgs, RenderService
 from .routes.render import check_renderable
 
 log = logging.getLogger("toonlab.stream")
 
 # A client that never acknowledges a frame is not waited for forever.
 ACK_TIMEOUT_S = 10.0
+# How much of an unusable value an error message quotes back.
+QUOTE_CHARS = 60
+
+
+@dataclass(frozen=True, kw_only=True)
+class Prepared(RenderArgs):
+    """A state checked and ready for the worker, with what the frame reports of it."""
+
+    seq: int
+    state: dict[str, Any]
+    draft: bool
+
+
+@dataclass(frozen=True)
+class Refusal:
+    """A state that cannot be rendered: the error frame that answers it."""
+
+    seq: int
+    status: int
+    detail: Any
+
+
+def prepare(state: dict[str, Any], settings: Settings) -> Prepared | Refusal:
+    """Check a state (a dict with an integer 'seq') field by field; never raises. Each field
+    has one type: a wrong one is a 422 naming it, never a guess (`float("1")`, `str([1])`)."""
+    seq = state["seq"]
+    target = state.get("target")
+    if target is None:
+        target = "final"
+    if not isinstance(target, str):
+        return Refusal(seq, 422, [_field_error("target", "target must be a string, e.g. 'final'")])
+    time = state.get("time")
+    if time is None:
+        time = 0.0
+    # Compared before float(): an int like 10**400 would overflow it.
+    if not _is_number(time) or not 0.0 <= time <= 1e6:
+        return Refusal(seq, 422, [_field_error("time", "time must be seconds in 0..1e6")])
+    draft = state.get("draft")
+    if draft is not None and not isinstance(draft, bool):
+        return Refusal(seq, 422, [_field_error("draft", "draft must be true or false")])
+    body = state.get("preset")
+    try:
+        preset = Preset.model_validate({} if body is None else body)
+        check_renderable(preset, target, settings)
+    except ValidationError as exc:
+        errors = clean_errors(list(exc.errors()))
+        return Refusal(seq, 422, [{**e, "loc": ["preset", *e["loc"]]} for e in errors])
+    except HTTPException as exc:
+        return Refusal(seq, exc.status_code, exc.detail)
+    # A draft (asked for while the user drags): the same state without multisampling, two
+    # to three times faster on llvmpipe; the page asks for the full frame on release.
+    draft = draft is True and preset.samples > 1
+    if draft:
+        preset = preset.model_copy(update={"samples": 1})
+    return Prepared(
+        preset=preset, target=target, time=float(time), seq=seq, state=state, draft=draft
+    )
+
+
+def parse_message(text: str) -> Any:
+    """json.loads, refusing what JSON.stringify never sends and Python would choke on later:
+    NaN and Infinity, numbers out of a double's range, integers past Python's digit limit.
+    Raises ValueError (JSONDecodeError is one) or RecursionError."""
+    return json.loads(
+        text, parse_int=_parse_int, parse_float=_parse_float, parse_constant=_parse_constant
+    )
+
+
+def _parse_int(text: str) -> int:
+    limit = sys.get_int_max_str_digits() or 4300  # 0: no limit set; keep the default's
+    if len(text) - text.startswith("-") > limit:
+        raise ValueError(f"a number has more than {limit} digits")
+    return int(text)
+
+
+def _parse_float(text: str) -> float:
+    value = float(text)
+    if not math.isfinite(value):
+        raise ValueError(f"the number {text[:QUOTE_CHARS]} is out of range")
+    return value
+
+
+def _parse_constant(text: str) -> float:
+    raise ValueError(f"{text} is not a JSON number")
+
+
+def _field_error(field: str, msg: str) -> dict[str, Any]:
+    return {"loc": [field], "msg": msg, "type": "value_error"}
 
 
 class StreamSession:
@@ -44,6 +135,7 @@ class StreamSession:
         self.frames_sent = 0
         self.sent_at = 0.0  # loop time when the frame in flight was sent
         self.held: tuple[dict[str, Any], bytes] | None = None  # rendered ahead, awaiting an ack
+        self.taken: Prepared | Refusal | None = None  # what the current turn took, checked
         self.wake = asyncio.Event()
         # A frame is two messages (metadata, then PNG); nothing may come between them.
         self.send_lock = asyncio.Lock()
@@ -84,11 +176,21 @@ class StreamSession:
                 await self._error(None, 400, "send JSON text messages, not binary")
                 continue
             try:
-                message = json.loads(text)
-                kind = message.get("type") if isinstance(message, dict) else None
-            except (json.JSONDecodeError, RecursionError) as exc:  # RecursionError: [[[[…]]]]
+                message = parse_message(text)
+            except RecursionError:  # [[[[…]]]]
+                await self._error(None, 400, "message is not JSON: nested too deeply")
+                continue
+            except ValueError as exc:  # JSONDecodeError, or a number parse_message refuses
                 await self._error(None, 400, f"message is not JSON: {exc}")
                 continue
+            if not isinstance(message, dict):
+                await self._error(
+                    None,
+                    400,
+                    f"a message is a JSON object with a 'type', not {_kind_of(message)}",
+                )
+                continue
+            kind = message.get("type")
             if kind == "state":
                 if not _is_int(message.get("seq")):
                     # Frames are acked and ordered by it: without one, one-in-flight fails.
@@ -106,8 +208,11 @@ class StreamSession:
                     self.in_flight = None
                     self.wake.set()
             else:
+                seq = message.get("seq")
                 await self._error(
-                    message.get("seq"), 400, f"unknown message type {kind!r}; send 'state' or 'ack'"
+                    seq if _is_int(seq) else None,
+                    400,
+                    f"unknown message type {_quote(kind)}; send 'state' or 'ack'",
                 )
 
     async def _render_loop(self) -> None:
@@ -123,12 +228,13 @@ class StreamSession:
             # Render ahead: while the last frame is still on its way to the page, the next
             # state is already rendered and held, and sent the moment the ack comes. Still one
             # frame in flight, still latest wins (a newer state replaces a held frame).
-            state, self.pending = self.pending, None
+            self.taken = None
             try:
-                result = await self._render(state)
+                result = await self._render()
             except Exception as exc:  # a bug must not end this session's renders silently
-                log.exception("stream: state %s failed", state.get("seq"))
-                await self._error(state.get("seq"), 500, f"internal error: {exc!r}")
+                seq = None if self.taken is None else self.taken.seq
+                log.exception("stream: state %s failed", seq)
+                await self._error(seq, 500, f"internal error: {exc!r}")
                 result = None
             if result is None or self.in_flight is None:
                 # Whatever was held is older than this answer (an error or a frame) and must not
@@ -155,54 +261,46 @@ class StreamSession:
                 self.in_flight = None  # give up waiting for that ack
         self.wake.clear()
 
-    async def _render(self, state: dict[str, Any]) -> tuple[dict[str, Any], bytes] | None:
-        """(frame metadata, PNG) for a state, or None after sending the error it caused."""
-        seq = state.get("seq")
-        target = state.get("target") or "final"
-        try:
-            time = float(state.get("time") or 0.0)
-            if not 0.0 <= time <= 1e6:
-                raise ValueError
-        except (TypeError, ValueError, OverflowError):  # float(10**400) overflows
-            await self._error(
-                seq,
-                422,
-                [{"loc": ["time"], "msg": "time must be seconds in 0..1e6", "type": "value_error"}],
-            )
+    def _take(self) -> Prepared | None:
+        """Called when this stream's turn at the worker comes (not when it queued): the newest
+        state, checked; None for nothing to render (a refused state is kept in `taken`)."""
+        state, self.pending = self.pending, None
+        if state is None:
             return None
-        try:
-            preset = Preset.model_validate(state.get("preset") or {})
-            check_renderable(preset, str(target), self.settings)
-        except ValidationError as exc:
-            errors = clean_errors(list(exc.errors()))
-            await self._error(seq, 422, [{**e, "loc": ["preset", *e["loc"]]} for e in errors])
-            return None
-        except HTTPException as exc:
-            await self._error(seq, exc.status_code, exc.detail)
+        self.taken = prepare(state, self.settings)
+        if isinstance(self.taken, Refusal):
             return None
         self.last_state = state
-        # A draft (asked for while the user drags): the same state without multisampling, two
-        # to three times faster on llvmpipe; the page asks for the full frame on release.
-        draft = state.get("draft") is True and preset.samples > 1
-        if draft:
-            preset = preset.model_copy(update={"samples": 1})
+        return self.taken
+
+    async def _render(self) -> tuple[dict[str, Any], bytes] | None:
+        """(frame metadata, PNG) for the newest state, or None after sending the error it
+        caused. The state is picked when the turn comes, so this stream never waits with more
+        than one job, and never for a state that a newer one replaced meanwhile."""
         try:
-            reply = await self.service.render(preset, str(target), time, interactive=True)
+            done = await self.service.render_newest(self._take)
         except WorkerError as exc:
             http = http_error(exc)
-            await self._error(seq, http.status_code, http.detail)
+            await self._error(
+                None if self.taken is None else self.taken.seq, http.status_code, http.detail
+            )
             return None
+        if isinstance(self.taken, Refusal):
+            await self._error(self.taken.seq, self.taken.status, self.taken.detail)
+        if done is None:
+            return None
+        prepared, reply = done
         meta = {
             "type": "frame",
-            "seq": seq,
+            "seq": prepared.seq,
             "render_ms": round(reply["render_ms"], 2),
             "encode_ms": round(reply["encode_ms"], 2),
             "built": reply["built"],
             "width": reply["width"],
             "height": reply["height"],
-            "target": target,
-            "time": time,
-            "draft": draft,
+            "target": prepared.target,
+            "time": prepared.time,
+            "draft": prepared.draft,
             "bytes": len(reply["png"]),
         }
         return meta, reply["png"]
@@ -227,6 +325,24 @@ class StreamSession:
 
 def _is_int(value: Any) -> bool:
     return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def _kind_of(value: Any) -> str:
+    """A JSON value's kind, for an error message (never its repr: it may be huge or deep)."""
+    names = {dict: "an object", list: "an array", str: "a string", bool: "a boolean"}
+    if value is None:
+        return "null"
+    return names.get(type(value), "a number")
+
+
+def _quote(value: Any) -> str:
+    if isinstance(value, str):
+        return repr(value[:QUOTE_CHARS] + ("…" if len(value) > QUOTE_CHARS else ""))
+    return f"({_kind_of(value)})"
 
 
 class StreamHub:

@@ -5,7 +5,9 @@ thread the OS wakes first. When a page opens, its twenty thumbnails would then s
 slider drag and its frame. Here the web process queues jobs itself and hands the turn to the
 live stream's job first, so a drag never waits behind more than the one job already running.
 Requests are not starved when several pages stream at once: after INTERACTIVE_STREAK turns in
-a row to the stream, a waiting request gets the next one.
+a row to the stream, a waiting request gets the next one. Each stream waits with at most one job
+(its render loop asks for one turn at a time), so the stream queue is bounded by the number of
+open pages; only the request queue needs a cap (`requests_waiting`, see RenderService.call).
 """
 
 from __future__ import annotations
@@ -33,7 +35,16 @@ class Turns:
 
     @property
     def waiting(self) -> int:
-        return sum(1 for q in self._queues.values() for fut in q if not fut.done())
+        """Jobs waiting for a turn, streams' and requests' together."""
+        return sum(self._waiting_in(priority) for priority in self._queues)
+
+    @property
+    def requests_waiting(self) -> int:
+        """Requests waiting for a turn: what the request cap counts (never the streams)."""
+        return self._waiting_in(REQUEST)
+
+    def _waiting_in(self, priority: int) -> int:
+        return sum(1 for fut in self._queues[priority] if not fut.done())
 
     async def run(self, priority: int, start: Callable[[], Awaitable[T]]) -> T:
         """Wait for a turn, then await `start()`; the turn passes on when that work ends.
