@@ -4,15 +4,18 @@ newest state when its turn comes; however many pages stream, REST requests are s
 from __future__ import annotations
 
 import json
+import random
 import threading
 from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
 from contextlib import ExitStack
 
+import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 
 from server.api.turns import REQUEST
+from server.render.png import decode_png
 
 from .helpers import TOKEN, ortho_sphere, wait_until
 from .streamutil import ORIGIN, URL, receive_frame, state, stream_app
@@ -159,3 +162,63 @@ def test_twenty_four_pages_streaming_do_not_lock_out_requests(stream_client):
             results = [s.result(timeout=120) for s in streams]
     assert codes and set(codes) <= {200, 201}, codes
     assert results == [list(range(1, rounds + 1))] * STREAMS
+
+
+THRESHOLDS = (0.2, 0.5, 0.8)
+
+
+def test_under_load_frames_come_in_order_each_shows_its_state_and_the_last_state_wins(
+    stream_client,
+):
+    """Pages sending bursts of states, acking late or at once (seeded), beside requests:
+    on each page the frames' seqs only grow, a frame's image is the render of the state its
+    seq names, and the last state always gets a frame."""
+    small = {t: state(0, threshold=t)["preset"] for t in THRESHOLDS}
+    expected = {}
+    for t, body in small.items():
+        r = stream_client.post("/api/render", json=body)
+        assert r.status_code == 200
+        expected[t] = decode_png(r.content)
+    pages_n, bursts = 6, 8
+
+    def page(i: int, ws) -> int:  # noqa: ANN001
+        rng = random.Random(1000 + i)
+        sent: dict[int, float] = {}
+        seq = last_frame = frames = 0
+
+        def burst() -> None:
+            nonlocal seq
+            for _ in range(rng.randint(1, 4)):
+                seq += 1
+                sent[seq] = rng.choice(THRESHOLDS)
+                ws.send_text(json.dumps(state(seq, threshold=sent[seq])))
+
+        for _ in range(bursts):
+            burst()
+            while last_frame != seq:
+                meta, img = receive_frame(ws)
+                assert meta["seq"] > last_frame, (i, meta["seq"], last_frame)
+                assert np.array_equal(img, expected[sent[meta["seq"]]]), (i, meta["seq"])
+                last_frame, frames = meta["seq"], frames + 1
+                if rng.random() < 0.3:
+                    burst()  # more states while this frame is unacknowledged
+                ws.send_text(
+                    json.dumps({"type": "ack", "seq": meta["seq"], "frame": meta["frame"]})
+                )
+        return frames
+
+    with ExitStack() as stack, ThreadPoolExecutor(pages_n) as pool:
+        sockets = [
+            stack.enter_context(stream_client.websocket_connect(URL, headers=ORIGIN))
+            for _ in range(pages_n)
+        ]
+        for ws in sockets:
+            ws.receive_text()
+        pages = [pool.submit(page, i, ws) for i, ws in enumerate(sockets)]
+        codes = []
+        calls = rest_calls(stream_client)
+        while not all(p.done() for p in pages) and len(codes) < 30:
+            codes.append(calls[len(codes) % 3]().status_code)
+        frames = [p.result(timeout=120) for p in pages]
+    assert set(codes) <= {200, 201}, codes
+    assert all(f >= bursts for f in frames), frames
