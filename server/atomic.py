@@ -1,29 +1,84 @@
-"""Atomic file writes: a crash leaves the old file or the new one, never half of one."""
+"""Atomic file writes: a crash leaves the old file or the new one, never half of one.
+
+A kill -9 between creating the temp file and renaming it leaves the temp file behind; it is
+hidden (``.NAME.RANDOM.tmp``) and ``remove_stale_temps`` clears such files when a store starts.
+"""
 
 from __future__ import annotations
 
 import os
-import tempfile
+import re
+import secrets
+import stat
+import time
 from pathlib import Path
+
+# Our temp names: '.' + the target's stem + '.' + a random part + '.tmp'. The random part is
+# 16 hex digits (write_atomic) or the 8 characters tempfile.mkstemp used before.
+TEMP_RE = re.compile(r"^\.(?P<stem>.+)\.[a-z0-9_]{8,16}\.tmp$")
+# A save takes milliseconds; a temp file this old belongs to a writer that died.
+STALE_TEMP_S = 5.0
 
 
 def write_atomic(path: Path, data: bytes) -> None:
     """Write to a temp file in the same folder, fsync it, rename it over ``path``, then fsync
     the folder so that the rename itself survives a power cut. Two writers at once: the last
-    rename wins and neither file is torn."""
+    rename wins and neither file is torn.
+
+    The file keeps the mode of the one it replaces; a new file gets 0666 less the umask (the
+    mode any other new file gets), not tempfile's 0600."""
     folder = path.parent
     folder.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".tmp", dir=folder)
+    tmp, fd = _create_temp(path)
     try:
+        try:
+            old_mode = stat.S_IMODE(os.stat(path).st_mode)
+        except OSError:
+            old_mode = None
+        if old_mode is not None:
+            os.fchmod(fd, old_mode)
         with os.fdopen(fd, "wb") as f:
             f.write(data)
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, path)
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        tmp.unlink(missing_ok=True)
         raise
     fsync_dir(folder)
+
+
+def _create_temp(path: Path) -> tuple[Path, int]:
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0)
+    while True:
+        tmp = path.parent / f".{path.stem}.{secrets.token_hex(8)}.tmp"
+        try:
+            return tmp, os.open(tmp, flags, 0o666)  # the umask applies, as to any new file
+        except FileExistsError:  # pragma: no cover - 64 random bits
+            continue
+
+
+def remove_stale_temps(folder: Path, older_than_s: float = STALE_TEMP_S) -> list[str]:
+    """Remove our temp files (``TEMP_RE``, plain files only) last written more than
+    ``older_than_s`` ago: leftovers of a writer killed mid-save. Returns the names removed."""
+    removed: list[str] = []
+    cutoff = time.time() - older_than_s
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return removed
+    for entry in entries:
+        if not TEMP_RE.fullmatch(entry.name):
+            continue
+        try:
+            if entry.is_file(follow_symlinks=False) and entry.stat().st_mtime < cutoff:
+                os.unlink(entry.path)
+                removed.append(entry.name)
+        except OSError:  # gone meanwhile, or not ours to remove: leave it
+            continue
+    if removed:
+        fsync_dir(folder)
+    return removed
 
 
 def fsync_dir(folder: Path) -> None:

@@ -26,6 +26,7 @@ def cmd_serve(args: argparse.Namespace) -> int:
     import uvicorn
 
     from .api.app import create_app
+    from .api.security import http_protocol
 
     overrides: dict[str, object] = {}
     if args.host:
@@ -59,6 +60,7 @@ def cmd_serve(args: argparse.Namespace) -> int:
         host=settings.host,
         port=settings.port,
         ws_per_message_deflate=False,
+        http=http_protocol(),  # refuses absolute-form targets (server/api/security.py)
         log_level="info",
     )
     return 0

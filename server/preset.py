@@ -6,7 +6,6 @@ Schema shows every technique's parameters and an unknown technique is a 422 list
 
 from __future__ import annotations
 
-import math
 import re
 from typing import Annotated, Any, Literal
 
@@ -16,24 +15,65 @@ from pydantic import (
     BeforeValidator,
     ConfigDict,
     Field,
+    PlainValidator,
+    WithJsonSchema,
     create_model,
     field_validator,
     model_validator,
 )
 
 from .render.shader_source import MAX_SOURCE_BYTES, check_shader_path
-from .schema_types import Color, Direction, Vec3
-from .techniques import REGISTRY, by_kind
+from .schema_types import Color, Direction, Float, Int, Vec3, is_finite_number, json_integer
+from .techniques import by_kind
 from .techniques.base import TechniqueKind
 
+# Every pattern is used with fullmatch ('$' alone also matches before a final newline).
 UNIFORM_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]{0,63}$")
 NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_\-]{0,63}$")
 MAX_LIGHTS = 4
 DEFAULT_MATERIAL = "cel"
 MAX_SIZE = 4096  # hard ceiling; the server's TOONLAB_MAX_SIZE may be lower
+# A file name stays far below the 255 bytes a file system allows (a longer one is refused by
+# the OS with "file name too long" where it is opened, which is no message for a user).
 MESH_SOURCE_RE = re.compile(
-    r"^(builtin:[a-z]+|file:[A-Za-z0-9_\-.]+|upload:[0-9a-f]{16,64}\.[a-z]+)$"
+    r"^(builtin:[a-z]{1,32}|file:[A-Za-z0-9_\-][A-Za-z0-9_\-.]{0,127}"
+    r"|upload:[0-9a-f]{16,64}\.[a-z]{1,8})$"
 )
+MAX_UNIFORM_VALUES = 16
+
+
+def _uniform_value(value: Any) -> float | bool | list[float]:
+    """A bool (for a GLSL bool; the renderer checks the declaration), a number, or a list of
+    1..16 numbers (a vecN or an array). One error for the whole value, not one per union arm."""
+    if isinstance(value, bool):
+        return value
+    values = value if isinstance(value, list) else [value]
+    if not 1 <= len(values) <= MAX_UNIFORM_VALUES or not all(map(is_finite_number, values)):
+        raise ValueError(
+            f"a custom uniform is true/false, a finite number or a list of 1-{MAX_UNIFORM_VALUES} "
+            "finite numbers"
+        )
+    return [float(x) for x in values] if isinstance(value, list) else float(value)
+
+
+UniformValue = Annotated[
+    float | bool | list[float],
+    PlainValidator(_uniform_value),
+    WithJsonSchema(
+        {
+            "anyOf": [
+                {"type": "number"},
+                {"type": "boolean"},
+                {
+                    "type": "array",
+                    "items": {"type": "number"},
+                    "minItems": 1,
+                    "maxItems": MAX_UNIFORM_VALUES,
+                },
+            ]
+        }
+    ),
+]
 
 
 class Strict(BaseModel):
@@ -46,11 +86,11 @@ class MeshSpec(Strict):
         description="builtin:NAME (sphere, torus, cube, cylinder, teapot, part), file:NAME from "
         "the meshes folder, or upload:HASH.EXT as returned by POST /api/meshes",
     )
-    detail: int | None = Field(None, ge=1, le=512, description="Tessellation of a built-in")
+    detail: Int | None = Field(None, ge=1, le=512, description="Tessellation of a built-in")
     normals: Literal["smooth", "flat", "auto"] = Field(
         "smooth", description="smooth (welded, averaged), flat (per face), auto (split at creases)"
     )
-    crease_angle: float = Field(
+    crease_angle: Float = Field(
         30.0, gt=0.0, lt=180.0, description="auto normals: split where face normals differ more"
     )
     rotation: Vec3 = Field((0.0, 0.0, 0.0), description="Euler angles X, Y, Z in degrees")
@@ -58,8 +98,11 @@ class MeshSpec(Strict):
     @field_validator("source")
     @classmethod
     def _source(cls, v: str) -> str:
-        if not MESH_SOURCE_RE.match(v) or ".." in v:
-            raise ValueError("mesh source must be builtin:NAME, file:NAME.EXT or upload:HASH.EXT")
+        if not MESH_SOURCE_RE.fullmatch(v) or ".." in v:
+            raise ValueError(
+                "mesh source must be builtin:NAME, file:NAME.EXT (at most 128 letters, digits, "
+                "'_', '-' or '.') or upload:HASH.EXT"
+            )
         return v
 
 
@@ -69,8 +112,8 @@ class CameraBase(Strict):
     eye: Vec3 = Field((0.0, 0.8, 3.6), description="Camera position, world space")
     target: Vec3 = Field((0.0, 0.0, 0.0), description="The point looked at")
     up: Direction = Field((0.0, 1.0, 0.0), description="Up direction (not along the view)")
-    near: float = Field(0.05, gt=0.0, description="Near clip distance")
-    far: float = Field(50.0, gt=0.0, description="Far clip distance")
+    near: Float = Field(0.05, gt=0.0, description="Near clip distance")
+    far: Float = Field(50.0, gt=0.0, description="Far clip distance")
 
     @model_validator(mode="after")
     def _check(self) -> CameraBase:
@@ -92,13 +135,13 @@ class CameraBase(Strict):
 
 class PerspectiveCamera(CameraBase):
     type: Literal["perspective"] = "perspective"
-    fov: float = Field(40.0, gt=1.0, lt=170.0, description="Vertical field of view, degrees")
+    fov: Float = Field(40.0, gt=1.0, lt=170.0, description="Vertical field of view, degrees")
 
 
 class OrthographicCamera(CameraBase):
     type: Literal["orthographic"] = "orthographic"
     eye: Vec3 = Field((0.0, 0.0, 5.0), description="Camera position, world space")
-    height: float = Field(2.2, gt=0.0, description="Height of the view volume in world units")
+    height: Float = Field(2.2, gt=0.0, description="Height of the view volume in world units")
 
 
 Camera = Annotated[PerspectiveCamera | OrthographicCamera, Field(discriminator="type")]
@@ -185,8 +228,10 @@ PostEntry = _entry_type("post")
 class Preset(Strict):
     name: str = Field("untitled", description="Letters, digits, '_' and '-'; the file name")
     description: str = Field("", max_length=2000)
-    size: tuple[int, int] = Field((512, 512), description="Output [width, height] in pixels")
-    samples: Literal[1, 2, 4, 8] = Field(1, description="MSAA samples (capped at the GL limit)")
+    size: tuple[Int, Int] = Field((512, 512), description="Output [width, height] in pixels")
+    samples: Annotated[Literal[1, 2, 4, 8], BeforeValidator(json_integer)] = Field(
+        1, description="MSAA samples (capped at the GL limit)"
+    )
     scene: Scene = Scene()
     material: MaterialEntry = Field(  # type: ignore[valid-type]
         default_factory=lambda: {"technique": DEFAULT_MATERIAL}, validate_default=True
@@ -198,7 +243,7 @@ class Preset(Strict):
         description="GLSL overrides: new source for any shader file, by its path under shaders/",
     )
 
-    uniforms: dict[str, float | bool | list[float]] = Field(
+    uniforms: dict[str, UniformValue] = Field(
         default_factory=dict,
         description="Values for uniforms declared in edited GLSL that no technique sets "
         "(the page makes controls from '// @range' annotations); applied to the material pass",
@@ -209,18 +254,15 @@ class Preset(Strict):
     def _uniforms(cls, v: dict[str, float | bool | list[float]]) -> dict:
         if len(v) > 64:
             raise ValueError("at most 64 custom uniforms")
-        for name, value in v.items():
-            if not UNIFORM_RE.match(name):
+        for name in v:
+            if not UNIFORM_RE.fullmatch(name):
                 raise ValueError(f"{name!r} is not a GLSL identifier")
-            values = value if isinstance(value, list) else [value]
-            if len(values) > 16 or not all(math.isfinite(float(x)) for x in values):
-                raise ValueError(f"uniform {name!r}: at most 16 finite numbers")
         return v
 
     @field_validator("name")
     @classmethod
     def _name(cls, v: str) -> str:
-        if not NAME_RE.match(v):
+        if not NAME_RE.fullmatch(v):
             raise ValueError(
                 "a preset name is 1-64 letters, digits, '_' or '-', not starting with '_' or '-'"
             )
@@ -253,18 +295,33 @@ class Preset(Strict):
         return self.size[1]
 
 
+# Tagged unions put the chosen member's tag into an error's location: by the key holding the
+# union (or the list of them), the tags that may follow it.
+UNION_TAGS: dict[str, frozenset[str]] = {
+    "material": frozenset(t.name for t in by_kind("material")),
+    "edges": frozenset(t.name for t in by_kind("edge")),
+    "post": frozenset(t.name for t in by_kind("post")),
+    "camera": frozenset(
+        m.model_fields["type"].default for m in (PerspectiveCamera, OrthographicCamera)
+    ),
+}
+LIST_UNIONS = ("edges", "post")
+
+
 def json_path(loc: tuple | list) -> list:
     """A pydantic error location as the JSON path the user wrote.
 
-    Discriminated unions add the technique's tag to the location ('material', 'cel',
-    'params', ...); the preset file has no such key, so the tag is dropped.
+    Discriminated unions add the member's tag to the location ('material', 'cel', 'params',
+    ...; 'scene', 'camera', 'perspective', 'up'); the preset has no such key, so it is dropped.
     """
     out: list = []
     for item in loc:
-        after_entry = out[-1:] == ["material"] or (
-            len(out) >= 2 and isinstance(out[-1], int) and out[-2] in ("edges", "post")
-        )
-        if after_entry and isinstance(item, str) and item in REGISTRY:
+        holder = None
+        if out and isinstance(out[-1], str) and out[-1] not in LIST_UNIONS:
+            holder = out[-1]
+        elif len(out) >= 2 and isinstance(out[-1], int) and out[-2] in LIST_UNIONS:
+            holder = out[-2]
+        if isinstance(item, str) and item in UNION_TAGS.get(holder or "", ()):
             continue
         out.append(item)
     return out

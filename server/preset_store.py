@@ -1,4 +1,10 @@
-"""Presets as JSON files in one folder: validated names, atomic saves, nothing outside reachable."""
+"""Presets as JSON files in one folder: validated names, atomic saves, nothing outside reachable.
+
+A file that cannot be a preset (invalid JSON or preset, not UTF-8, a folder named NAME.json,
+unreadable) is "broken": ``load`` raises pydantic's ValidationError for all of them alike, so
+the API answers each with the same 409, and the listing names it under ``broken``. Messages
+name presets, never the server's paths.
+"""
 
 from __future__ import annotations
 
@@ -6,8 +12,11 @@ import json
 import re
 from pathlib import Path
 
-from .atomic import fsync_dir, write_atomic
-from .preset import NAME_RE, Preset
+from pydantic import ValidationError
+from pydantic_core import PydanticCustomError
+
+from .atomic import fsync_dir, remove_stale_temps, write_atomic
+from .preset import NAME_RE, Preset, json_path
 
 
 class PresetNameError(ValueError):
@@ -17,10 +26,12 @@ class PresetNameError(ValueError):
 class PresetStore:
     def __init__(self, folder: Path) -> None:
         self.folder = folder
+        # Temp files of saves killed before their rename (see server/atomic.py).
+        remove_stale_temps(folder)
 
     def path(self, name: str) -> Path:
         """The file of a preset name; the name alone decides it (no separators, no '..')."""
-        if not isinstance(name, str) or not NAME_RE.match(name):
+        if not isinstance(name, str) or not NAME_RE.fullmatch(name):
             raise PresetNameError(
                 f"invalid preset name {name!r}: use 1-64 letters, digits, '_' or '-', "
                 "starting with a letter or digit"
@@ -32,18 +43,31 @@ class PresetStore:
         return path
 
     def names(self) -> list[str]:
+        """Every NAME.json in the folder, files or not (a folder so named is listed as broken)."""
         if not self.folder.is_dir():
             return []
-        return sorted(
-            p.stem for p in self.folder.glob("*.json") if p.is_file() and NAME_RE.match(p.stem)
-        )
+        return sorted(p.stem for p in self.folder.glob("*.json") if NAME_RE.fullmatch(p.stem))
 
     def exists(self, name: str) -> bool:
         return self.path(name).is_file()
 
     def load(self, name: str) -> Preset:
         """Raises FileNotFoundError, or pydantic's ValidationError for a broken file."""
-        text = self.path(name).read_text(encoding="utf-8")
+        try:
+            data = self.path(name).read_bytes()
+        except FileNotFoundError:
+            raise
+        except IsADirectoryError:
+            raise broken(f"{name}.json is a folder, not a file") from None
+        except OSError as exc:
+            raise broken(f"{name}.json cannot be read: {exc.strerror or 'OS error'}") from None
+        try:
+            text = data.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise broken(
+                f"{name}.json is not UTF-8 text (byte 0x{data[exc.start]:02x} at offset "
+                f"{exc.start})"
+            ) from None
         return Preset.model_validate_json(text)
 
     def load_all(self) -> tuple[list[Preset], dict[str, str]]:
@@ -52,8 +76,12 @@ class PresetStore:
         for name in self.names():
             try:
                 good.append(self.load(name))
+            except FileNotFoundError:
+                continue  # deleted since it was listed
+            except ValidationError as exc:
+                bad[name] = reason(exc)
             except Exception as exc:  # a broken file must not hide the others
-                bad[name] = str(exc).splitlines()[0]
+                bad[name] = f"cannot be loaded ({type(exc).__name__})"
         return good, bad
 
     def save(self, preset: Preset) -> bool:
@@ -66,6 +94,25 @@ class PresetStore:
     def delete(self, name: str) -> None:
         self.path(name).unlink()  # FileNotFoundError when absent
         fsync_dir(self.folder)
+
+
+def broken(message: str) -> ValidationError:
+    """A file that is no preset at all, as the ValidationError a bad preset file gives."""
+    return ValidationError.from_exception_data(
+        "Preset",
+        [{"type": PydanticCustomError("broken_file", message), "loc": (), "input": None}],
+    )
+
+
+def reason(exc: ValidationError) -> str:
+    """The first problem of a broken file in one line: where (its JSON path) and what."""
+    errors = exc.errors(include_url=False, include_input=False)
+    if not errors:  # pragma: no cover - pydantic always reports at least one
+        return "does not validate"
+    first = errors[0]
+    where = ".".join(str(part) for part in json_path(first["loc"]))
+    more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
+    return f"{where}: {first['msg']}{more}" if where else f"{first['msg']}{more}"
 
 
 SCALAR_LIST_RE = re.compile(r"\[\s+([^\[\]{}]*?)\s+\]")

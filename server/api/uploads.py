@@ -16,7 +16,7 @@ FILENAME_RE = re.compile(r"^[A-Za-z0-9_\-. ]{1,128}$")
 
 def upload_suffix(filename: str, allowed: tuple[str, ...]) -> str:
     """The lower-case suffix of a user's file name, or a 422 naming what is accepted."""
-    if not FILENAME_RE.match(filename) or "." not in filename:
+    if not FILENAME_RE.fullmatch(filename) or "." not in filename:
         raise HTTPException(422, {"error": "filename", "message": "filename must be like part.obj"})
     suffix = filename.rsplit(".", 1)[1].lower()
     if suffix not in allowed:

@@ -20,6 +20,7 @@ import numpy as np
 from PIL import Image
 from pydantic import AfterValidator, WithJsonSchema
 
+# Used with fullmatch: '$' alone also matches before a final newline.
 IMAGE_REF_RE = re.compile(
     r"^(file:[A-Za-z0-9_\-][A-Za-z0-9_\-.]{0,123}\.png|upload:[0-9a-f]{16,64}\.png)$"
 )
@@ -44,7 +45,7 @@ class ImageError(ValueError):
 
 def check_image_ref(value: str) -> str:
     """Syntax only: no separators, no '..', a .png name; existence is checked when read."""
-    if not IMAGE_REF_RE.match(value) or ".." in value:
+    if not isinstance(value, str) or not IMAGE_REF_RE.fullmatch(value) or ".." in value:
         raise ValueError(
             "an image is 'file:NAME.png' from the textures folder or 'upload:HASH.png' "
             "(letters, digits, '_', '-', '.'; no folders)"
@@ -120,7 +121,9 @@ def _decode(path: Path, ref: str, max_size: int, loc: Sequence[str | int]) -> np
     except ImageError:
         raise
     except Exception as exc:  # Pillow raises many kinds on malformed input
-        raise ImageError(f"image {ref!r} is not a readable PNG: {exc}", loc) from None
+        # Pillow names the file by its absolute path; the user knows it by the reference.
+        reason = str(exc).replace(str(path), ref.partition(":")[2])
+        raise ImageError(f"image {ref!r} is not a readable PNG: {reason}", loc) from None
     out = np.ascontiguousarray(pixels)
     out.setflags(write=False)  # shared through the cache
     return out

@@ -29,6 +29,7 @@ from .uniforms import scene_uniforms, set_uniforms
 
 GBUFFER_PROGRAM = ProgramSpec("scene/mesh.vert", "gbuffer/normal_depth.frag")
 SHOW_DEPTH_PROGRAM = ProgramSpec("post/fullscreen.vert", "post/show_depth.frag")
+GL_BOOL = 0x8B56  # a uniform's gl_type when declared 'bool'
 
 
 class TargetError(ValueError):
@@ -175,6 +176,12 @@ class Renderer:
             member = program.get(name, None)
             if not isinstance(member, moderngl.Uniform):
                 continue  # not declared, or optimised away: nothing to set
+            if isinstance(value, bool) and getattr(member, "gl_type", GL_BOOL) != GL_BOOL:
+                # Booleans are not numbers: true/false only for a uniform declared bool.
+                raise UniformError(
+                    f"uniforms.{name}: true/false is only for a 'uniform bool'; the shader "
+                    "declares it with another type, so give a number"
+                )
             try:
                 set_uniforms(program, {name: tuple(value) if isinstance(value, list) else value})
             except (struct.error, TypeError, ValueError):

@@ -23,7 +23,11 @@ from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 
 SHADER_SUFFIXES = (".vert", ".frag", ".geom", ".glsl")
-SHADER_PATH_RE = re.compile(r"^[A-Za-z0-9_\-]+(/[A-Za-z0-9_\-]+)*\.(vert|frag|geom|glsl)$")
+# Used with fullmatch ('$' alone matches before a final newline). Bounded so that no name
+# reaches the OS limits (255 bytes a name): the OS's "file name too long" is no message.
+SHADER_PATH_RE = re.compile(
+    r"^[A-Za-z0-9_\-]{1,64}(/[A-Za-z0-9_\-]{1,64}){0,7}\.(vert|frag|geom|glsl)$"
+)
 INCLUDE_RE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*(//.*)?$')
 VERSION_RE = re.compile(r"^\s*#\s*version\s+(\d+)(\s+\w+)?\s*$")
 MAX_SOURCE_BYTES = 256 * 1024
@@ -48,12 +52,24 @@ class SourceError(Exception):
 
 def check_shader_path(path: str) -> str:
     """A normalised shader path, or ValueError: relative, inside shaders/, a known suffix."""
-    if not SHADER_PATH_RE.match(path):
+    if not isinstance(path, str) or not SHADER_PATH_RE.fullmatch(path):
         raise ValueError(
-            f"invalid shader path {path!r}: use a relative path like 'lib/name.glsl' made of "
-            f"letters, digits, '_' and '-', ending in one of {', '.join(SHADER_SUFFIXES)}"
+            f"invalid shader path {shown(path)}: use a relative path like 'lib/name.glsl' of at "
+            "most 8 parts of 1-64 letters, digits, '_' and '-', ending in one of "
+            f"{', '.join(SHADER_SUFFIXES)}"
         )
     return str(PurePosixPath(path))
+
+
+def shown(text: object, limit: int = 80) -> str:
+    """A user's name for a message: repr'd (control characters visible), cut when long."""
+    r = repr(text)
+    return r if len(r) <= limit else f"{r[: limit - 5]}...{r[-1]} ({len(str(text))} characters)"
+
+
+class ShaderReadError(Exception):
+    """A shader file that exists but cannot be read; the message names it relative to the
+    shaders folder (never the server's absolute path)."""
 
 
 class ShaderFiles:
@@ -64,13 +80,20 @@ class ShaderFiles:
         self.overrides = dict(overrides or {})
 
     def read(self, path: str) -> str | None:
+        """The source of ``path`` (relative to the root), None when there is no such file, or
+        ShaderReadError when it cannot be read (not UTF-8, no permission, any other OSError)."""
         if path in self.overrides:
             return self.overrides[path]
         file = self.root / path
         try:
             return file.read_text(encoding="utf-8")
-        except (FileNotFoundError, IsADirectoryError, UnicodeDecodeError):
+        except (FileNotFoundError, NotADirectoryError, IsADirectoryError):
             return None
+        except UnicodeDecodeError:
+            raise ShaderReadError(f"shader file {path!r} is not UTF-8 text") from None
+        except OSError as exc:  # permissions, a name too long, a loop of links...
+            reason = exc.strerror or type(exc).__name__
+            raise ShaderReadError(f"shader file {path!r} cannot be read: {reason}") from None
 
 
 @dataclass(frozen=True)
@@ -97,11 +120,14 @@ def assemble(
     def file_id(name: str) -> int:
         return ids.setdefault(name, len(ids))
 
-    main = files.read(path)
+    try:
+        main = files.read(path)
+    except ShaderReadError as exc:
+        raise SourceError(path, 0, stage, str(exc)) from None
     if main is None:
         raise SourceError(path, 0, stage, f"shader file {path!r} not found")
     lines = main.splitlines()
-    if not lines or not VERSION_RE.match(lines[0]):
+    if not lines or not VERSION_RE.fullmatch(lines[0]):
         raise SourceError(path, 1, stage, "the first line must be a #version directive")
     out.append(lines[0].strip())
     for name, value in (defines or {}).items():
@@ -115,7 +141,7 @@ def assemble(
             raise SourceError(name, LINE_STRIDE, stage, "file is too long")
         out.append(f"#line {me * LINE_STRIDE + start} {me}")
         for number, text in enumerate(body[start - 1 :], start=start):
-            match = INCLUDE_RE.match(text)
+            match = INCLUDE_RE.fullmatch(text)
             if not match:
                 out.append(text)
                 continue
@@ -129,11 +155,14 @@ def assemble(
                 raise SourceError(name, number, stage, f"include cycle: {cycle}")
             if target not in included:
                 included.add(target)
-                source = files.read(target)
+                try:
+                    source = files.read(target)
+                except ShaderReadError as exc:
+                    raise SourceError(name, number, stage, str(exc)) from None
                 if source is None:
                     raise SourceError(name, number, stage, f"included file {target!r} not found")
                 inc = source.splitlines()
-                first = 2 if inc and VERSION_RE.match(inc[0]) else 1
+                first = 2 if inc and VERSION_RE.fullmatch(inc[0]) else 1
                 if first == 2:
                     inc[0] = ""
                 emit(target, inc, first, (*stack, target))

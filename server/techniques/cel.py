@@ -20,7 +20,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from ..render.plan import MaterialPlan, ProgramSpec, TextureSpec, ramp_texture
-from ..schema_types import Color, rgb
+from ..schema_types import Color, Float, Int, rgb
 from . import register
 from .base import SceneInfo, Technique
 
@@ -44,19 +44,19 @@ class CelParams(BaseModel):
     lit_color: Color = Field("#f08c3c", description="Lit tone; the only colour in single mode")
     shadow_color: Color = Field("#7a3a22", description="Shadow tone")
     highlight_color: Color = Field("#fff4dc", description="Highlight tone (three tone, Lake)")
-    threshold: float = Field(
+    threshold: Float = Field(
         0.5, ge=0.0, le=1.0, description="max(0, n·l) at or above this is lit, below is shadow"
     )
-    highlight_threshold: float = Field(
+    highlight_threshold: Float = Field(
         0.95, ge=0.0, le=1.0, description="three tone: max(0, n·l) at or above this is highlight"
     )
-    texture_size: int = Field(
+    texture_size: Int = Field(
         256, ge=2, le=4096, description="Width in texels of the two/three tone lookup texture"
     )
-    ramp_texels: int = Field(
+    ramp_texels: Int = Field(
         16, ge=3, le=256, description="Lake ramp width: half shadow, the rest lit, top highlight"
     )
-    highlight_texels: int = Field(
+    highlight_texels: Int = Field(
         1, ge=0, le=128, description="Lake ramp: texels of highlight at the top (usually one)"
     )
     ramp_filter: Literal["nearest", "linear"] = Field(

@@ -25,7 +25,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from ..render.plan import MaterialPlan, ProgramSpec, TextureSpec, ramp_texture
-from ..schema_types import Color, rgb
+from ..schema_types import Color, Float, Int, rgb
 from . import register
 from .base import SceneInfo, Technique
 from .ramps import (
@@ -46,10 +46,10 @@ class GoochParams(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     k_d: Color = Field("#cccccc", description="k_d, the object's diffuse colour")
-    b: float = Field(0.55, ge=0.0, le=1.0, description="b, blue of k_cool = (0, 0, b) + α k_d")
-    y: float = Field(0.3, ge=0.0, le=1.0, description="y, yellow of k_warm = (y, y, 0) + β k_d")
-    alpha: float = Field(0.25, ge=0.0, le=1.0, description="α, share of k_d in k_cool")
-    beta: float = Field(0.5, ge=0.0, le=1.0, description="β, share of k_d in k_warm")
+    b: Float = Field(0.55, ge=0.0, le=1.0, description="b, blue of k_cool = (0, 0, b) + α k_d")
+    y: Float = Field(0.3, ge=0.0, le=1.0, description="y, yellow of k_warm = (y, y, 0) + β k_d")
+    alpha: Float = Field(0.25, ge=0.0, le=1.0, description="α, share of k_d in k_cool")
+    beta: Float = Field(0.5, ge=0.0, le=1.0, description="β, share of k_d in k_warm")
     gradient: Literal["formula", "stops"] = Field(
         "formula",
         description="Build the gradient from b, y, α, β, k_d (t k_warm + (1 - t) k_cool), "
@@ -60,7 +60,7 @@ class GoochParams(BaseModel):
         description="gradient 'stops': colours along t = (1 + n·l)/2, 0 cool (away from the "
         "light) to 1 warm (toward it)",
     )
-    texture_size: int = Field(256, ge=2, le=4096, description="Gradient texture width")
+    texture_size: Int = Field(256, ge=2, le=4096, description="Gradient texture width")
     filter: Literal["nearest", "linear"] = Field(
         "linear",
         description="Gradient filtering: linear gives the smooth blend, nearest shows the texels",
@@ -71,10 +71,10 @@ class GoochParams(BaseModel):
         "t = (1 + n·l)/2",
     )
     highlight: bool = Field(False, description="Add a Phong-style highlight")
-    highlight_exponent: float = Field(
+    highlight_exponent: Float = Field(
         32.0, ge=1.0, le=512.0, description="Highlight exponent in max(0, r·v)^exponent"
     )
-    highlight_strength: float = Field(
+    highlight_strength: Float = Field(
         0.6, ge=0.0, le=2.0, description="Highlight strength (times the key light's colour)"
     )
 

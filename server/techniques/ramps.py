@@ -19,7 +19,7 @@ import numpy as np
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field
 
 from ..render.plan import Filter, TextureSpec, ramp_texture
-from ..schema_types import Color, rgb
+from ..schema_types import Color, Float, rgb
 
 
 class GradientStop(BaseModel):
@@ -27,7 +27,7 @@ class GradientStop(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    position: float = Field(..., ge=0.0, le=1.0, description="Where on the ramp, 0..1")
+    position: Float = Field(..., ge=0.0, le=1.0, description="Where on the ramp, 0..1")
     color: Color = Field(..., description="Colour at this position")
 
 

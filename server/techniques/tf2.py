@@ -32,7 +32,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 from ..render.plan import MaterialPlan, ProgramSpec
-from ..schema_types import Color, Direction, rgb
+from ..schema_types import Color, Direction, Float, Int, rgb
 from . import register
 from .base import SceneInfo, Technique
 from .ramps import WARP_RAMPS, GradientStop, GradientStops, WarpName, stops_texture
@@ -86,21 +86,21 @@ class Tf2Params(BaseModel):
     warp_filter: Literal["nearest", "linear"] = Field(
         "linear", description="Warp ramp filtering: linear for painted ramps, nearest for bands"
     )
-    warp_size: int = Field(256, ge=2, le=4096, description="Warp ramp width in texels")
-    alpha: float = Field(0.5, ge=0.0, le=4.0, description="α, scale of n·l in (α n·l + β)^γ")
-    beta: float = Field(0.5, ge=-2.0, le=2.0, description="β, offset in (α n·l + β)^γ")
-    gamma: float = Field(
+    warp_size: Int = Field(256, ge=2, le=4096, description="Warp ramp width in texels")
+    alpha: Float = Field(0.5, ge=0.0, le=4.0, description="α, scale of n·l in (α n·l + β)^γ")
+    beta: Float = Field(0.5, ge=-2.0, le=2.0, description="β, offset in (α n·l + β)^γ")
+    gamma: Float = Field(
         1.0, gt=0.0, le=8.0, description="γ, the power of (α n·l + β), clamped at 0 first"
     )
     k_s: Color = Field("#ffffff", description="k_s, the specular colour (mask), a constant")
-    f_s: float = Field(
+    f_s: Float = Field(
         0.6, ge=0.0, le=4.0, description="f_s, the artist-tuned Fresnel factor of the specular"
     )
-    k_spec: float = Field(
+    k_spec: Float = Field(
         24.0, ge=1.0, le=512.0, description="k_spec, the specular exponent, a constant"
     )
-    k_r: float = Field(1.0, ge=0.0, le=4.0, description="k_r, the rim mask, a constant")
-    k_rim: float = Field(
+    k_r: Float = Field(1.0, ge=0.0, le=4.0, description="k_r, the rim mask, a constant")
+    k_rim: Float = Field(
         2.0, gt=0.0, le=64.0, description="k_rim, the rim exponent (small: broad rims)"
     )
     up: Direction = Field(

@@ -30,6 +30,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validat
 
 from ..render.images import ImageRef, load_user_image
 from ..render.plan import MaterialPlan, ProgramSpec, TextureSpec
+from ..schema_types import Float
 from . import register
 from .base import SceneInfo, Technique
 from .tonemaps import TONEMAPS, tonemap_data
@@ -49,17 +50,17 @@ class XToonParams(BaseModel):
         "D = 1 - log(z/z_min)/log(z_max/z_min) clamped to 0..1, z the view depth (levels of "
         "abstraction, aerial perspective); highlight D = max(0, r·v)^s, r = reflect(-l, n)",
     )
-    detail_exponent: float = Field(
+    detail_exponent: Float = Field(
         1.0,
         ge=0.0,
         le=64.0,
         description="s in D = max(0, n·v)^s or max(0, r·v)^s; larger narrows the low-D rim "
         "(orientation) or the high-D spot (highlight); 0 makes D = 1 everywhere",
     )
-    z_min: float = Field(
+    z_min: Float = Field(
         2.5, gt=0.0, le=1000.0, description="Depth mode: view depth of full detail (D = 1)"
     )
-    z_max: float = Field(
+    z_max: Float = Field(
         5.0,
         gt=0.0,
         le=10000.0,
