@@ -84,9 +84,7 @@ def test_long_names_are_refused_by_the_pattern():
     assert error_locs({"scene": {"mesh": "file:" + "a" * 5000 + ".obj"}}) == [
         ["scene", "mesh", "source"]
     ]
-    assert error_locs({"scene": {"mesh": "builtin:" + "a" * 5000}}) == [
-        ["scene", "mesh", "source"]
-    ]
+    assert error_locs({"scene": {"mesh": "builtin:" + "a" * 5000}}) == [["scene", "mesh", "source"]]
     Preset.model_validate({"scene": {"mesh": "file:" + "a" * 124 + ".obj"}})  # 128: the limit
     with pytest.raises(ValueError) as info:
         check_shader_path("a/" * 2000 + "x.frag")
