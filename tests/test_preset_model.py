@@ -121,3 +121,27 @@ def test_json_path_drops_only_technique_tags():
     ]
     assert json_path(("scene", "cel")) == ["scene", "cel"]
     assert json_path(("material", "params", "cel")) == ["material", "params", "cel"]
+
+
+def test_error_paths_drop_the_camera_type_tag():
+    """The user wrote scene.camera.up; pydantic puts the camera union's tag in between."""
+    for camera in ("perspective", "orthographic"):
+        [err] = errors_of({"scene": {"camera": {"type": camera, "up": [0, 0, 0]}}})
+        assert json_path(err["loc"]) == ["scene", "camera", "up"]
+    assert json_path(("body", "scene", "camera", "orthographic", "height")) == [
+        "body",
+        "scene",
+        "camera",
+        "height",
+    ]
+    # A key named like a tag elsewhere stays.
+    assert json_path(("scene", "perspective")) == ["scene", "perspective"]
+
+
+def test_api_error_path_of_a_perspective_camera(client):
+    r = client.post(
+        "/api/render",
+        json={"size": [32, 32], "scene": {"camera": {"type": "perspective", "up": [0, 0, 0]}}},
+    )
+    assert r.status_code == 422
+    assert r.json()["detail"][0]["loc"] == ["body", "scene", "camera", "up"]

@@ -4,10 +4,13 @@ from __future__ import annotations
 
 import json
 import os
+import stat
 import threading
+import time
 
 import pytest
 
+from server.atomic import remove_stale_temps
 from server.preset import Preset
 from server.preset_store import PresetNameError, PresetStore
 
@@ -74,3 +77,42 @@ def test_saved_file_is_readable_json_with_compact_lists(tmp_path):
     text = (tmp_path / "look.json").read_text()
     assert '"size": [512, 512]' in text
     assert Preset.model_validate_json(text).name == "look"
+
+
+def test_stale_temp_files_are_removed_when_the_store_starts(tmp_path):
+    """A kill -9 between the temp file and its rename leaves '.NAME.RANDOM.tmp' behind."""
+    PresetStore(tmp_path).save(Preset(name="keep"))
+    stale = [".keep.0123456789abcdef.tmp", ".keep.ab_cd123.tmp"]  # ours, and mkstemp's
+    fresh = ".keep.fedcba9876543210.tmp"  # a save in progress in another process
+    others = [".keep.tmp", "notes.tmp", ".keep.0123456789abcdef.tmp.bak", ".other.json"]
+    old = time.time() - 60
+    for name in [*stale, fresh, *others]:
+        (tmp_path / name).write_text("{")
+        if name != fresh:
+            os.utime(tmp_path / name, (old, old))
+    (tmp_path / ".dir.0123456789abcdef.tmp").mkdir()  # not a file: not ours
+    os.utime(tmp_path / ".dir.0123456789abcdef.tmp", (old, old))
+    PresetStore(tmp_path)
+    left = sorted(p.name for p in tmp_path.iterdir())
+    expected = [fresh, *others, ".dir.0123456789abcdef.tmp", "keep.json"]
+    assert left == sorted(expected)
+    assert remove_stale_temps(tmp_path, older_than_s=0.0) == [fresh]
+
+
+def test_a_save_keeps_the_files_mode_and_a_new_file_follows_the_umask(tmp_path):
+    store = PresetStore(tmp_path)
+    old_umask = os.umask(0o022)
+    try:
+        store.save(Preset(name="new"))
+        assert stat.S_IMODE((tmp_path / "new.json").stat().st_mode) == 0o644
+        os.umask(0o077)
+        store.save(Preset(name="private"))
+        assert stat.S_IMODE((tmp_path / "private.json").stat().st_mode) == 0o600
+        for mode in (0o644, 0o664, 0o600, 0o640):
+            (tmp_path / "new.json").chmod(mode)
+            store.save(Preset(name="new", description=f"mode {mode:o}"))
+            assert stat.S_IMODE((tmp_path / "new.json").stat().st_mode) == mode
+            assert store.load("new").description == f"mode {mode:o}"
+    finally:
+        os.umask(old_umask)
+    assert not [p for p in tmp_path.iterdir() if p.suffix == ".tmp"]
