@@ -14,7 +14,14 @@ from server.config import REPO_ROOT
 from server.preset import Preset, json_path
 from server.techniques import REGISTRY
 
+from .conftest import make_settings
 from .helpers import ortho_sphere
+
+
+@pytest.fixture(scope="module")
+def app_settings(tmp_path_factory: pytest.TempPathFactory):
+    """The API on a generous deadline: an edited shader compiles cold on a shared machine."""
+    return make_settings(tmp_path_factory.mktemp("app"), job_deadline_s=30.0)
 
 
 def documents() -> Iterator[tuple[str, dict]]:
