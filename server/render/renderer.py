@@ -29,7 +29,7 @@ from .uniforms import scene_uniforms, set_uniforms
 
 GBUFFER_PROGRAM = ProgramSpec("scene/mesh.vert", "gbuffer/normal_depth.frag")
 SHOW_DEPTH_PROGRAM = ProgramSpec("post/fullscreen.vert", "post/show_depth.frag")
-GL_BOOL = 0x8B56  # a uniform's gl_type when declared 'bool'
+GL_BOOL_TYPES = (0x8B56, 0x8B57, 0x8B58, 0x8B59)  # a uniform's gl_type: bool, bvec2..4
 
 
 class TargetError(ValueError):
@@ -176,7 +176,7 @@ class Renderer:
             member = program.get(name, None)
             if not isinstance(member, moderngl.Uniform):
                 continue  # not declared, or optimised away: nothing to set
-            if isinstance(value, bool) and getattr(member, "gl_type", GL_BOOL) != GL_BOOL:
+            if isinstance(value, bool) and member.gl_type not in GL_BOOL_TYPES:
                 # Booleans are not numbers: true/false only for a uniform declared bool.
                 raise UniformError(
                     f"uniforms.{name}: true/false is only for a 'uniform bool'; the shader "
