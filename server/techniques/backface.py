@@ -16,7 +16,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 from ..render.plan import LayerPass, MeshDraw, ProgramSpec, SceneInfo
-from ..schema_types import Color, rgb
+from ..schema_types import Color, Float, rgb
 from . import register
 from .base import Technique
 from .inking import INK_FRAG, depth_prepass, ink_field
@@ -32,9 +32,9 @@ class BackfaceParams(BaseModel):
         description="constant: move back faces toward the eye by delta; "
         "slope: glPolygonOffset(-factor, -units), scaled by each face's depth slope",
     )
-    delta: float = Field(0.04, ge=0.0, le=1.0, description="constant bias, world units")
-    factor: float = Field(4.0, ge=0.0, le=64.0, description="slope bias: polygon offset factor")
-    units: float = Field(4.0, ge=0.0, le=4096.0, description="slope bias: polygon offset units")
+    delta: Float = Field(0.04, ge=0.0, le=1.0, description="constant bias, world units")
+    factor: Float = Field(4.0, ge=0.0, le=64.0, description="slope bias: polygon offset factor")
+    units: Float = Field(4.0, ge=0.0, le=4096.0, description="slope bias: polygon offset units")
     color: Color = ink_field()
 
 

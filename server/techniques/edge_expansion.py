@@ -12,7 +12,7 @@ from __future__ import annotations
 from pydantic import BaseModel, ConfigDict
 
 from ..render.plan import LayerPass, MeshDraw, ProgramSpec, SceneInfo
-from ..schema_types import Color, rgb
+from ..schema_types import Color, Float, rgb
 from . import register
 from .base import Technique
 from .inking import INK_FRAG, OFFSET_VERT, depth_prepass, ink_field, width_field
@@ -21,7 +21,7 @@ from .inking import INK_FRAG, OFFSET_VERT, depth_prepass, ink_field, width_field
 class EdgeExpansionParams(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
-    width: float = width_field()
+    width: Float = width_field()
     color: Color = ink_field()
 
 

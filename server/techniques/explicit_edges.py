@@ -18,7 +18,7 @@ from __future__ import annotations
 from pydantic import BaseModel, ConfigDict, Field
 
 from ..render.plan import LayerPass, MeshDraw, ProgramSpec, SceneInfo
-from ..schema_types import Color, rgb
+from ..schema_types import Color, Float, rgb
 from . import register
 from .base import Technique
 from .inking import depth_prepass, width_field
@@ -30,7 +30,7 @@ CLASS_VIEW_COLORS = ("#e8202a", "#1fae4b", "#1f63e8", "#f08a00")  # sil, border,
 class ExplicitEdgesParams(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
-    crease_angle: float = Field(
+    crease_angle: Float = Field(
         60.0,
         gt=0.0,
         lt=180.0,
@@ -38,20 +38,20 @@ class ExplicitEdgesParams(BaseModel):
     )
     silhouettes: bool = Field(True, description="Draw silhouette edges")
     silhouette_color: Color = Field("#111111", description="Silhouette colour")
-    silhouette_width: float = width_field(3.0, "Silhouette width")
+    silhouette_width: Float = width_field(3.0, "Silhouette width")
     creases: bool = Field(True, description="Draw crease edges")
     crease_color: Color = Field("#111111", description="Crease colour")
-    crease_width: float = width_field(2.0, "Crease width")
+    crease_width: Float = width_field(2.0, "Crease width")
     borders: bool = Field(True, description="Draw border edges (used by one face)")
     border_color: Color = Field("#111111", description="Border colour")
-    border_width: float = width_field(2.0, "Border width")
+    border_width: Float = width_field(2.0, "Border width")
     materials: bool = Field(True, description="Draw material edges (between materials)")
     material_color: Color = Field("#111111", description="Material edge colour")
-    material_width: float = width_field(2.0, "Material edge width")
+    material_width: Float = width_field(2.0, "Material edge width")
     show_classes: bool = Field(
         False, description="Edge-type view: each class in its own colour, whatever is set above"
     )
-    depth_offset: float = Field(
+    depth_offset: Float = Field(
         0.0005, ge=0.0, le=0.05, description="Pull toward the eye (NDC depth) against z-fighting"
     )
 

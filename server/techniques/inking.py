@@ -9,10 +9,11 @@ filter's 3x3 footprint (see each module).
 
 from __future__ import annotations
 
+from typing import Any
+
 from pydantic import Field
 
 from ..render.plan import MeshDraw, ProgramSpec
-from ..schema_types import Color
 
 MESH_VERT = "scene/mesh.vert"
 DEPTH_ONLY = ProgramSpec(MESH_VERT, "edges/depth_only.frag")
@@ -21,11 +22,11 @@ OFFSET_VERT = "edges/screen_offset.vert"
 MAX_WIDTH = 32.0
 
 
-def ink_field(default: Color = "#111111") -> Color:
+def ink_field(default: str = "#111111") -> Any:
     return Field(default, description="Ink colour of the lines")
 
 
-def width_field(default: float = 3.0, what: str = "Line width") -> float:
+def width_field(default: float = 3.0, what: str = "Line width") -> Any:
     return Field(default, ge=0.5, le=MAX_WIDTH, description=f"{what} in output pixels")
 
 

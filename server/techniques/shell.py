@@ -16,7 +16,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 from ..render.plan import LayerPass, MeshDraw, ProgramSpec, SceneInfo
-from ..schema_types import Color, rgb
+from ..schema_types import Color, Float, rgb
 from . import register
 from .base import Technique
 from .inking import INK_FRAG, OFFSET_VERT, depth_prepass, ink_field, width_field
@@ -25,7 +25,7 @@ from .inking import INK_FRAG, OFFSET_VERT, depth_prepass, ink_field, width_field
 class ShellParams(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
-    width: float = width_field()
+    width: Float = width_field()
     outline_normals: Literal["smooth", "shading"] = Field(
         "smooth",
         description="smooth: one outline normal per welded position (closed shell); shading: "

@@ -15,7 +15,7 @@ from __future__ import annotations
 from pydantic import BaseModel, ConfigDict, Field
 
 from ..render.plan import GBUFFER, IMAGE, ProgramSpec, SceneInfo, ScreenPass
-from ..schema_types import Color, rgb
+from ..schema_types import Color, Float, rgb
 from . import register
 from .base import Technique
 from .inking import ink_field
@@ -30,10 +30,10 @@ class SobelParams(BaseModel):
     enabled: bool = Field(True, description="Sobel on/off: off leaves the image as it is")
     use_normal: bool = Field(True, description="Ink discontinuities of the normal")
     use_depth: bool = Field(True, description="Ink discontinuities of the depth")
-    normal_threshold: float = Field(
+    normal_threshold: Float = Field(
         0.8, ge=0.0, le=8.0, description="Normal gradient magnitude over which to ink"
     )
-    depth_threshold: float = Field(
+    depth_threshold: Float = Field(
         0.4, ge=0.0, le=100.0, description="Depth gradient magnitude (view-space units)"
     )
     color: Color = ink_field()

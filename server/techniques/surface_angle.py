@@ -11,7 +11,7 @@ from __future__ import annotations
 from pydantic import BaseModel, ConfigDict, Field
 
 from ..render.plan import LayerPass, MeshDraw, ProgramSpec, SceneInfo
-from ..schema_types import Color, rgb
+from ..schema_types import Color, Float, rgb
 from . import register
 from .base import Technique
 from .inking import MESH_VERT, ink_field
@@ -20,7 +20,7 @@ from .inking import MESH_VERT, ink_field
 class SurfaceAngleParams(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
-    threshold: float = Field(
+    threshold: Float = Field(
         0.25, ge=0.0, le=1.0, description="Ink where |n·v| is below this (0: none, 1: all)"
     )
     color: Color = ink_field()
