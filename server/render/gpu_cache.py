@@ -15,7 +15,7 @@ from typing import Any
 
 import moderngl
 
-from .meshes.geometry import VERTEX_ATTRIBUTES, VERTEX_FORMAT, index_rows, vertex_rows
+from .meshes.geometry import VERTEX_ATTRIBUTES, VERTEX_FORMAT, prepare
 from .meshes.mesh import MeshData
 from .plan import ProgramSpec, TextureSpec
 from .shader_errors import ShaderBuildError, parse_log
@@ -146,7 +146,7 @@ class GpuCache:
         cached = self.buffers.get(key)
         if cached is not None:
             return cached
-        vertices, indices = index_rows(vertex_rows(mesh, normals, crease_angle))
+        vertices, indices = prepare(mesh, normals, crease_angle)
         self.stats.meshes_uploaded += 1
         buffer = MeshBuffer(
             self.ctx.buffer(vertices.tobytes()),

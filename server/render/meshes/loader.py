@@ -14,13 +14,11 @@ import trimesh
 
 from .builtin import load_builtin
 from .geometry import normalise, weld
-from .mesh import MeshData, make_mesh
+from .mesh import MeshData, MeshError, make_mesh
 
 MESH_SUFFIXES = ("obj", "ply", "stl", "glb", "gltf")
 
-
-class MeshError(ValueError):
-    """A mesh that cannot be used: unknown name, unreadable file, over a limit."""
+__all__ = ["MESH_SUFFIXES", "MeshError", "parse_mesh_bytes", "resolve_mesh"]
 
 
 def parse_mesh_bytes(data: bytes, suffix: str, name: str, max_triangles: int) -> MeshData:

@@ -12,6 +12,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 
+class MeshError(ValueError):
+    """A mesh that cannot be used: unknown name, unreadable file, over a limit (a 422)."""
+
+
 @dataclass(frozen=True)
 class MeshData:
     """An indexed triangle mesh.
