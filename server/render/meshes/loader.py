@@ -17,6 +17,7 @@ from .geometry import normalise, weld
 from .mesh import MeshData, MeshError, make_mesh
 
 MESH_SUFFIXES = ("obj", "ply", "stl", "glb", "gltf")
+TEXT_SUFFIXES = ("obj", "gltf")  # formats that are text only (PLY and STL have binary forms)
 
 __all__ = ["MESH_SUFFIXES", "MeshError", "parse_mesh_bytes", "resolve_mesh"]
 
@@ -28,14 +29,21 @@ def parse_mesh_bytes(data: bytes, suffix: str, name: str, max_triangles: int) ->
         raise MeshError(
             f"unsupported mesh format {suffix!r}; use one of {', '.join(MESH_SUFFIXES)}"
         )
+    invalid = f"not a valid {suffix.upper()} file"
+    if suffix in TEXT_SUFFIXES and b"\0" in data[:65536]:
+        # Binary data in a text format: trimesh would guess an encoding (through
+        # charset_normalizer) and parse noise, or fail on the guess itself.
+        raise MeshError(f"{invalid}: it holds binary data, not text")
     try:
         scene = trimesh.load(io.BytesIO(data), file_type=suffix, force="scene", process=False)
         parts = scene.dump() if isinstance(scene, trimesh.Scene) else [scene]
+    except (ImportError, UnicodeError, LookupError):  # no encoding could decode the text
+        raise MeshError(f"{invalid}: it is not text in a known encoding") from None
     except Exception as exc:  # trimesh raises many kinds on malformed input
-        raise MeshError(f"could not read the {suffix} file: {exc}") from None
+        raise MeshError(f"{invalid}: {exc}") from None
     parts = [p for p in parts if isinstance(p, trimesh.Trimesh) and len(p.faces)]
     if not parts:
-        raise MeshError("the file contains no triangles")
+        raise MeshError(f"{invalid}: it contains no triangles")
     total = sum(len(p.faces) for p in parts)
     if total > max_triangles:
         raise MeshError(f"the mesh has {total} triangles, more than the limit of {max_triangles}")
