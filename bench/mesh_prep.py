@@ -66,7 +66,8 @@ def measure(label: str, raw: MeshData, runs: int, impl: dict[str, Callable]) -> 
             t_prep, _ = best(lambda m=mode: impl["prepare"](mesh, m, MODES["auto"]), runs)
             total = t_weld + t_prep
             print(
-                f"  {mode:6s} normals + index {t_prep * 1000:6.0f} ms, with weld {total * 1000:6.0f} ms"
+                f"  {mode:6s} normals + index {t_prep * 1000:6.0f} ms,"
+                f" with weld {total * 1000:6.0f} ms"
             )
             continue
         t_norm, r = best(lambda a=angle: rows(mesh, a, impl["corner_normals"]), runs)

@@ -33,6 +33,10 @@ class Settings(BaseSettings):
         REPO_ROOT / "textures", description="Folder of user images (tone maps, ramps) named by file"
     )
     golden_dir: Path = REPO_ROOT / "tests" / "golden"
+    cache_dir: Path = Field(
+        REPO_ROOT / "var" / "cache",
+        description="Prepared meshes kept across render worker restarts (TOONLAB_CACHE_DIR)",
+    )
 
     egl_device: int | None = Field(
         None, description="EGL device index (TOONLAB_EGL_DEVICE); unset picks the default display"

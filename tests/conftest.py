@@ -46,6 +46,7 @@ def make_settings(tmp: Path, **overrides: object) -> Settings:
         "meshes_dir": tmp / "meshes",
         "uploads_dir": tmp / "uploads",
         "textures_dir": tmp / "textures",
+        "cache_dir": tmp / "cache",
         "job_deadline_s": 3.0,
         "token": "test-token",
     }

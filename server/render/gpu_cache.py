@@ -15,6 +15,7 @@ from typing import Any
 
 import moderngl
 
+from .meshes import disk_cache
 from .meshes.geometry import VERTEX_ATTRIBUTES, VERTEX_FORMAT, prepare
 from .meshes.mesh import MeshData
 from .plan import ProgramSpec, TextureSpec
@@ -146,7 +147,15 @@ class GpuCache:
         cached = self.buffers.get(key)
         if cached is not None:
             return cached
-        vertices, indices = prepare(mesh, normals, crease_angle)
+        # Prepared arrays outlive this worker on disk (see disk_cache.py); the GPU copy does not.
+        store = disk_cache.active()
+        disk_key = store.key(mesh, normals, crease_angle) if store else ""
+        arrays = store.get(disk_key) if store else None
+        if arrays is None:
+            arrays = prepare(mesh, normals, crease_angle)
+            if store:
+                store.put(disk_key, *arrays)
+        vertices, indices = arrays
         self.stats.meshes_uploaded += 1
         buffer = MeshBuffer(
             self.ctx.buffer(vertices.tobytes()),

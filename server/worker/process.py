@@ -20,6 +20,7 @@ from pydantic import ValidationError
 from ..preset import Preset, clean_errors
 from ..render.gl_context import create_context, describe
 from ..render.images import ImageError, load_user_image
+from ..render.meshes import disk_cache
 from ..render.meshes.loader import MeshError, parse_mesh_bytes
 from ..render.png import encode_png
 from ..render.renderer import Renderer, TargetError, UniformError
@@ -42,6 +43,7 @@ def worker_main(conn: Connection, config: WorkerConfig) -> None:
     except Exception as exc:
         conn.send({"ok": False, "kind": "startup", "detail": str(exc)})
         return
+    disk_cache.configure(Path(config.cache_dir, "meshes") if config.cache_dir else None)
     renderer = Renderer(
         ctx,
         Path(config.shaders_dir),

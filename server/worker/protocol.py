@@ -20,6 +20,7 @@ class WorkerConfig:
     llvmpipe_threads: int | None
     max_triangles: int
     png_compress_level: int
+    cache_dir: str | None = None  # prepared meshes on disk (server/render/meshes/disk_cache.py)
 
     @classmethod
     def from_settings(cls, s: Settings) -> WorkerConfig:
@@ -32,6 +33,7 @@ class WorkerConfig:
             s.llvmpipe_threads,
             s.max_triangles,
             s.png_compress_level,
+            str(s.cache_dir),
         )
 
 
