@@ -21,7 +21,11 @@ from .geometry import normalise, weld
 from .mesh import MeshData, make_mesh
 
 DETAIL_LIMITS = (1, 512)
-MAX_DETAIL = {"teapot": 128}
+# Each built-in's largest detail: what renders through the worker in well under the default 5 s
+# deadline at the largest size (2048²) with 8x MSAA on llvmpipe, with a 2x margin (measured
+# with the cold preparation, the worst normals mode, on a loaded 2-core machine: about 1.3 s
+# is the frame itself, whatever the mesh). ~150 k triangles for the surfaces.
+MAX_DETAIL = {"sphere": 192, "torus": 192, "cube": 112, "cylinder": 512, "teapot": 48, "part": 256}
 
 
 # -- shared helpers (also used by teapot.py) ------------------------------------------------
@@ -244,6 +248,6 @@ def load_builtin(name: str, detail: int | None) -> MeshData:
         check_detail(detail)
         cap = MAX_DETAIL.get(name)
         if cap is not None and detail > cap:
-            # The teapot grows as 64·d² triangles: 512 would be 16.7 M and gigabytes.
+            # Beyond it the render misses the deadline (the teapot grows as 64·d² triangles).
             raise ValueError(f"detail of builtin:{name} must be at most {cap}")
     return BUILTIN_MESHES[name](detail)
