@@ -23,7 +23,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from server.render.meshes import geometry  # noqa: E402
-from server.render.meshes.builtin import load_builtin  # noqa: E402
+from server.render.meshes.builtin import cube, sphere  # noqa: E402
 from server.render.meshes.mesh import MeshData, make_mesh  # noqa: E402
 
 MODES = {"smooth": 180.0, "flat": 0.0, "auto": 30.0}
@@ -94,8 +94,8 @@ def main() -> None:
             "index_rows": ref.reference_index_rows,
         }
     meshes = {
-        "sphere 512": soup(load_builtin("sphere", 512)),
-        "cube 289": soup(load_builtin("cube", 289)),
+        "sphere 512": soup(sphere(512)),
+        "cube 289": soup(cube(289)),
         "random": random_mesh(1_000_000, 170_000),
     }
     for name, impl in impls.items():
