@@ -16,12 +16,14 @@ from pydantic import (
     ConfigDict,
     Field,
     PlainValidator,
+    ValidationInfo,
     WithJsonSchema,
     create_model,
     field_validator,
     model_validator,
 )
 
+from .render.meshes.builtin import MAX_DETAIL
 from .render.shader_source import MAX_SOURCE_BYTES, check_shader_path
 from .schema_types import Color, Direction, Float, Int, Vec3, is_finite_number, json_integer
 from .techniques import by_kind
@@ -86,7 +88,14 @@ class MeshSpec(Strict):
         description="builtin:NAME (sphere, torus, cube, cylinder, teapot, part), file:NAME from "
         "the meshes folder, or upload:HASH.EXT as returned by POST /api/meshes",
     )
-    detail: Int | None = Field(None, ge=1, le=512, description="Tessellation of a built-in")
+    detail: Int | None = Field(
+        None,
+        ge=1,
+        le=max(MAX_DETAIL.values()),
+        description="Tessellation of a built-in, at most: "
+        + ", ".join(f"{k} {v}" for k, v in MAX_DETAIL.items())
+        + " (what renders within the default deadline at 2048² on llvmpipe, with a 2x margin)",
+    )
     normals: Literal["smooth", "flat", "auto"] = Field(
         "smooth", description="smooth (welded, averaged), flat (per face), auto (split at creases)"
     )
@@ -103,6 +112,15 @@ class MeshSpec(Strict):
                 "mesh source must be builtin:NAME, file:NAME.EXT (at most 128 letters, digits, "
                 "'_', '-' or '.') or upload:HASH.EXT"
             )
+        return v
+
+    @field_validator("detail")
+    @classmethod
+    def _detail_within_the_builtin_maximum(cls, v: int | None, info: ValidationInfo) -> int | None:
+        kind, _, name = str(info.data.get("source", "")).partition(":")
+        cap = MAX_DETAIL.get(name) if kind == "builtin" else None
+        if cap is not None and v is not None and v > cap:
+            raise ValueError(f"detail of builtin:{name} must be at most {cap}, got {v}")
         return v
 
 

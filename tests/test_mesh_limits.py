@@ -37,3 +37,18 @@ def test_beyond_the_maximum_is_a_mesh_error(worker_pool, name):
         worker_pool.call(job(name, MAX_DETAIL[name] + 1), deadline=DEADLINE)
     assert err.value.kind == "mesh"
     assert f"at most {MAX_DETAIL[name]}" in str(err.value.detail)
+
+
+@pytest.mark.parametrize("name", sorted(MAX_DETAIL))
+def test_the_preset_schema_refuses_a_detail_over_the_builtins_maximum(name: str) -> None:
+    from pydantic import ValidationError
+
+    from server.preset import Preset
+
+    cap = MAX_DETAIL[name]
+    Preset.model_validate({"scene": {"mesh": {"source": f"builtin:{name}", "detail": cap}}})
+    with pytest.raises(ValidationError) as info:
+        Preset.model_validate({"scene": {"mesh": {"source": f"builtin:{name}", "detail": cap + 1}}})
+    (error,) = info.value.errors()
+    assert error["loc"] == ("scene", "mesh", "detail")
+    assert f"at most {cap}" in error["msg"] or f"less than or equal to {cap}" in error["msg"]
