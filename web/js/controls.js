@@ -4,6 +4,7 @@
 
 import { h } from "./dom.js";
 import { SchemaForm } from "./schema-form.js";
+import { TechniqueList } from "./technique-list.js";
 import { uniformSchema } from "./uniform-annotations.js";
 
 export class ControlsPanel {
@@ -11,8 +12,9 @@ export class ControlsPanel {
    * @param techniques [{name, kind, title, description, defaults?}] from GET /api/techniques
    * @param meshes () => {builtin, files, uploads, formats}
    * @param onUpload () => void: open the file picker for a mesh upload
+   * @param announce (text) => void: a polite screen-reader message (list moves and removals)
    */
-  constructor({ container, doc, schema, techniques, meshes, onUpload, images, onImageUpload }) {
+  constructor({ container, doc, schema, techniques, meshes, onUpload, images, onImageUpload, announce }) {
     this.container = container;
     this.doc = doc;
     this.schema = schema;
@@ -22,13 +24,15 @@ export class ControlsPanel {
     this.images = images || (() => ({ files: [], uploads: [] }));
     this.onImageUpload = onImageUpload || (async () => null);
     this.uniforms = [];
-    this.open = new Map([["material", true], ["uniforms", true], ["mesh", true]]);
+    this.open = new Map([["material", true], ["uniforms", true], ["edges", true], ["mesh", true]]);
     this.form = new SchemaForm(doc, schema, {
       hooks: {
         name: () => null,
         shaders: () => null,
         uniforms: () => null,
         "scene.mesh.source": (ctx) => this.meshPicker(ctx),
+        edges: ({ schema, path }) => this.lists.edges.render(schema, path),
+        post: ({ schema, path }) => this.lists.post.render(schema, path),
       },
       widget: (schema, path) => (isImageRef(schema) ? this.imagePicker(path) : null),
       unionLabel: (_path, tag) => this.techniques.get(tag)?.title ?? null,
@@ -39,6 +43,10 @@ export class ControlsPanel {
         return { technique: tag, params: structuredClone(tech.defaults ?? {}) };
       },
     });
+    // The pass lists: one component for every kind, its entries' controls from their schemas.
+    const list = (kind, noun, plural) =>
+      new TechniqueList({ form: this.form, techniques: this.techniques, kind, noun, plural, announce });
+    this.lists = { edges: list("edge", "edge pass", "edge passes"), post: list("post", "post pass", "post passes") };
   }
 
   /** Rebuild every section (a preset loaded, a technique switched, a list item added). */
@@ -51,11 +59,7 @@ export class ControlsPanel {
     const sections = [
       this.section("material", "Material", "", [this.form.field(props.material, ["material"], "")]),
       this.uniformsSection(),
-      ...["edges", "post"].map((kind) =>
-        this.hasKind(kind === "edges" ? "edge" : "post") && props[kind]
-          ? this.section(kind, kind === "edges" ? "Edges" : "Post", "", [this.form.field(props[kind], [kind], kind)])
-          : null,
-      ),
+      ...["edges", "post"].map((key) => this.listSection(key, props[key])),
       this.section("mesh", "Mesh", "", this.form.fields(scene.mesh, ["scene", "mesh"])),
       this.section("camera", "Camera & lights", "drag the preview", [
         this.form.field(scene.camera, ["scene", "camera"], ""),
@@ -99,8 +103,14 @@ export class ControlsPanel {
     return true;
   }
 
-  hasKind(kind) {
-    return [...this.techniques.values()].some((t) => t.kind === kind);
+  /** Edges or Post: shown whenever the schema has the list, with a hint on the summary (how
+   * many entries, or that no technique of the kind exists yet). */
+  listSection(key, schema) {
+    if (!schema) return null;
+    const list = this.lists[key];
+    const count = (this.doc.get([key]) || []).length;
+    const hint = !list.available().length ? "no techniques yet" : count ? `${count}` : "none";
+    return this.section(key, key === "edges" ? "Edges" : "Post", hint, [this.form.field(schema, [key], key)]);
   }
 
   section(id, title, hint, children) {

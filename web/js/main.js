@@ -17,13 +17,13 @@ import { PresetBrowser } from "./presets.js";
 import { Preview } from "./preview.js";
 import { ShaderCatalogue } from "./shader-files.js";
 import { ShaderTabs } from "./shader-tabs.js";
+import { presetTargets } from "./targets.js";
 import { FrameStream, streamUrl } from "./stream.js";
 import { installSplitter } from "./splitter.js";
 import { Timeline } from "./timeline.js";
 import { uniformSchema } from "./uniform-annotations.js";
 
 const DEFAULT_PRESET = "cel-two-tone-teapot";
-const BASE_TARGETS = ["final", "color", "normal", "depth"];
 
 async function boot() {
   if (tokenMissing) toast("No write token in this page: saving and uploads will fail.", "error");
@@ -59,6 +59,11 @@ async function boot() {
     meshes: () => meshes,
     onUpload: () => fileInput.click(),
     images: () => images,
+    announce: (text) => {
+      // Cleared first so that the same words twice (two moves) are read twice.
+      $("sr-status").textContent = "";
+      requestAnimationFrame(() => ($("sr-status").textContent = text));
+    },
     onImageUpload: async (file) => {
       try {
         const info = await uploadImage(file);
@@ -134,12 +139,9 @@ async function boot() {
   }
 
   function updateTargets() {
-    const p = doc.preset;
-    const entries = p ? [p.material, ...(p.edges || []), ...(p.post || [])].filter(Boolean) : [];
-    const names = [...BASE_TARGETS];
-    for (const e of entries) for (const t of techniques.get(e.technique)?.targets ?? []) if (!names.includes(t)) names.push(t);
-    const keep = names.includes(targetSelect.value) ? targetSelect.value : "final";
-    targetSelect.replaceChildren(...names.map((n) => h("option", { value: n, title: targetInfo[n] || "" }, n)));
+    const targets = presetTargets(doc.preset, techniques, targetInfo);
+    const keep = targets.some((t) => t.name === targetSelect.value) ? targetSelect.value : "final";
+    targetSelect.replaceChildren(...targets.map((t) => h("option", { value: t.name, title: t.title }, t.name)));
     targetSelect.value = keep;
   }
 

@@ -55,8 +55,9 @@ export class PresetBrowser extends EventTarget {
 
   _render() {
     const needle = this.filter.value.trim().toLowerCase();
+    // Every preset the server lists is shown, whatever its method (material, edges, post).
     const shown = this.presets.filter((p) =>
-      !needle || `${p.name} ${p.technique} ${p.mesh} ${p.description}`.toLowerCase().includes(needle),
+      !needle || `${p.name} ${p.technique} ${passes(p)} ${p.mesh} ${p.description}`.toLowerCase().includes(needle),
     );
     this.list.replaceChildren(
       ...shown.map((p) => {
@@ -73,7 +74,7 @@ export class PresetBrowser extends EventTarget {
           },
           h("img", { alt: "", loading: "lazy", dataset: { src }, src: this.thumbs ? src : undefined }),
           h("span", { class: "pname" }, p.name),
-          h("span", { class: "pmeta" }, `${p.technique} · ${p.mesh.replace(/^builtin:/, "")}`),
+          h("span", { class: "pmeta" }, [p.technique, passes(p), p.mesh.replace(/^builtin:/, "")].filter(Boolean).join(" · ")),
         );
       }),
     );
@@ -95,4 +96,11 @@ export class PresetBrowser extends EventTarget {
       e.preventDefault();
     }
   }
+}
+
+/** The preset's edge and post techniques, when the listing names them (`edges`, `post`: names
+ * or entries), as "sobel + explicit_edges". */
+function passes(p) {
+  const names = [...(p.edges || []), ...(p.post || [])].map((e) => (typeof e === "string" ? e : e?.technique));
+  return names.filter(Boolean).join(" + ");
 }

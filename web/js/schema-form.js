@@ -553,7 +553,8 @@ export class SchemaForm {
 
 // -- helpers ----------------------------------------------------------------------------------
 
-function tagOf(s) {
+/** The value a const-like schema fixes (a union variant's tag), else undefined. */
+export function tagOf(s) {
   if (s.const !== undefined) return s.const;
   if (s.enum && s.enum.length === 1) return s.enum[0];
   return undefined;
