@@ -73,7 +73,7 @@ export class TechniqueList {
       { "aria-label": `${this.noun} technique to add`, disabled: none, class: "tech-pick" },
       none
         ? h("option", { value: "" }, `no ${this.kind} techniques exist yet`)
-        : techs.map((t) => h("option", { value: t.name, title: summary(t.description) }, t.title || labelOf(t.name))),
+        : pickerOptions(techs),
     );
     if (!none) select.value = this.lastPicked && techs.some((t) => t.name === this.lastPicked) ? this.lastPicked : techs[0].name;
     const add = h(
@@ -122,16 +122,20 @@ export class TechniqueList {
     }
     const toggle = button("toggle", open ? "▾" : "▸", "Show parameters", false);
     toggle.setAttribute("aria-expanded", String(open));
+    // The buttons float right so that a long title wraps under them, using the full width.
     const head = h(
       "div",
       { class: "tech-head" },
+      h(
+        "span",
+        { class: "tech-buttons" },
+        button("up", "↑", "Move up", i === 0),
+        button("down", "↓", "Move down", i === count - 1),
+        button("remove", "×", "Remove", false),
+      ),
       toggle,
       h("span", { class: "tech-index dim" }, `${i + 1}`),
       h("span", { class: "tech-name", title: summary(tech?.description) || name || "" }, this.title(name)),
-      h("span", { class: "spacer" }),
-      button("up", "↑", "Move up", i === 0),
-      button("down", "↓", "Move down", i === count - 1),
-      button("remove", "×", "Remove", false),
     );
     const body = this.params(listSchema, entryPath, entry);
     body.hidden = !open;
@@ -202,4 +206,20 @@ export class TechniqueList {
 /** A technique's description (its module docstring) up to the first blank line: a tooltip. */
 function summary(text) {
   return (text || "").split(/\n\s*\n/)[0].replace(/\s+/g, " ").trim();
+}
+
+/** The add menu: titles "Group: name (details)" become option "name" under optgroup "Group", so
+ * the closed menu stays short; the tooltip keeps the whole title and the description's gist. */
+function pickerOptions(techs) {
+  const groups = new Map();
+  for (const t of techs) {
+    const title = t.title || labelOf(t.name);
+    const colon = title.indexOf(": ");
+    const group = colon > 0 ? title.slice(0, colon) : "";
+    const text = (colon > 0 ? title.slice(colon + 2) : title).replace(/\s*\([^)]*\)\s*$/, "");
+    const tip = [title, summary(t.description)].filter(Boolean).join(": ");
+    if (!groups.has(group)) groups.set(group, []);
+    groups.get(group).push(h("option", { value: t.name, title: tip }, text));
+  }
+  return [...groups].map(([label, options]) => (label ? h("optgroup", { label }, options) : options));
 }
