@@ -18,11 +18,12 @@ from typing import Any
 from pydantic import ValidationError
 
 from ..pipeline import plan_frame
-from ..preset import Preset, clean_errors
+from ..preset import MeshSpec, Preset, clean_errors
 from ..render.gl_context import create_context, describe
 from ..render.images import ImageError, load_user_image
 from ..render.meshes import disk_cache
 from ..render.meshes.loader import MeshError, parse_mesh_bytes
+from ..render.meshes.edges import DEFAULT_CREASE_ANGLE, edge_table
 from ..render.png import encode_png
 from ..render.renderer import Renderer, TargetError, UniformError
 from ..render.shader_errors import ShaderBuildError
@@ -80,6 +81,8 @@ def handle(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dic
                 "vertices": mesh.vertex_count,
                 "materials": list(mesh.material_names),
             }
+        if op == "mesh_edges":  # the edge classes preprocessing finds, for the page and the API
+            return mesh_edges_job(renderer, job)
         if op == "inspect_image":  # decode an upload here, for the same reason
             folders = {"file": Path(config.textures_dir), "upload": Path(config.uploads_dir)}
             pixels = load_user_image(job["ref"], folders, loc=("image",))
@@ -129,4 +132,20 @@ def render_job(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) ->
         "encode_ms": encode_ms,
         "built": frame.built,
         "gl_error": error,
+    }
+
+
+def mesh_edges_job(renderer: Renderer, job: dict[str, Any]) -> dict[str, Any]:
+    """Counts of each edge class of a mesh (validated by the preset model's MeshSpec)."""
+    spec = MeshSpec.model_validate(job["mesh"])
+    angle = float(job.get("crease_angle", DEFAULT_CREASE_ANGLE))
+    mesh = renderer.mesh(spec.source, spec.detail)
+    return {
+        "ok": True,
+        "source": spec.source,
+        "detail": spec.detail,
+        "crease_angle": angle,
+        "triangles": mesh.triangle_count,
+        "vertices": mesh.vertex_count,
+        "edges": edge_table(mesh, angle).counts(),
     }
