@@ -12,7 +12,7 @@ from server.render.meshes.builtin import BUILTIN_MESHES, DETAIL_LIMITS, load_bui
 from server.render.meshes.mesh import MeshData
 from server.render.meshes.teapot_data import TEAPOT_PATCHES, TEAPOT_VERTICES
 
-NAMES = ("sphere", "torus", "cube", "cylinder", "teapot", "part")
+NAMES = ("sphere", "torus", "cube", "cylinder", "teapot", "part", "tube")
 CLOSED = ("sphere", "torus", "cube", "cylinder", "part")  # the teapot has open ends, see below
 DETAILS = (None, 1, 2, 5)
 
@@ -20,6 +20,7 @@ DETAILS = (None, 1, 2, 5)
 def expected_triangles(name: str, detail: int | None) -> int:
     """Counts from each builder's docstring (minimum segment counts keep low details valid)."""
     defaults = {"sphere": 32, "torus": 32, "cube": 1, "cylinder": 32, "teapot": 8, "part": 16}
+    defaults["tube"] = 32
     d = defaults[name] if detail is None else detail
     if name == "sphere":
         return 2 * max(2 * d, 3) * (max(d, 2) - 1)
@@ -29,6 +30,8 @@ def expected_triangles(name: str, detail: int | None) -> int:
         return 12 * d * d
     if name == "cylinder":
         return 4 * max(d, 3)
+    if name == "tube":  # the cylinder without its two cap fans
+        return 2 * max(d, 3)
     if name == "teapot":  # the 8 patches at the lid tip and bottom centre lose d triangles each
         # At detail 1 the 2 spout-tip patches are single quads with collinear corners: dropped.
         return 52 if d == 1 else 32 * d * d * 2 - 8 * d

@@ -164,6 +164,20 @@ def cylinder(detail: int = 32) -> MeshData:
     return finish(pos, grid_faces(_wrap(idx)), "cylinder")
 
 
+def tube(detail: int = 32) -> MeshData:
+    """Open (uncapped) cylinder around Y, radius = half-height = 1/sqrt(2); ``detail`` segments.
+
+    The cylinder's side without its caps: two rims of ``segments`` border edges each, the
+    known answer for border-edge detection. Triangles: 2 * segments.
+    """
+    segs = max(check_detail(detail), 3)
+    r = h = 1.0 / math.sqrt(2.0)
+    phi = 2 * np.pi * np.arange(segs) / segs
+    pos = np.concatenate([_ring(r, h, phi, -1.0), _ring(r, -h, phi, -1.0)])
+    rims = np.arange(2 * segs).reshape(2, segs)
+    return finish(pos, grid_faces(_wrap(rims)), "tube")
+
+
 def mechanical_part(detail: int = 16) -> MeshData:
     """A rectangular steel base plate with a chamfered brass boss and a blind bore on top.
 
@@ -233,6 +247,7 @@ BUILTIN_MESHES: dict[str, Callable[[int | None], MeshData]] = {
     "cylinder": _optional(cylinder),
     "teapot": _teapot,
     "part": _optional(mechanical_part),
+    "tube": _optional(tube),
 }
 
 
