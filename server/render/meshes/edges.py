@@ -1,0 +1,260 @@
+"""Edge preprocessing: the mesh's undirected edges, their faces and normals, and each edge's class.
+
+Border, crease and material edges depend only on the mesh, so they are found once per (mesh,
+crease angle) and cached; silhouettes depend on the view and are decided at draw time from the
+two face normals stored here (see ``edge_geometry.py`` for the GPU rows built from this table).
+
+The table works on the mesh as given: vertex ids index ``mesh.positions``. Pass the welded mesh
+(the loaders and built-ins already weld; ``geometry.weld`` otherwise): a mesh with split
+vertices shows every split as two border edges.
+
+Rules for bad input (never an exception for any MeshData):
+
+- *Non-manifold* edges (used by 3+ faces) get NONMANIFOLD and are always drawn as CREASE; their
+  two normals are those of the first two faces using them, in face order.
+- *Collapsed* faces (a vertex id repeated: a point or a segment) are skipped: they add no edge and
+  are no edge's face.
+- *Degenerate* faces (three distinct ids but (near) zero area, the same floor as ``weld``) and
+  faces touching a non-finite position have no normal. An edge takes its other face's normal
+  for them, so they never make a crease; an edge none of whose faces has a normal gets
+  DEGENERATE, zero normals, and no CREASE (unless it is non-manifold).
+- *T-junctions* (a vertex lying on another face's edge without splitting it) cannot be found
+  from topology: both sides' edges come out as BORDER.
+- Inconsistently wound neighbours (both faces run the edge the same way) are not flagged; the
+  normals are taken as they are, so such an edge is usually a crease.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from collections import OrderedDict
+from dataclasses import dataclass
+from enum import IntFlag
+
+import numpy as np
+
+from .edge_geometry import edge_line_rows, expansion_rows
+from .geometry import face_normals
+from .mesh import MeshData
+
+__all__ = [
+    "BORDER",
+    "CREASE",
+    "DEGENERATE",
+    "MATERIAL",
+    "NONMANIFOLD",
+    "EdgeClass",
+    "EdgeTable",
+    "clear_edge_cache",
+    "edge_line_rows",
+    "edge_table",
+    "expansion_rows",
+]
+
+DEFAULT_CREASE_ANGLE = 60.0
+CACHE_SIZE = 16
+# Relative area floor of a face with a normal: the same as geometry.weld's (1e-12 of the
+# squared bounding-box size, on twice the area).
+AREA_FLOOR = 1e-12
+# Folds within this much (in cosine) of the crease angle are not creases, so a fold of exactly
+# the angle (a cube at 90°) does not flicker with float32 noise.
+COSINE_MARGIN = 1e-6
+
+
+class EdgeClass(IntFlag):
+    """Bits of ``EdgeTable.classes``; an edge may carry several (a cube edge on the part's
+    material boundary is CREASE | MATERIAL)."""
+
+    BORDER = 1  # used by exactly one face
+    CREASE = 2  # n1·n2 < cos(crease angle), or non-manifold
+    MATERIAL = 4  # its faces carry different face_material ids
+    NONMANIFOLD = 8  # used by three or more faces
+    DEGENERATE = 16  # no face of the edge has a normal: normals are zero
+
+
+BORDER, CREASE, MATERIAL = EdgeClass.BORDER, EdgeClass.CREASE, EdgeClass.MATERIAL
+NONMANIFOLD, DEGENERATE = EdgeClass.NONMANIFOLD, EdgeClass.DEGENERATE
+
+
+@dataclass(frozen=True, eq=False)
+class EdgeTable:
+    """Every undirected edge of a mesh once, with what the edge techniques need.
+
+    edges: (E, 2) int32 vertex ids, in the direction the edge's first face traverses it.
+    faces: (E, 2) int32, the first two faces using the edge in face order; -1 where none.
+    normals: (E, 2, 3) float32 unit normals of those faces (border: n2 = n1; see the module
+        docstring for faces without a normal).
+    classes: (E,) uint8 EdgeClass bits. uses: (E,) int32 how many faces use the edge.
+    face_normal: (F, 3) float32 unit normal per face, zero for a face without one.
+    crease_angle: θ in degrees, the angle BETWEEN THE FACE NORMALS above which an edge is a
+        crease (0° is a flat fold, 180° folds a face back onto its neighbour).
+    """
+
+    edges: np.ndarray
+    faces: np.ndarray
+    normals: np.ndarray
+    classes: np.ndarray
+    uses: np.ndarray
+    face_normal: np.ndarray
+    crease_angle: float
+
+    @property
+    def edge_count(self) -> int:
+        return int(len(self.edges))
+
+    def mask(self, cls: EdgeClass) -> np.ndarray:
+        """(E,) bool: the edges carrying any bit of ``cls``."""
+        return (self.classes & int(cls)) != 0
+
+    def counts(self) -> dict[str, int]:
+        """Edges in total and per class, e.g. {"edges": 18, "border": 0, "crease": 12, ...}."""
+        out = {"edges": self.edge_count}
+        for cls in EdgeClass:
+            out[str(cls.name).lower()] = int(self.mask(cls).sum())
+        return out
+
+
+_cache: OrderedDict[tuple[str, float], EdgeTable] = OrderedDict()
+_cache_lock = threading.Lock()
+
+
+def edge_table(mesh: MeshData, crease_angle: float = DEFAULT_CREASE_ANGLE) -> EdgeTable:
+    """The mesh's EdgeTable for a crease angle θ in degrees (the angle between face normals,
+    clamped to [0, 180]); cached per (mesh digest, θ) in a small LRU. ValueError only for a
+    non-finite angle."""
+    angle = float(crease_angle)
+    if not math.isfinite(angle):
+        raise ValueError(f"crease angle must be a finite number of degrees, got {crease_angle}")
+    angle = min(max(angle, 0.0), 180.0)
+    key = (mesh.digest(), angle)
+    with _cache_lock:
+        hit = _cache.get(key)
+        if hit is not None:
+            _cache.move_to_end(key)
+            return hit
+    table = _build(mesh, angle)
+    with _cache_lock:
+        _cache[key] = table
+        _cache.move_to_end(key)
+        while len(_cache) > CACHE_SIZE:
+            _cache.popitem(last=False)
+    return table
+
+
+def clear_edge_cache() -> None:
+    with _cache_lock:
+        _cache.clear()
+
+
+def face_normals_or_zero(mesh: MeshData) -> np.ndarray:
+    """(F, 3) float64 unit face normals; zero for degenerate faces and non-finite positions."""
+    unit, weighted = face_normals(mesh)
+    pos = mesh.positions
+    finite = np.isfinite(pos).all(axis=1)
+    extent = (
+        float(np.ptp(pos[finite] if not finite.all() else pos, axis=0).max())
+        if finite.any()
+        else 0.0
+    )
+    with np.errstate(invalid="ignore"):
+        # face_normals already zeroed NaN and zero-length ones; this adds weld's area floor.
+        tiny = np.einsum("ij,ij->i", weighted, weighted) <= (AREA_FLOOR * (extent or 1.0) ** 2) ** 2
+    unit[tiny] = 0.0
+    return unit
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)  # shared through the cache
+    return a
+
+
+def _build(mesh: MeshData, angle: float) -> EdgeTable:
+    tri = mesh.faces
+    normal = face_normals_or_zero(mesh).astype(np.float32)
+    has_normal = normal.any(axis=1)
+    distinct = (tri[:, 0] != tri[:, 1]) & (tri[:, 1] != tri[:, 2]) & (tri[:, 0] != tri[:, 2])
+    used = np.flatnonzero(distinct)
+    if len(used) < len(tri):
+        tri = tri[used]
+    # Directed edges face-major (face i's three edges at 3i..3i+2): among the entries of one
+    # undirected edge, a lower index is an earlier face, and faces[:, 0] is the lowest.
+    a = tri.reshape(-1)
+    b = tri[:, [1, 2, 0]].reshape(-1)
+    lo, hi = np.minimum(a, b).astype(np.int64), np.maximum(a, b)
+    key = lo * max(mesh.vertex_count, 1) + hi
+    order = _sort_grouped(key)
+    sorted_key = key[order]
+    starts = np.ones(len(order), dtype=bool)
+    starts[1:] = sorted_key[1:] != sorted_key[:-1]
+    first = np.flatnonzero(starts)
+    uses = np.diff(np.append(first, len(order))).astype(np.int32)
+    lead = order[first]
+    f0 = used[lead // 3]
+    second = order[np.minimum(first + 1, max(len(order) - 1, 0))]
+    f1 = np.where(uses >= 2, used[second // 3], -1)
+
+    n0, n1 = normal[f0], normal[np.maximum(f1, 0)]
+    h0 = has_normal[f0]
+    h1 = (f1 >= 0) & has_normal[np.maximum(f1, 0)]
+    borrow0, borrow1 = ~h0 & h1, ~h1
+    n0[borrow0] = n1[borrow0]  # a face without a normal takes the other face's
+    n1[borrow1] = n0[borrow1]  # ... and so does a border edge's missing second face
+    degenerate = ~h0 & ~h1
+    nonmanifold = uses >= 3
+    cos = np.einsum("ij,ij->i", n0, n1)
+    crease = ((cos < math.cos(math.radians(angle)) - COSINE_MARGIN) & ~degenerate) | nonmanifold
+    fm = mesh.face_material
+    material = (f1 >= 0) & (fm[f0] != fm[np.maximum(f1, 0)])
+    if nonmanifold.any():  # any of the 3+ faces differing from the first counts
+        group = np.repeat(np.arange(len(first)), uses)
+        extra = np.flatnonzero(nonmanifold[group])
+        differs = fm[used[order[extra] // 3]] != fm[f0[group[extra]]]
+        material[group[extra[differs]]] = True
+
+    classes = (uses == 1).astype(np.uint8) * np.uint8(EdgeClass.BORDER)
+    classes |= crease.astype(np.uint8) * np.uint8(EdgeClass.CREASE)
+    classes |= material.astype(np.uint8) * np.uint8(EdgeClass.MATERIAL)
+    classes |= nonmanifold.astype(np.uint8) * np.uint8(EdgeClass.NONMANIFOLD)
+    classes |= degenerate.astype(np.uint8) * np.uint8(EdgeClass.DEGENERATE)
+    edges = np.empty((len(first), 2), dtype=np.int32)
+    edges[:, 0], edges[:, 1] = a[lead], b[lead]
+    faces = np.empty((len(first), 2), dtype=np.int32)
+    faces[:, 0], faces[:, 1] = f0, f1
+    normals = np.empty((len(first), 2, 3), dtype=np.float32)
+    normals[:, 0], normals[:, 1] = n0, n1
+    return EdgeTable(
+        edges=_frozen(edges),
+        faces=_frozen(faces),
+        normals=_frozen(normals),
+        classes=_frozen(classes),
+        uses=_frozen(uses),
+        face_normal=_frozen(normal),
+        crease_angle=angle,
+    )
+
+
+def _sort_grouped(key: np.ndarray) -> np.ndarray:
+    """argsort of ``key`` with equal keys in index order: an unstable sort (about twice as fast
+    as a stable one on millions of keys), then the few groups that came out of order fixed."""
+    order = np.argsort(key)
+    if len(order) < 2:
+        return order
+    sk = key[order]
+    same = sk[1:] == sk[:-1]
+    # Pairs (the manifold case): swap the two entries where they are reversed.
+    bad = same & (order[1:] < order[:-1])
+    if not bad.any():
+        return order
+    triple = np.zeros(len(order), dtype=bool)
+    triple[1:-1] = same[1:] & same[:-1]  # an entry inside a run of 3+: sort those runs fully
+    in_run = triple.copy()
+    in_run[:-1] |= triple[1:]
+    in_run[1:] |= triple[:-1]
+    if in_run.any():
+        pos = np.flatnonzero(in_run)
+        order[pos] = order[pos][np.lexsort((order[pos], sk[pos]))]
+        bad = same & (order[1:] < order[:-1])
+    swap = np.flatnonzero(bad)
+    order[swap], order[swap + 1] = order[swap + 1], order[swap].copy()
+    return order
