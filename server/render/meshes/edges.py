@@ -149,7 +149,8 @@ def clear_edge_cache() -> None:
 
 def face_normals_or_zero(mesh: MeshData) -> np.ndarray:
     """(F, 3) float64 unit face normals; zero for degenerate faces and non-finite positions."""
-    unit, weighted = face_normals(mesh)
+    with np.errstate(invalid="ignore", over="ignore"):  # inf positions: NaN normals, masked below
+        unit, weighted = face_normals(mesh)
     pos = mesh.positions
     finite = np.isfinite(pos).all(axis=1)
     extent = (
@@ -157,10 +158,12 @@ def face_normals_or_zero(mesh: MeshData) -> np.ndarray:
         if finite.any()
         else 0.0
     )
-    with np.errstate(invalid="ignore"):
-        # face_normals already zeroed NaN and zero-length ones; this adds weld's area floor.
-        tiny = np.einsum("ij,ij->i", weighted, weighted) <= (AREA_FLOOR * (extent or 1.0) ** 2) ** 2
-    unit[tiny] = 0.0
+    with np.errstate(invalid="ignore", over="ignore"):
+        # face_normals zeroes NaN and zero-length normals; this adds weld's area floor and
+        # catches infinite positions (whose normals come out NaN).
+        square = np.einsum("ij,ij->i", weighted, weighted)
+        ok = np.isfinite(unit).all(axis=1) & (square > (AREA_FLOOR * (extent or 1.0) ** 2) ** 2)
+    unit[~ok] = 0.0
     return unit
 
 
