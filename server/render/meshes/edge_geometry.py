@@ -19,6 +19,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .geometry import face_normals
+
 if TYPE_CHECKING:
     from .edges import EdgeTable
     from .mesh import MeshData
@@ -29,15 +31,11 @@ EDGE_LINE_WIDTH = 10
 EXPANSION_WIDTH = 6
 
 
-def _finite_vertices(mesh: MeshData) -> np.ndarray:
-    return np.isfinite(mesh.positions).all(axis=1)
-
-
 def edge_line_rows(mesh: MeshData, table: EdgeTable) -> np.ndarray:
     """(2 * E, 10) float32 GL_LINES rows, edge e at rows 2e and 2e + 1 in table order (edges
     with a non-finite end left out): position, the first face's unit normal, the second's
     (= the first's on a border), the EdgeClass bits as a float (exact: they are < 2**24)."""
-    keep = _finite_vertices(mesh)[table.edges].all(axis=1)
+    keep = np.isfinite(mesh.positions).all(axis=1)[table.edges].all(axis=1)
     edges, normals = table.edges[keep], table.normals[keep]
     rows = np.empty((len(edges), 2, EDGE_LINE_WIDTH), dtype=np.float32)
     rows[:, :, 0:3] = mesh.positions[edges]
@@ -48,100 +46,97 @@ def edge_line_rows(mesh: MeshData, table: EdgeTable) -> np.ndarray:
 
 
 def expansion_rows(mesh: MeshData, table: EdgeTable, fill_vertices: bool = True) -> np.ndarray:
-    """(N, 6) float32 GL_TRIANGLES rows (position, offset normal) for edge expansion, in three
-    runs, each wound counter-clockwise seen from OUTSIDE the offset surface:
+    """(N, 6) float32 GL_TRIANGLES rows (position, offset normal) for edge expansion, three per
+    triangle: ``expansion_geometry``'s rows expanded by its indices (same order and winding)."""
+    rows, indices = expansion_geometry(mesh, table, fill_vertices)
+    return rows[indices]
 
-    1. faces: every face with a normal, its three corners each carrying the face normal, in the
-       mesh's own winding (3 rows per face, face order);
+
+def expansion_geometry(
+    mesh: MeshData, table: EdgeTable, fill_vertices: bool = True
+) -> tuple[np.ndarray, np.ndarray]:
+    """Edge expansion as an indexed triangle list: (rows (3 * F', 6) float32, indices uint32).
+
+    Every vertex of the new geometry is some face's corner moved along that face's normal, so
+    the rows are just the face corners: row 3i + k is corner k of the i-th face with a normal
+    (position, the face's unit normal as the offset), in face order. The indices run in three
+    parts, each wound counter-clockwise seen from OUTSIDE the offset surface:
+
+    1. faces: 3i, 3i + 1, 3i + 2 for each face with a normal, the mesh's own winding;
     2. quads: for every edge whose first two faces A and B both have a normal, two triangles
-       joining the edge offset along n_A to the same edge offset along n_B (6 rows per edge,
+       joining the edge offset along n_A to the same edge offset along n_B (6 indices per edge,
        table order). With (u, v) = ``table.edges[e]``, the direction face A runs the edge, the
        quad is (v, n_A) (u, n_A) (u, n_B) and (v, n_A) (u, n_B) (v, n_B): it runs A's offset
        edge backwards and B's forwards, the opposite of each face, as two neighbours of one
        consistently wound surface do;
     3. fans (``fill_vertices``): for each vertex with k >= 3 faces around it, the k offset
-       copies of the vertex (one per face normal), ordered by angle around the vertex normal
-       and fanned into k - 2 triangles, counter-clockwise about the vertex normal. Ordering by
+       copies of the vertex (one per face), ordered by angle around the vertex's area-weighted
+       normal and fanned into k - 2 triangles, counter-clockwise about that normal. Ordering by
        angle assumes the faces around a vertex are star-shaped seen along its normal; where
        they are not, a fan may fold, which only adds ink within the thickness of the vertex.
 
-    The faces, quads and fans thus form one closed, outward-wound offset shell around a closed
+    Faces, quads and fans thus form one closed, outward-wound offset shell around a closed
     mesh: draw it with the mesh's front-face convention (CCW) and front faces culled, so only
     the shell's back half is drawn and shows as an outline behind the mesh. On a concave edge
-    the quad turns inside out and stays hidden behind the offset faces.
+    the quad turns inside out and stays hidden behind the offset faces. Faces without a normal
+    (degenerate, non-finite: see ``edges.py``) and their quads and fans are left out.
     """
-    finite = _finite_vertices(mesh)
-    positions, normal = mesh.positions, table.face_normal
-    has_normal = normal.any(axis=1)
-    parts = [_face_rows(positions, mesh.faces, normal, has_normal & finite[mesh.faces].all(1))]
+    normal = table.face_normal
+    drawn = normal.any(axis=1)  # a face with a normal has finite corners, by edges.py's rule
+    face = np.flatnonzero(drawn)
+    rank = np.cumsum(drawn) - 1  # face id -> its place among the drawn faces
+    rows = np.empty((len(face), 3, EXPANSION_WIDTH), dtype=np.float32)
+    rows[:, :, 0:3] = mesh.positions[mesh.faces[face]]
+    rows[:, :, 3:6] = normal[face][:, None, :]
+    parts = [np.arange(3 * len(face))]
+
     fa, fb = table.faces[:, 0], table.faces[:, 1]
-    inner = (fb >= 0) & has_normal[fa] & has_normal[np.maximum(fb, 0)]
-    inner &= finite[table.edges].all(axis=1)
-    parts.append(_quad_rows(positions, table.edges[inner], normal[fa[inner]], normal[fb[inner]]))
+    inner = (fb >= 0) & drawn[fa] & drawn[np.maximum(fb, 0)]
+    fa, fb, (u, v) = fa[inner], fb[inner], table.edges[inner].T
+    ua, va = _corner(mesh, rank, fa, u), _corner(mesh, rank, fa, v)
+    ub, vb = _corner(mesh, rank, fb, u), _corner(mesh, rank, fb, v)
+    parts.append(np.stack([va, ua, ub, va, ub, vb], axis=1).reshape(-1))
     if fill_vertices:
-        parts.append(_fan_rows(positions, mesh.faces, normal, has_normal, finite))
-    return np.concatenate(parts)
+        parts.append(_fan_indices(mesh, face))
+    return rows.reshape(-1, EXPANSION_WIDTH), np.concatenate(parts).astype(np.uint32)
 
 
-def _face_rows(
-    positions: np.ndarray, faces: np.ndarray, normal: np.ndarray, keep: np.ndarray
-) -> np.ndarray:
-    rows = np.empty((int(keep.sum()), 3, EXPANSION_WIDTH), dtype=np.float32)
-    rows[:, :, 0:3] = positions[faces[keep]]
-    rows[:, :, 3:6] = normal[keep][:, None, :]
-    return rows.reshape(-1, EXPANSION_WIDTH)
+def _corner(mesh: MeshData, rank: np.ndarray, face: np.ndarray, vertex: np.ndarray) -> np.ndarray:
+    """Row of ``vertex``'s corner in each ``face`` (the vertex is one of the face's three)."""
+    return 3 * rank[face] + np.argmax(mesh.faces[face] == vertex[:, None], axis=1)
 
 
-def _quad_rows(
-    positions: np.ndarray, edges: np.ndarray, na: np.ndarray, nb: np.ndarray
-) -> np.ndarray:
-    u, v = positions[edges[:, 0]], positions[edges[:, 1]]
-    rows = np.empty((len(edges), 6, EXPANSION_WIDTH), dtype=np.float32)
-    for k, (p, n) in enumerate(((v, na), (u, na), (u, nb), (v, na), (u, nb), (v, nb))):
-        rows[:, k, 0:3], rows[:, k, 3:6] = p, n
-    return rows.reshape(-1, EXPANSION_WIDTH)
-
-
-def _fan_rows(
-    positions: np.ndarray,
-    faces: np.ndarray,
-    normal: np.ndarray,
-    has_normal: np.ndarray,
-    finite: np.ndarray,
-) -> np.ndarray:
-    """Per vertex, a fan over the offset copies of it, ordered around its area-weighted
-    normal (see ``expansion_rows``)."""
-    face = np.flatnonzero(has_normal & finite[faces].all(axis=1))
-    vertex = faces[face].reshape(-1)
-    face = np.repeat(face, 3)
-    if not len(vertex):
-        return np.empty((0, EXPANSION_WIDTH), dtype=np.float32)
-    pos = positions.astype(np.float64)
-    centroid = pos[faces[face]].mean(axis=1)
-    # The faces' normals weighted by their (doubled) area: the usual vertex normal.
-    p = pos[faces[face]]
-    weighted = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
-    vnormal = np.zeros((len(positions), 3))
+def _fan_indices(mesh: MeshData, face: np.ndarray) -> np.ndarray:
+    """Fan triangles over each vertex's corners in the drawn ``face``s (rows 3i + k), ordered
+    by angle around the vertex's area-weighted normal (see ``expansion_geometry``)."""
+    if not len(face):
+        return np.zeros(0, dtype=np.int64)
+    tri = mesh.faces[face]
+    pos = mesh.positions.astype(np.float64)
+    with np.errstate(invalid="ignore", over="ignore"):  # undrawn inf faces; not used below
+        _, weighted = face_normals(mesh)
+    weighted, centroid = weighted[face], pos[tri].mean(axis=1)
+    vertex = tri.reshape(-1)
+    corner_face = np.repeat(np.arange(len(face)), 3)
+    # The usual area-weighted vertex normal n, and a right-handed tangent frame (t1, t2, n)
+    # per vertex, t1 from the coordinate axis least like n.
+    vn = np.zeros((len(pos), 3))
     for axis in range(3):
-        vnormal[:, axis] = np.bincount(vertex, weighted[:, axis], minlength=len(positions))
-    vn = vnormal[vertex]
-    # A tangent frame (t1, t2, n), right-handed, per corner: t1 from the axis least like n.
-    axis = np.eye(3)[np.argmin(np.abs(vn), axis=1)]
-    t1 = np.cross(vn, axis)
+        vn[:, axis] = np.bincount(vertex, np.repeat(weighted[:, axis], 3), minlength=len(pos))
+    t1 = np.cross(vn, np.eye(3)[np.argmin(np.abs(vn), axis=1)])
     t2 = np.cross(vn, t1)
-    d = centroid - pos[vertex]
-    angle = np.arctan2(np.einsum("ij,ij->i", d, t2), np.einsum("ij,ij->i", d, t1))
-    order = np.lexsort((angle, vertex))
-    vertex, face = vertex[order], face[order]
-    starts = np.ones(len(vertex), dtype=bool)
-    starts[1:] = vertex[1:] != vertex[:-1]
-    group_start = np.maximum.accumulate(np.where(starts, np.arange(len(vertex)), 0))
-    ends = np.ones(len(vertex), dtype=bool)
+    d = centroid[corner_face] - pos[vertex]
+    angle = np.arctan2(np.einsum("ij,ij->i", d, t2[vertex]), np.einsum("ij,ij->i", d, t1[vertex]))
+    # One sort by (vertex, angle): angle + pi lies in [0, 2pi] < 8, and float64 keeps both
+    # apart for any vertex count under 2**32.
+    order = np.argsort(vertex * 8.0 + (angle + np.pi))
+    sorted_vertex = vertex[order]
+    starts = np.ones(len(order), dtype=bool)
+    starts[1:] = sorted_vertex[1:] != sorted_vertex[:-1]
+    group_start = np.maximum.accumulate(np.where(starts, np.arange(len(order)), 0))
+    ends = np.ones(len(order), dtype=bool)
     ends[:-1] = starts[1:]
-    # Corner j opens the fan triangle (first, j, j + 1) unless it is its group's first or last.
+    # Corner j opens the fan triangle (first, j, j + 1) unless it is its group's first or last;
+    # ``order`` maps a sorted corner back to its row (corners are rows, face-major).
     j = np.flatnonzero(~starts & ~ends)
-    tri_face = np.stack([face[group_start[j]], face[j], face[j + 1]], axis=1)
-    rows = np.empty((len(j), 3, EXPANSION_WIDTH), dtype=np.float32)
-    rows[:, :, 0:3] = positions[vertex[j]][:, None, :]
-    rows[:, :, 3:6] = normal[tri_face]
-    return rows.reshape(-1, EXPANSION_WIDTH)
+    return np.stack([order[group_start[j]], order[j], order[j + 1]], axis=1).reshape(-1)
