@@ -14,9 +14,10 @@ import pytest
 import trimesh
 
 from server.render.meshes.builtin import load_builtin
-from server.render.meshes.edge_geometry import edge_line_rows, expansion_rows
+from server.render.meshes.edge_geometry import edge_line_rows, expansion_geometry, expansion_rows
 from server.render.meshes.edges import (
     BORDER,
+    CACHE_SIZE,
     CREASE,
     DEGENERATE,
     MATERIAL,
@@ -193,6 +194,16 @@ def test_cache_per_mesh_and_angle() -> None:
         edge_table(builtin("cube", 2), math.nan)
 
 
+def test_cache_is_bounded() -> None:
+    clear_edge_cache()
+    mesh = builtin("cube", 1)
+    oldest = edge_table(mesh, 1.0)
+    for k in range(CACHE_SIZE):
+        edge_table(mesh, 2.0 + k)
+    assert edge_table(mesh, 2.0 + CACHE_SIZE - 1) is edge_table(mesh, 2.0 + CACHE_SIZE - 1)
+    assert edge_table(mesh, 1.0) is not oldest  # evicted, rebuilt
+
+
 def test_empty_mesh() -> None:
     mesh = make_mesh(np.zeros((0, 3)), np.zeros((0, 3)))
     table = edge_table(mesh)
@@ -281,6 +292,18 @@ def test_nan_positions_have_no_normal_and_raise_nothing() -> None:
     assert len(lines) == 2 * int((~(table.edges == 0).any(axis=1)).sum())
 
 
+def test_t_junction_edges_are_borders() -> None:
+    # The top triangle's edge 0-1 runs along the bottom pair's edges 0-3 and 3-1 (vertex 3
+    # sits in its middle) without sharing a vertex there: topology sees three borders, as
+    # documented, next to the four true outer borders.
+    pos = np.array([[0, 0, 0], [2, 0, 0], [1, 1, 0], [1, 0, 0], [1, -1, 0]], float)
+    mesh = make_mesh(pos, np.array([[0, 1, 2], [0, 4, 3], [3, 4, 1]]))
+    table = edge_table(mesh)
+    assert table.counts() == clean(8, border=7)
+    key = {tuple(sorted(e)): c for e, c in zip(table.edges.tolist(), table.classes.tolist())}
+    assert key[(0, 1)] == key[(0, 3)] == key[(1, 3)] == BORDER
+
+
 def test_every_bad_mesh_at_once() -> None:
     rng = np.random.default_rng(7)
     pos = rng.normal(size=(40, 3))
@@ -345,6 +368,18 @@ def test_expansion_row_counts_and_normals(name: str, detail: int) -> None:
     body = rows[:faces].reshape(-1, 3, 6)
     assert np.array_equal(body[:, :, 0:3], mesh.positions[mesh.faces])
     assert np.array_equal(body[:, :, 3:6], np.repeat(t.face_normal[:, None], 3, axis=1))
+
+
+@pytest.mark.parametrize(("name", "detail"), [("cube", 2), ("part", 2), ("teapot", 2)])
+def test_indexed_expansion_is_the_face_corners(name: str, detail: int) -> None:
+    # Every vertex of the expanded geometry is a face corner with its face normal: the indexed
+    # form stores only those (3F rows) and expands to exactly expansion_rows.
+    mesh = builtin(name, detail)
+    t = edge_table(mesh)
+    rows, indices = expansion_geometry(mesh, t)
+    assert rows.shape == (3 * mesh.triangle_count, 6) and indices.dtype == np.uint32
+    assert indices.max() < len(rows) and len(indices) % 3 == 0
+    assert np.array_equal(rows[indices], expansion_rows(mesh, t))
 
 
 @pytest.mark.parametrize(("name", "detail"), [("cube", 2), ("part", 2)])

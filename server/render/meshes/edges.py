@@ -34,7 +34,7 @@ from enum import IntFlag
 
 import numpy as np
 
-from .edge_geometry import edge_line_rows, expansion_rows
+from .edge_geometry import edge_line_rows, expansion_geometry, expansion_rows
 from .geometry import face_normals
 from .mesh import MeshData
 
@@ -49,11 +49,15 @@ __all__ = [
     "clear_edge_cache",
     "edge_line_rows",
     "edge_table",
+    "expansion_geometry",
     "expansion_rows",
 ]
 
 DEFAULT_CREASE_ANGLE = 60.0
+# A 1 M-triangle mesh's table is about 80 MB: bound the cache by entries and by bytes (the
+# newest table always stays).
 CACHE_SIZE = 16
+CACHE_BYTES = 512 * 2**20
 # Relative area floor of a face with a normal: the same as geometry.weld's (1e-12 of the
 # squared bounding-box size, on twice the area).
 AREA_FLOOR = 1e-12
@@ -63,8 +67,8 @@ COSINE_MARGIN = 1e-6
 
 
 class EdgeClass(IntFlag):
-    """Bits of ``EdgeTable.classes``; an edge may carry several (a cube edge on the part's
-    material boundary is CREASE | MATERIAL)."""
+    """Bits of ``EdgeTable.classes``; an edge may carry several (the part's boss foot, a 90°
+    fold between steel and brass, is CREASE | MATERIAL)."""
 
     BORDER = 1  # used by exactly one face
     CREASE = 2  # n1·n2 < cos(crease angle), or non-manifold
@@ -88,7 +92,8 @@ class EdgeTable:
     classes: (E,) uint8 EdgeClass bits. uses: (E,) int32 how many faces use the edge.
     face_normal: (F, 3) float32 unit normal per face, zero for a face without one.
     crease_angle: θ in degrees, the angle BETWEEN THE FACE NORMALS above which an edge is a
-        crease (0° is a flat fold, 180° folds a face back onto its neighbour).
+        crease: n1·n2 < cos θ (not the dihedral angle between the faces, which is 180° - θ;
+        θ = 0° marks every fold, 180° none).
     """
 
     edges: np.ndarray
@@ -102,6 +107,11 @@ class EdgeTable:
     @property
     def edge_count(self) -> int:
         return int(len(self.edges))
+
+    @property
+    def nbytes(self) -> int:
+        arrays = (self.edges, self.faces, self.normals, self.classes, self.uses, self.face_normal)
+        return sum(a.nbytes for a in arrays)
 
     def mask(self, cls: EdgeClass) -> np.ndarray:
         """(E,) bool: the edges carrying any bit of ``cls``."""
@@ -120,9 +130,15 @@ _cache_lock = threading.Lock()
 
 
 def edge_table(mesh: MeshData, crease_angle: float = DEFAULT_CREASE_ANGLE) -> EdgeTable:
-    """The mesh's EdgeTable for a crease angle θ in degrees (the angle between face normals,
-    clamped to [0, 180]); cached per (mesh digest, θ) in a small LRU. ValueError only for a
-    non-finite angle."""
+    """The mesh's EdgeTable for a crease angle θ in degrees, cached per (mesh digest, θ) in a
+    small LRU.
+
+    θ is the angle BETWEEN THE FACE NORMALS: an edge is a crease where n1·n2 < cos θ (60°, the
+    lecture's default, marks a cube's 90° edges and no edge of a finely tessellated sphere). It
+    is clamped to [0, 180]; a non-finite θ is the only ValueError. One pass of vectorised
+    numpy: the 3F directed edges sorted by undirected key and grouped (about 0.5 s of CPU for
+    1 M triangles on this machine).
+    """
     angle = float(crease_angle)
     if not math.isfinite(angle):
         raise ValueError(f"crease angle must be a finite number of degrees, got {crease_angle}")
@@ -137,7 +153,9 @@ def edge_table(mesh: MeshData, crease_angle: float = DEFAULT_CREASE_ANGLE) -> Ed
     with _cache_lock:
         _cache[key] = table
         _cache.move_to_end(key)
-        while len(_cache) > CACHE_SIZE:
+        while len(_cache) > 1 and (
+            len(_cache) > CACHE_SIZE or sum(t.nbytes for t in _cache.values()) > CACHE_BYTES
+        ):
             _cache.popitem(last=False)
     return table
 
