@@ -300,8 +300,9 @@ def test_t_junction_edges_are_borders() -> None:
     mesh = make_mesh(pos, np.array([[0, 1, 2], [0, 4, 3], [3, 4, 1]]))
     table = edge_table(mesh)
     assert table.counts() == clean(8, border=7)
-    key = {tuple(sorted(e)): c for e, c in zip(table.edges.tolist(), table.classes.tolist())}
-    assert key[(0, 1)] == key[(0, 3)] == key[(1, 3)] == BORDER
+    edges, classes = table.edges.tolist(), table.classes.tolist()
+    by_edge = {tuple(sorted(e)): c for e, c in zip(edges, classes, strict=True)}
+    assert by_edge[(0, 1)] == by_edge[(0, 3)] == by_edge[(1, 3)] == BORDER
 
 
 def test_every_bad_mesh_at_once() -> None:
