@@ -3,9 +3,11 @@
 *Explicit edge detection* (``edge_line_rows``): every edge once as a GL_LINES pair whose two
 vertices carry both adjacent face normals and the edge's class bits, so one pass can decide in
 the shader: silhouette where one normal faces the viewer and the other does not, crease where
-the table says so (border edges have n2 = n1, so they are never silhouettes by that test).
+the table says so (border edges have n2 = n1, so they are never silhouettes by that test and
+are drawn by their BORDER bit; DEGENERATE edges carry zero normals and are neither).
 
-*Edge expansion* (``expansion_rows``): every face moved out along its own FACE normal by the
+*Edge expansion* (``expansion_geometry``, indexed; ``expansion_rows``, the same unindexed):
+every face moved out along its own FACE normal by the
 line thickness (the shader adds ``offset * thickness`` to each position), with new geometry
 that closes the gaps this opens: a quad per interior edge and a fan per vertex.
 
