@@ -21,8 +21,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .geometry import face_normals
-
 if TYPE_CHECKING:
     from .edges import EdgeTable
     from .mesh import MeshData
@@ -72,8 +70,8 @@ def expansion_geometry(
        edge backwards and B's forwards, the opposite of each face, as two neighbours of one
        consistently wound surface do;
     3. fans (``fill_vertices``): for each vertex with k >= 3 faces around it, the k offset
-       copies of the vertex (one per face), ordered by angle around the vertex's area-weighted
-       normal and fanned into k - 2 triangles, counter-clockwise about that normal. Ordering by
+       copies of the vertex (one per face), ordered by angle around the sum of the faces'
+       normals and fanned into k - 2 triangles, counter-clockwise about that normal. Ordering by
        angle assumes the faces around a vertex are star-shaped seen along its normal; where
        they are not, a fan may fold, which only adds ink within the thickness of the vertex.
 
@@ -99,7 +97,7 @@ def expansion_geometry(
     ub, vb = _corner(mesh, rank, fb, u), _corner(mesh, rank, fb, v)
     parts.append(np.stack([va, ua, ub, va, ub, vb], axis=1).reshape(-1))
     if fill_vertices:
-        parts.append(_fan_indices(mesh, face))
+        parts.append(_fan_indices(mesh, face, normal))
     return rows.reshape(-1, EXPANSION_WIDTH), np.concatenate(parts).astype(np.uint32)
 
 
@@ -108,27 +106,28 @@ def _corner(mesh: MeshData, rank: np.ndarray, face: np.ndarray, vertex: np.ndarr
     return 3 * rank[face] + np.argmax(mesh.faces[face] == vertex[:, None], axis=1)
 
 
-def _fan_indices(mesh: MeshData, face: np.ndarray) -> np.ndarray:
+def _fan_indices(mesh: MeshData, face: np.ndarray, normal: np.ndarray) -> np.ndarray:
     """Fan triangles over each vertex's corners in the drawn ``face``s (rows 3i + k), ordered
-    by angle around the vertex's area-weighted normal (see ``expansion_geometry``)."""
+    by angle around the vertex normal (see ``expansion_geometry``)."""
     if not len(face):
         return np.zeros(0, dtype=np.int64)
     tri = mesh.faces[face]
-    pos = mesh.positions.astype(np.float64)
-    with np.errstate(invalid="ignore", over="ignore"):  # undrawn inf faces; not used below
-        _, weighted = face_normals(mesh)
-    weighted, centroid = weighted[face], pos[tri].mean(axis=1)
+    corner = mesh.positions[tri]  # (G, 3, 3): each corner's position, in row order
     vertex = tri.reshape(-1)
-    corner_face = np.repeat(np.arange(len(face)), 3)
-    # The usual area-weighted vertex normal n, and a right-handed tangent frame (t1, t2, n)
-    # per vertex, t1 from the coordinate axis least like n.
-    vn = np.zeros((len(pos), 3))
+    # The vertex normal n as the plain sum of its faces' unit normals (only a direction to turn
+    # around is needed), and a right-handed tangent frame (t1, t2, n) per vertex, t1 from the
+    # coordinate axis least like n.
+    vn = np.zeros((mesh.vertex_count, 3))
     for axis in range(3):
-        vn[:, axis] = np.bincount(vertex, np.repeat(weighted[:, axis], 3), minlength=len(pos))
-    t1 = np.cross(vn, np.eye(3)[np.argmin(np.abs(vn), axis=1)])
-    t2 = np.cross(vn, t1)
-    d = centroid[corner_face] - pos[vertex]
-    angle = np.arctan2(np.einsum("ij,ij->i", d, t2[vertex]), np.einsum("ij,ij->i", d, t1[vertex]))
+        weights = np.repeat(normal[face, axis], 3)
+        vn[:, axis] = np.bincount(vertex, weights, minlength=mesh.vertex_count)
+    frame = np.empty((mesh.vertex_count, 2, 3), dtype=np.float32)
+    frame[:, 0] = t1 = np.cross(vn, np.eye(3)[np.argmin(np.abs(vn), axis=1)])
+    frame[:, 1] = np.cross(vn, t1)
+    # Each corner's direction into its face (vertex to centroid), in the vertex's frame.
+    inward = (corner.mean(axis=1, keepdims=True) - corner).reshape(-1, 3)
+    xy = np.einsum("cij,cj->ci", frame[vertex], inward)
+    angle = np.arctan2(xy[:, 1], xy[:, 0])
     # One sort by (vertex, angle): angle + pi lies in [0, 2pi] < 8, and float64 keeps both
     # apart for any vertex count under 2**32.
     order = np.argsort(vertex * 8.0 + (angle + np.pi))
