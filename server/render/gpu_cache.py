@@ -189,17 +189,30 @@ class GpuCache:
         return self.vaos.put(key, vao)
 
     def rows_buffer(
-        self, key: str, make_rows: Callable[[], np.ndarray], fmt: str, attributes: tuple[str, ...]
+        self,
+        key: str,
+        make_rows: Callable[[], np.ndarray | tuple[np.ndarray, np.ndarray]],
+        fmt: str,
+        attributes: tuple[str, ...],
     ) -> MeshBuffer:
-        """Unindexed float32 rows (edge lines, expanded faces) built once per ``key``."""
+        """Float32 rows (edge lines, expanded faces) built once per ``key``; ``make_rows`` may
+        return (rows, uint32 indices) for an indexed draw."""
         cached = self.buffers.get(key)
         if cached is not None:
             return cached
-        rows = np.ascontiguousarray(make_rows(), dtype=np.float32)
+        made = make_rows()
+        rows, indices = made if isinstance(made, tuple) else (made, None)
+        rows = np.ascontiguousarray(rows, dtype=np.float32)
         self.stats.meshes_uploaded += 1
         # A zero-size buffer is a GL error: one dummy row, drawn zero times.
-        data = rows.tobytes() if len(rows) else bytes(4 * sum(int(p[:-1]) for p in fmt.split()))
-        buffer = MeshBuffer(self.ctx.buffer(data), None, len(rows), key, fmt, attributes)
+        row_bytes = 4 * sum(int(p[:-1]) for p in fmt.split())
+        vbo = self.ctx.buffer(rows.tobytes() if len(rows) else bytes(row_bytes))
+        if indices is None:
+            buffer = MeshBuffer(vbo, None, len(rows), key, fmt, attributes)
+        else:
+            idx = np.ascontiguousarray(indices, dtype=np.uint32)
+            ibo = self.ctx.buffer(idx.tobytes() if len(idx) else bytes(4))
+            buffer = MeshBuffer(vbo, ibo, len(idx), key, fmt, attributes)
         return self.buffers.put(key, buffer)
 
     def texture(self, spec: TextureSpec) -> moderngl.Texture:

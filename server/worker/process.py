@@ -22,8 +22,8 @@ from ..preset import MeshSpec, Preset, clean_errors
 from ..render.gl_context import create_context, describe
 from ..render.images import ImageError, load_user_image
 from ..render.meshes import disk_cache
-from ..render.meshes.loader import MeshError, parse_mesh_bytes
 from ..render.meshes.edges import DEFAULT_CREASE_ANGLE, edge_table
+from ..render.meshes.loader import MeshError, parse_mesh_bytes
 from ..render.png import encode_png
 from ..render.renderer import Renderer, TargetError, UniformError
 from ..render.shader_errors import ShaderBuildError

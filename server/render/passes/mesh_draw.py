@@ -6,7 +6,8 @@ from __future__ import annotations
 import moderngl
 
 from ..gpu_cache import MeshBuffer
-from ..meshes.edges import edge_line_rows, edge_table, expansion_rows
+from ..meshes.edge_geometry import edge_line_rows, expansion_geometry
+from ..meshes.edges import edge_table
 from ..plan import MeshDraw
 from ..uniforms import set_uniforms
 from .frame import FrameState
@@ -30,7 +31,10 @@ def geometry_buffer(frame: FrameState, draw: MeshDraw) -> MeshBuffer:
         )
     fmt, names = EXPANSION_FORMAT
     key = f"{mesh.digest()}:expansion"
-    return cache.rows_buffer(key, lambda: expansion_rows(mesh, edge_table(mesh, angle)), fmt, names)
+    # Indexed: every vertex of the expanded shell is a face corner (a third of the rows).
+    return cache.rows_buffer(
+        key, lambda: expansion_geometry(mesh, edge_table(mesh, angle)), fmt, names
+    )
 
 
 def draw_mesh(frame: FrameState, fbo: moderngl.Framebuffer, draw: MeshDraw) -> None:
