@@ -35,7 +35,8 @@ def test_beyond_the_maximum_is_a_mesh_error(worker_pool, name):
         pytest.skip("the schema's own bound (512) is the limit")
     with pytest.raises(WorkerError) as err:
         worker_pool.call(job(name, MAX_DETAIL[name] + 1), deadline=DEADLINE)
-    assert err.value.kind == "mesh"
+    # The preset schema refuses it first (scene.mesh.detail); the builder would as a mesh error.
+    assert err.value.kind == "preset"
     assert f"at most {MAX_DETAIL[name]}" in str(err.value.detail)
 
 
