@@ -150,6 +150,9 @@ class ScreenPass:
     dtype: Literal["f1", "f4"] = "f1"
     outputs: int = 1
     advances: bool = False
+    # Samplers (keys of ``inputs``) read as GL_TEXTURE_RECTANGLE through sampler2DRect: the
+    # input is copied into a rectangle texture by raw GL (render/raw_gl.py) and bound there.
+    rect_inputs: tuple[str, ...] = ()
 
 
 Pass = LayerPass | ScreenPass

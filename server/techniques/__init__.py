@@ -32,11 +32,12 @@ def get(name: str) -> Technique:
 
 
 # Importing a technique module registers it, in this order: the materials (cel first, the
-# default), then the edge techniques in the lecture's order.
+# default), then the edge techniques in the lecture's order, then the post effects.
 # ruff: isort: off
 from . import cel, gooch, tf2, xtoon  # noqa: E402, F401
 from . import surface_angle, backface, edge_expansion, shell  # noqa: E402, F401
 from . import sobel, explicit_edges  # noqa: E402, F401
+from . import post_blur, post_contrast, post_grayscale, post_sepia  # noqa: E402, F401
 # ruff: isort: on
 
 __all__ = ["REGISTRY", "SceneInfo", "Technique", "by_kind", "get", "register"]

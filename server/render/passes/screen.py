@@ -1,14 +1,47 @@
 """Full-screen passes: a ScreenPass program over its input targets, and the composite that lays
-an ink layer over the image (premultiplied source-over, the layer's MSAA coverage as alpha)."""
+an ink layer over the image (premultiplied source-over, the layer's MSAA coverage as alpha).
+
+Two ways to cover the screen: ``post/fullscreen.vert``'s one attribute-less triangle, or the
+lecture's form, taken when the program has an ``in_position`` attribute
+(``post/screen_quad.vert``): two triangles whose positions and texture coordinates are both
+pixel coordinates in [0,w]x[0,h], mapped to [-1,1]^2 by the slide's projection matrix
+(``pixel_projection``, the old glOrtho(0, w, 0, h, -1, 1)), set as ``u_screen_proj``.
+"""
 
 from __future__ import annotations
 
 import moderngl
+import numpy as np
 
+from .. import raw_gl
+from ..camera import gl_matrix
 from ..gpu_cache import Target
 from ..plan import IMAGE, ProgramSpec, ScreenPass
 from ..uniforms import set_uniforms
 from .frame import FrameState
+
+QUAD_FORMAT = ("2f 2f", ("in_position", "in_texcoord"))
+
+
+def pixel_projection(width: int, height: int) -> np.ndarray:
+    """The slide's matrix: pixel coordinates [0,w]x[0,h] to normalised device [-1,1]^2."""
+    return np.array(
+        [
+            [2.0 / width, 0.0, 0.0, -1.0],
+            [0.0, 2.0 / height, 0.0, -1.0],
+            [0.0, 0.0, -1.0, 0.0],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
+
+
+def quad_rows(width: int, height: int) -> np.ndarray:
+    """Two triangles covering [0,w]x[0,h]: (x, y, s, t) per vertex, texture coordinates in
+    pixels too (what a rectangle texture takes)."""
+    w, h = float(width), float(height)
+    corners = [(0, 0), (w, 0), (w, h), (0, 0), (w, h), (0, h)]
+    return np.array([(x, y, x, y) for x, y in corners], dtype=np.float32)
+
 
 COMPOSITE_PROGRAM = ProgramSpec("post/fullscreen.vert", "post/layer_over.frag")
 
@@ -18,6 +51,13 @@ def fullscreen(frame: FrameState, target: Target, program: moderngl.Program) -> 
     ctx = frame.ctx
     ctx.disable(moderngl.DEPTH_TEST)
     ctx.disable(moderngl.CULL_FACE)
+    if "in_position" in program:
+        w, h = frame.width, frame.height
+        set_uniforms(program, {"u_screen_proj": gl_matrix(pixel_projection(w, h))})
+        fmt, names = QUAD_FORMAT
+        quad = frame.cache.rows_buffer(f"screen_quad:{w}x{h}", lambda: quad_rows(w, h), fmt, names)
+        frame.cache.vao(program, quad).render(moderngl.TRIANGLES, vertices=quad.index_count)
+        return
     key = ("fullscreen", program.glo)
     vao = frame.cache.vaos.get(key)
     if vao is None:
@@ -32,6 +72,10 @@ def run_screen(frame: FrameState, step: ScreenPass, image: Target) -> Target:
     unit = 0
     for sampler, name in step.inputs.items():
         source = image if name == IMAGE else frame.targets[name]
+        if sampler in step.rect_inputs:
+            bind_rect_input(frame, source, name, unit, program, sampler)
+            unit += 1
+            continue
         # An input with several attachments binds them as SAMPLER, SAMPLER_1, SAMPLER_2, …
         for k, tex in enumerate(source.textures):
             tex.use(location=unit)
@@ -46,6 +90,25 @@ def run_screen(frame: FrameState, step: ScreenPass, image: Target) -> Target:
     )
     fullscreen(frame, target, program)
     return target
+
+
+def bind_rect_input(
+    frame: FrameState,
+    source: Target,
+    name: str,
+    unit: int,
+    program: moderngl.Program,
+    sampler: str,
+) -> None:
+    """A real GL_TEXTURE_RECTANGLE holding ``source``'s first attachment, on ``unit``."""
+    tex = source.textures[0]
+    w, h = tex.size
+    key = ("rect", name, w, h, tex.dtype)
+    rect = frame.cache.targets.get(key)
+    if rect is None:
+        rect = frame.cache.targets.put(key, raw_gl.rect_texture(w, h, tex.dtype))
+    raw_gl.copy_to_rect(rect, source.fbo.glo)
+    raw_gl.bind_rect(rect, unit, program.glo, sampler)
 
 
 def composite(frame: FrameState, image: Target, layer: Target, name: str) -> Target:

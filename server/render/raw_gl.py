@@ -1,0 +1,90 @@
+"""The one module with raw GL (PyOpenGL) beside moderngl, for what moderngl 5.13 lacks:
+rectangle textures (GL_TEXTURE_RECTANGLE, read through ``sampler2DRect``) and stencil
+(a depth-stencil attachment and the stencil state).
+
+PyOpenGL is imported lazily, with ``PYOPENGL_PLATFORM=egl`` set first, by the first call that
+needs it: only a process that has made a GL context (the render worker, the render-core tests)
+ever gets here, so the web process never loads GL (tests/test_worker.py checks its maps).
+Raw calls run on whatever context is current: moderngl's, made current by ``create_context``.
+
+moderngl does not know the ``sampler2DRect`` uniform type (its value reads back garbage and a
+set is wrong), so rectangle samplers are set here with glProgramUniform1i.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import Any
+
+_GL: Any = None
+
+
+def gl() -> Any:
+    """The PyOpenGL ``GL`` module, imported on first use with the EGL platform."""
+    global _GL
+    if _GL is None:
+        os.environ["PYOPENGL_PLATFORM"] = "egl"  # before the first import of OpenGL
+        from OpenGL import GL
+
+        _GL = GL
+    return _GL
+
+
+def max_varying_components() -> int:
+    """GL_MAX_VARYING_COMPONENTS, straight from the driver (moderngl's table lacks it)."""
+    return int(gl().glGetIntegerv(gl().GL_MAX_VARYING_COMPONENTS))
+
+
+# -- rectangle textures ------------------------------------------------------------------------
+
+
+@dataclass
+class RectTexture:
+    """A GL_TEXTURE_RECTANGLE: no mipmaps, clamp to edge, NEAREST, addressed in pixels."""
+
+    glo: int
+    size: tuple[int, int]
+    dtype: str
+
+    def release(self) -> None:
+        if self.glo:
+            gl().glDeleteTextures([self.glo])
+            self.glo = 0
+
+
+def rect_texture(width: int, height: int, dtype: str) -> RectTexture:
+    GL = gl()
+    glo = int(GL.glGenTextures(1))
+    GL.glBindTexture(GL.GL_TEXTURE_RECTANGLE, glo)
+    for pname in (GL.GL_TEXTURE_MIN_FILTER, GL.GL_TEXTURE_MAG_FILTER):
+        GL.glTexParameteri(GL.GL_TEXTURE_RECTANGLE, pname, GL.GL_NEAREST)
+    for pname in (GL.GL_TEXTURE_WRAP_S, GL.GL_TEXTURE_WRAP_T):
+        GL.glTexParameteri(GL.GL_TEXTURE_RECTANGLE, pname, GL.GL_CLAMP_TO_EDGE)
+    internal, kind = (GL.GL_RGBA8, GL.GL_UNSIGNED_BYTE)
+    if dtype == "f4":
+        internal, kind = (GL.GL_RGBA32F, GL.GL_FLOAT)
+    GL.glTexImage2D(GL.GL_TEXTURE_RECTANGLE, 0, internal, width, height, 0, GL.GL_RGBA, kind, None)
+    GL.glBindTexture(GL.GL_TEXTURE_RECTANGLE, 0)
+    return RectTexture(glo, (width, height), dtype)
+
+
+def copy_to_rect(rect: RectTexture, source_fbo: int) -> None:
+    """Copy colour attachment 0 of the framebuffer ``source_fbo`` into ``rect`` (same size)."""
+    GL = gl()
+    w, h = rect.size
+    GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, source_fbo)
+    GL.glReadBuffer(GL.GL_COLOR_ATTACHMENT0)
+    GL.glBindTexture(GL.GL_TEXTURE_RECTANGLE, rect.glo)
+    GL.glCopyTexSubImage2D(GL.GL_TEXTURE_RECTANGLE, 0, 0, 0, 0, 0, w, h)
+    GL.glBindTexture(GL.GL_TEXTURE_RECTANGLE, 0)
+
+
+def bind_rect(rect: RectTexture, unit: int, program: int, sampler: str) -> None:
+    """Bind ``rect`` to texture unit ``unit`` and point the program's sampler at it."""
+    GL = gl()
+    GL.glActiveTexture(GL.GL_TEXTURE0 + unit)
+    GL.glBindTexture(GL.GL_TEXTURE_RECTANGLE, rect.glo)
+    location = GL.glGetUniformLocation(program, sampler)
+    if location >= 0:
+        GL.glProgramUniform1i(program, location, unit)

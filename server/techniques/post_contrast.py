@@ -1,0 +1,48 @@
+"""Contrast enhancement: a linear curve about a pivot per channel,
+c' = clamp((c - pivot)·contrast + pivot + brightness, 0, 1). One full-screen pass
+(shaders/post/contrast.frag)."""
+
+from __future__ import annotations
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from ..render.plan import SceneInfo, ScreenPass
+from . import register
+from .base import Technique
+from .post_common import SCREEN_QUAD, SOURCE_LIB, Addressing, addressing_field, image_pass
+
+FRAGMENT = "post/contrast.frag"
+
+
+class ContrastParams(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    contrast: float = Field(
+        1.5, ge=0.0, le=10.0, description="Slope of the curve: > 1 enhances, < 1 flattens"
+    )
+    pivot: float = Field(0.5, ge=0.0, le=1.0, description="The value the curve turns about")
+    brightness: float = Field(0.0, ge=-1.0, le=1.0, description="Added after the curve")
+    addressing: Addressing = addressing_field()
+
+
+def build(params: ContrastParams, scene: SceneInfo) -> list[ScreenPass]:
+    uniforms = {
+        "u_contrast": params.contrast,
+        "u_pivot": params.pivot,
+        "u_brightness": params.brightness,
+    }
+    return [image_pass("contrast", FRAGMENT, params.addressing, uniforms=uniforms)]
+
+
+register(
+    Technique(
+        name="contrast",
+        kind="post",
+        title="Contrast enhancement",
+        description=__doc__ or "",
+        params=ContrastParams,
+        build=build,
+        shader_files=(SCREEN_QUAD, FRAGMENT, SOURCE_LIB),
+        targets=("contrast",),
+    )
+)

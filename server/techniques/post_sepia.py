@@ -1,0 +1,52 @@
+"""Sepia: colour-space conversion by the customary sepia-tone matrix
+(R' = .393R + .769G + .189B, G' = .349R + .686G + .168B, B' = .272R + .534G + .131B),
+clamped to 0..1 and mixed from the input by ``amount``. One full-screen pass
+(shaders/post/sepia.frag)."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict
+
+from ..render.plan import SceneInfo, ScreenPass
+from . import register
+from .base import Technique
+from .post_common import (
+    SCREEN_QUAD,
+    SOURCE_LIB,
+    Addressing,
+    addressing_field,
+    amount_field,
+    image_pass,
+)
+
+FRAGMENT = "post/sepia.frag"
+# Rows give R', G', B' (the shader's mat3 holds the transpose: GLSL constructs by columns).
+SEPIA = np.array(
+    [[0.393, 0.769, 0.189], [0.349, 0.686, 0.168], [0.272, 0.534, 0.131]], dtype=np.float64
+)
+
+
+class SepiaParams(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    amount: float = amount_field()
+    addressing: Addressing = addressing_field()
+
+
+def build(params: SepiaParams, scene: SceneInfo) -> list[ScreenPass]:
+    return [image_pass("sepia", FRAGMENT, params.addressing, uniforms={"u_amount": params.amount})]
+
+
+register(
+    Technique(
+        name="sepia",
+        kind="post",
+        title="Sepia tone",
+        description=__doc__ or "",
+        params=SepiaParams,
+        build=build,
+        shader_files=(SCREEN_QUAD, FRAGMENT, SOURCE_LIB),
+        targets=("sepia",),
+    )
+)

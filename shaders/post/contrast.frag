@@ -1,0 +1,16 @@
+#version 330 core
+// Contrast enhancement, a linear curve about a pivot, per channel:
+//     c' = clamp((c - pivot) * contrast + pivot + brightness, 0, 1)
+// contrast > 1 stretches values away from the pivot (0.5, mid grey, by default) and clips at
+// the ends, < 1 flattens toward it; brightness shifts the result.
+#include "post/source.glsl"
+in vec2 v_pixel;
+uniform float u_contrast;
+uniform float u_pivot;
+uniform float u_brightness;
+out vec4 frag_color;
+
+void main() {
+    vec3 c = source_at(v_pixel).rgb;
+    frag_color = vec4(clamp((c - u_pivot) * u_contrast + u_pivot + u_brightness, 0.0, 1.0), 1.0);
+}
