@@ -133,6 +133,21 @@ class LayerPass:
     composite: bool = True
 
 
+@dataclass(frozen=True)
+class StencilUse:
+    """A ScreenPass drawn through a stencil buffer (raw GL, render/raw_gl.py) that the passes
+    of one ``group`` share: ``mark`` writes ``ref`` wherever the program's fragments survive
+    (it discards outside its area), ``equal`` draws only where the stencil equals ``ref``.
+    Passes of a group with the same name draw into one colour target, so a copy pass and
+    several effect passes build one image; ``clear`` clears that colour (and, marking, the
+    stencil) first."""
+
+    group: str
+    ref: int
+    op: Literal["mark", "equal"]
+    clear: bool = False
+
+
 @dataclass
 class ScreenPass:
     """A full-screen program writing ``outputs`` colour attachments of a new target ``name``.
@@ -153,6 +168,7 @@ class ScreenPass:
     # Samplers (keys of ``inputs``) read as GL_TEXTURE_RECTANGLE through sampler2DRect: the
     # input is copied into a rectangle texture by raw GL (render/raw_gl.py) and bound there.
     rect_inputs: tuple[str, ...] = ()
+    stencil: StencilUse | None = None
 
 
 Pass = LayerPass | ScreenPass

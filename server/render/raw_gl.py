@@ -88,3 +88,80 @@ def bind_rect(rect: RectTexture, unit: int, program: int, sampler: str) -> None:
     location = GL.glGetUniformLocation(program, sampler)
     if location >= 0:
         GL.glProgramUniform1i(program, location, unit)
+
+
+# -- stencil -----------------------------------------------------------------------------------
+
+
+@dataclass
+class DepthStencil:
+    """A GL_DEPTH24_STENCIL8 renderbuffer, shared by the framebuffers of one stencil group."""
+
+    glo: int
+    size: tuple[int, int]
+
+    def release(self) -> None:
+        if self.glo:
+            gl().glDeleteRenderbuffers(1, [self.glo])
+            self.glo = 0
+
+
+def depth_stencil(width: int, height: int) -> DepthStencil:
+    GL = gl()
+    glo = int(GL.glGenRenderbuffers(1))
+    GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, glo)
+    GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, GL.GL_DEPTH24_STENCIL8, width, height)
+    GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, 0)
+    return DepthStencil(glo, (width, height))
+
+
+def stencil_framebuffer(color_texture: int, stencil: DepthStencil) -> int:
+    """A framebuffer of a moderngl texture (its ``.glo``) on colour attachment 0 and ``stencil``
+    on GL_DEPTH_STENCIL_ATTACHMENT; wrap the id with ``ctx.detect_framebuffer`` (whose release
+    then deletes it)."""
+    GL = gl()
+    fbo = int(GL.glGenFramebuffers(1))
+    GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, fbo)
+    GL.glFramebufferTexture2D(
+        GL.GL_FRAMEBUFFER, GL.GL_COLOR_ATTACHMENT0, GL.GL_TEXTURE_2D, color_texture, 0
+    )
+    GL.glFramebufferRenderbuffer(
+        GL.GL_FRAMEBUFFER, GL.GL_DEPTH_STENCIL_ATTACHMENT, GL.GL_RENDERBUFFER, stencil.glo
+    )
+    status = GL.glCheckFramebufferStatus(GL.GL_FRAMEBUFFER)
+    if status != GL.GL_FRAMEBUFFER_COMPLETE:
+        GL.glDeleteFramebuffers(1, [fbo])
+        raise RuntimeError(f"stencil framebuffer incomplete: 0x{int(status):x}")
+    return fbo
+
+
+def clear_stencil() -> None:
+    """Clear the bound framebuffer's stencil to 0 (moderngl's clear leaves stencil alone)."""
+    GL = gl()
+    GL.glStencilMask(0xFF)
+    GL.glClearStencil(0)
+    GL.glClear(GL.GL_STENCIL_BUFFER_BIT)
+
+
+def stencil_mark(ref: int) -> None:
+    """Following draws write ``ref`` into the stencil wherever a fragment survives."""
+    GL = gl()
+    GL.glEnable(GL.GL_STENCIL_TEST)
+    GL.glStencilMask(0xFF)
+    GL.glStencilFunc(GL.GL_ALWAYS, ref, 0xFF)
+    GL.glStencilOp(GL.GL_KEEP, GL.GL_KEEP, GL.GL_REPLACE)
+
+
+def stencil_equal(ref: int) -> None:
+    """Following draws touch only pixels whose stencil equals ``ref``; the stencil is kept."""
+    GL = gl()
+    GL.glEnable(GL.GL_STENCIL_TEST)
+    GL.glStencilMask(0x00)
+    GL.glStencilFunc(GL.GL_EQUAL, ref, 0xFF)
+    GL.glStencilOp(GL.GL_KEEP, GL.GL_KEEP, GL.GL_KEEP)
+
+
+def stencil_off() -> None:
+    GL = gl()
+    GL.glDisable(GL.GL_STENCIL_TEST)
+    GL.glStencilMask(0xFF)

@@ -128,7 +128,10 @@ class Renderer:
                 return frame.targets[GBUFFER]
             if target == "depth":
                 return self._show_depth(frame, cam)
-        for step in plan.passes:
+        # A stencil group's passes share a name (one target built by several draws): the
+        # target is done after the last pass of that name.
+        last = {step.name: i for i, step in enumerate(plan.passes)}
+        for i, step in enumerate(plan.passes):
             if isinstance(step, LayerPass):
                 layer = frame.targets[step.name] = run_layer(frame, step)
                 if step.composite:
@@ -137,7 +140,7 @@ class Renderer:
                 out = frame.targets[step.name] = run_screen(frame, step, image)
                 if step.advances:
                     image = out
-            if target == step.name:  # nothing later changes this target
+            if target == step.name and last[step.name] == i:  # nothing later changes it
                 return frame.targets[step.name]
         return image
 

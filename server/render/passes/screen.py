@@ -85,10 +85,53 @@ def run_screen(frame: FrameState, step: ScreenPass, image: Target) -> Target:
         frame.cache.texture(spec).use(location=unit)
         set_uniforms(program, {name: unit})
         unit += 1
+    if step.stencil is not None:
+        return _run_stenciled(frame, step, program)
     target = frame.color_target(
         f"screen:{step.name}", samples=1, dtype=step.dtype, outputs=step.outputs, depth=False
     )
     fullscreen(frame, target, program)
+    return target
+
+
+def stencil_target(frame: FrameState, step: ScreenPass) -> Target:
+    """The colour target ``step.name`` of a stencil group, on the group's one depth-stencil
+    renderbuffer (both raw GL; the framebuffer wrapped by moderngl's detect_framebuffer)."""
+    assert step.stencil is not None
+    ctx, w, h = frame.ctx, frame.width, frame.height
+    ds_key = ("depth_stencil", step.stencil.group, w, h)
+    ds = frame.cache.targets.get(ds_key)
+    if ds is None:
+        ds = frame.cache.targets.put(ds_key, raw_gl.depth_stencil(w, h))
+
+    def make() -> Target:
+        tex = ctx.texture((w, h), 4, dtype=step.dtype)
+        tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        tex.repeat_x = tex.repeat_y = False
+        fbo = ctx.detect_framebuffer(raw_gl.stencil_framebuffer(tex.glo, ds))
+        return Target(fbo, [tex])
+
+    key = ("stencil", step.stencil.group, step.name, w, h, step.dtype, ds.glo)
+    return frame.cache.target(key, make)
+
+
+def _run_stenciled(frame: FrameState, step: ScreenPass, program: moderngl.Program) -> Target:
+    assert step.stencil is not None
+    use = step.stencil
+    target = stencil_target(frame, step)
+    target.fbo.use()
+    if use.clear:
+        target.fbo.clear(0.0, 0.0, 0.0, 1.0)
+        if use.op == "mark":
+            raw_gl.clear_stencil()
+    if use.op == "mark":
+        raw_gl.stencil_mark(use.ref)
+    else:
+        raw_gl.stencil_equal(use.ref)
+    try:
+        fullscreen(frame, target, program)
+    finally:
+        raw_gl.stencil_off()
     return target
 
 
