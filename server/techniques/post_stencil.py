@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import replace
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from ..render.plan import GBUFFER, IMAGE, ProgramSpec, SceneInfo, ScreenPass, StencilUse
 from . import register
@@ -80,16 +80,17 @@ class StencilParams(BaseModel):
     contrast: float = Field(1.6, ge=0.0, le=10.0, description="Slope of the contrast effect")
     addressing: Addressing = addressing_field()
 
-    @model_validator(mode="after")
-    def _one_effect_per_value(self) -> StencilParams:
+    @field_validator("areas")
+    @classmethod
+    def _one_effect_per_value(cls, areas: list[Area]) -> list[Area]:
         chosen: dict[int, str] = {}
-        for i, area in enumerate(self.areas):
+        for i, area in enumerate(areas):
             if chosen.setdefault(area.value, area.effect) != area.effect:
                 raise ValueError(
                     f"areas[{i}].value {area.value} already selects {chosen[area.value]!r}: "
                     "one effect per stencil value"
                 )
-        return self
+        return areas
 
 
 def _effect_pass(effect: str, params: StencilParams) -> ScreenPass:
