@@ -44,6 +44,11 @@ class Settings(BaseSettings):
     worker_start_timeout_s: float = Field(60.0, gt=0)
     max_size: int = Field(2048, ge=16, le=8192, description="Largest output width or height")
     max_upload_bytes: int = Field(64 * 1024 * 1024, ge=1024)
+    max_json_bytes: int = Field(
+        8 * 1024 * 1024,
+        ge=1024,
+        description="Largest JSON request body, refused with 413 before it is parsed",
+    )
     max_triangles: int = Field(2_000_000, ge=1)
     token: str | None = Field(
         None, description="Fixed API token for write requests; a new one each launch if unset"

@@ -7,17 +7,16 @@ from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 from typing import Any
 
-from fastapi import FastAPI, Request, WebSocket
-from fastapi.encoders import jsonable_encoder
-from fastapi.exceptions import RequestValidationError
-from fastapi.responses import HTMLResponse, JSONResponse, Response
+from fastapi import FastAPI, WebSocket
+from fastapi.responses import HTMLResponse, Response
 from fastapi.staticfiles import StaticFiles
 
 from ..config import Settings, get_settings
-from ..preset import clean_errors
 from ..preset_store import PresetStore
 from ..worker.pool import WorkerPool
 from ..worker.protocol import WorkerConfig
+from .body_limit import BodyLimit
+from .errors import install_error_handlers
 from .render_service import RenderService
 from .routes import images, meshes, presets, render, shaders, system
 from .security import HostAllowList, new_token, origin_allowed, tokens_match
@@ -73,11 +72,17 @@ def create_app(settings: Settings | None = None, pool: WorkerPool | None = None)
     app.state.store = PresetStore(settings.presets_dir)
     app.state.hub = StreamHub()
 
-    @app.exception_handler(RequestValidationError)
-    async def validation_error(request: Request, exc: RequestValidationError) -> JSONResponse:
-        # Drop the echoed input: a preset may carry whole shader files.
-        errors = clean_errors(list(exc.errors()))
-        return JSONResponse({"detail": jsonable_encoder(errors)}, status_code=422)
+    install_error_handlers(
+        app,
+        (
+            settings.shaders_dir,
+            settings.presets_dir,
+            settings.meshes_dir,
+            settings.uploads_dir,
+            settings.textures_dir,
+            settings.web_dir,
+        ),
+    )
 
     for module in (render, presets, meshes, images, shaders, system):
         app.include_router(module.router)
@@ -110,5 +115,11 @@ def create_app(settings: Settings | None = None, pool: WorkerPool | None = None)
     if settings.web_dir.is_dir():
         app.mount("/", RevalidatedStaticFiles(directory=settings.web_dir), name="web")
 
+    app.add_middleware(
+        BodyLimit,
+        max_json_bytes=settings.max_json_bytes,
+        max_upload_bytes=settings.max_upload_bytes,
+    )
+    # Added last, so outermost: a foreign Host is refused before anything else runs.
     app.add_middleware(HostAllowList, allowed=settings.allowed_hosts)
     return app

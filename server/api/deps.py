@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from typing import Annotated
 
 from fastapi import Depends, Header, HTTPException, Request
@@ -39,6 +40,14 @@ def require_json(request: Request) -> None:
     kind = request.headers.get("content-type", "").split(";")[0].strip().lower()
     if kind != "application/json":
         raise HTTPException(415, {"error": "content_type", "message": "send application/json"})
+
+
+def anchored_pattern(rx: re.Pattern[str]) -> str:
+    """A Python name pattern as OpenAPI (and pydantic) take it: ``^...$``, where ``$`` means the
+    very end (Python's ``\\Z``), so the documented pattern is the one that is checked."""
+    body = rx.pattern.removeprefix(r"\A").removeprefix("^")
+    body = body.removesuffix(r"\Z").removesuffix(r"\z").removesuffix("$")
+    return f"^{body}$"
 
 
 SettingsDep = Annotated[Settings, Depends(_settings)]

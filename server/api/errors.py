@@ -1,10 +1,105 @@
-"""Worker failures as HTTP answers a person can act on (never a bare 500 for user input)."""
+"""One error shape for every 4xx and 5xx answer, its OpenAPI models, and the handlers that give it.
+
+Every error body is ``{"detail": {"error": KIND, "message": TEXT, "errors": [...]}}`` (``errors``
+only where there is a list of problems: validation errors with ``loc``/``msg``/``type``, shader
+diagnostics with ``file``/``line``/``message``). Worker failures become answers a person can act
+on, and no body carries a path of the server's machine (paths relative to the configured folders).
+"""
 
 from __future__ import annotations
 
-from fastapi import HTTPException
+import logging
+import re
+from collections.abc import Iterable
+from http import HTTPStatus
+from pathlib import Path
+from typing import Any
 
+from fastapi import FastAPI, HTTPException, Request
+from fastapi.encoders import jsonable_encoder
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse, Response
+from pydantic import BaseModel, ConfigDict, Field
+from starlette.exceptions import HTTPException as StarletteHTTPException
+
+from ..preset import clean_errors
 from ..worker.protocol import WorkerCrashed, WorkerError, WorkerTimeout
+
+log = logging.getLogger("toonlab.api")
+
+
+class ErrorItem(BaseModel):
+    """One problem: a validation error (loc, msg, type) or a shader diagnostic (file, line...)."""
+
+    model_config = ConfigDict(extra="allow")
+
+    loc: list[str | int] | None = Field(None, description="JSON path of the field in the request")
+    msg: str | None = None
+    type: str | None = None
+    file: str | None = Field(None, description="Shader file, relative to the shaders folder")
+    line: int | None = None
+    stage: str | None = None
+    message: str | None = None
+    severity: str | None = None
+
+
+class ErrorDetail(BaseModel):
+    error: str = Field(description="What kind of error, e.g. validation, not_found, shader")
+    message: str = Field(description="One line for a person")
+    errors: list[ErrorItem] | None = Field(None, description="Each problem, where there are many")
+
+
+class ErrorBody(BaseModel):
+    """The body of every 4xx and 5xx answer."""
+
+    detail: ErrorDetail
+
+
+ERROR_DESCRIPTIONS = {
+    400: "The request cannot be read (e.g. a body that is not UTF-8)",
+    403: "Missing or wrong X-Toonlab-Token header",
+    404: "No such resource",
+    409: "The file on disk is broken or cannot be read or written",
+    413: "The body is larger than the limit (TOONLAB_MAX_JSON_BYTES or the upload limit)",
+    415: "Wrong Content-Type",
+    422: "Invalid input; `errors` names each field",
+    500: "An unexpected server error (a bug; the log has the details)",
+    502: "The render worker crashed; it was replaced",
+    503: "The render service is busy or starting; try again shortly",
+    504: "The render ran past the deadline; the worker was replaced",
+}
+
+# What the render worker can answer, on every route that calls it.
+WORKER_CODES = (422, 502, 503, 504)
+# A JSON body: unreadable, too large, wrong type, invalid.
+JSON_BODY_CODES = (400, 413, 415, 422)
+UPLOAD_CODES = (403, 413, 415, 422, *WORKER_CODES)
+
+
+def error_responses(*codes: int) -> dict[int | str, dict[str, Any]]:
+    """OpenAPI ``responses`` for the error statuses an operation gives, each with ErrorBody."""
+    return {
+        code: {"model": ErrorBody, "description": ERROR_DESCRIPTIONS[code]}
+        for code in sorted(set(codes))
+    }
+
+
+def api_error(
+    status: int, kind: str, message: str, errors: list[dict[str, Any]] | None = None
+) -> HTTPException:
+    detail: dict[str, Any] = {"error": kind, "message": message}
+    if errors is not None:
+        detail["errors"] = errors
+    return HTTPException(status, detail)
+
+
+def field_error(
+    status: int, loc: list[str | int], msg: str, kind: str = "validation"
+) -> HTTPException:
+    """A 4xx naming one field, in the shape of a validation error."""
+    where = ".".join(str(p) for p in loc)
+    return api_error(status, kind, f"{where}: {msg}", [{"loc": loc, "msg": msg, "type": kind}])
+
 
 STATUS_BY_KIND = {
     "shader": 422,
@@ -26,17 +121,105 @@ MESSAGES = {
     "image": "a user image cannot be used",
 }
 
+INTERNAL_MESSAGE = "unexpected server error; the server's log has the details"
+
 
 def http_error(exc: WorkerError) -> HTTPException:
     if isinstance(exc, WorkerTimeout):
-        return HTTPException(504, {"error": "timeout", "message": str(exc.detail)})
+        return api_error(504, "timeout", scrub(str(exc.detail)))
     if isinstance(exc, WorkerCrashed):
-        return HTTPException(502, {"error": "worker_crashed", "message": str(exc.detail)})
-    status = STATUS_BY_KIND.get(exc.kind, 500)
-    detail: dict[str, object] = {"error": exc.kind}
+        return api_error(502, "worker_crashed", scrub(str(exc.detail)))
+    status = STATUS_BY_KIND.get(exc.kind)
+    if status is None:
+        # A bug in the worker (kind "internal" and the like): logged, never shown, since its
+        # text may carry paths and internals.
+        log.error("render worker error %s: %s", exc.kind, exc.detail)
+        return api_error(500, "internal", INTERNAL_MESSAGE)
     if isinstance(exc.detail, list):
-        detail["message"] = MESSAGES.get(exc.kind, exc.kind)
-        detail["errors"] = exc.detail
-    else:
-        detail["message"] = str(exc.detail)
-    return HTTPException(status, detail)
+        return api_error(status, exc.kind, MESSAGES.get(exc.kind, exc.kind), scrub(exc.detail))
+    return api_error(status, exc.kind, scrub(str(exc.detail)))
+
+
+# -- no server paths in an answer ----------------------------------------------------------------
+
+# Absolute POSIX paths of two or more parts; what is left after the known folders were cut.
+ABSOLUTE_PATH_RE = re.compile(r"(?<![\w.~-])(?:/[^\s'\"/:,;()\[\]{}]+){2,}/?")
+
+
+def scrub(value: Any, roots: Iterable[Path] = ()) -> Any:
+    """``value`` (text, or lists and dicts of it) with server paths made relative: a path inside
+    one of ``roots`` (the configured folders) relative to it, a root itself by its folder name,
+    any other absolute path by its last part."""
+    if isinstance(value, str):
+        for root in roots:
+            for form in {str(root), str(root.resolve())}:
+                value = value.replace(form + "/", "").replace(form, root.name)
+        return ABSOLUTE_PATH_RE.sub(lambda m: m.group(0).rstrip("/").rsplit("/", 1)[-1], value)
+    if isinstance(value, list):
+        return [scrub(v, roots) for v in value]
+    if isinstance(value, dict):
+        return {k: scrub(v, roots) for k, v in value.items()}
+    return value
+
+
+# -- the handlers ------------------------------------------------------------------------------
+
+
+def _kind_for(status: int) -> str:
+    try:
+        return HTTPStatus(status).phrase.lower().replace(" ", "_").replace("-", "_")
+    except ValueError:
+        return "error"
+
+
+def normalise(status: int, detail: Any) -> dict[str, Any]:
+    """Any HTTPException detail in the one shape: a list of errors (check_renderable, which the
+    stream sends as is) becomes ``errors``, a text becomes ``message``."""
+    if isinstance(detail, dict) and "error" in detail and "message" in detail:
+        return detail
+    if isinstance(detail, list):
+        return {"error": "validation", "message": summary(detail), "errors": detail}
+    if detail is None or detail == "":
+        detail = _kind_for(status).replace("_", " ")
+    return {"error": _kind_for(status), "message": str(detail)}
+
+
+def summary(errors: list[dict[str, Any]]) -> str:
+    """One line for a list of validation errors: the first, and how many more."""
+    if not errors:
+        return "the request is invalid"
+    first = errors[0]
+    where = ".".join(str(p) for p in first.get("loc") or ()) or "request"
+    text = f"{where}: {first.get('msg') or first.get('message') or 'invalid'}"
+    return text + (f" (and {len(errors) - 1} more)" if len(errors) > 1 else "")
+
+
+def install_error_handlers(app: FastAPI, roots: Iterable[Path]) -> None:
+    roots = tuple(roots)
+
+    def body(status: int, detail: dict[str, Any], headers: dict[str, str] | None = None):
+        content = {"detail": jsonable_encoder(scrub(detail, roots))}
+        return JSONResponse(content, status_code=status, headers=headers)
+
+    @app.exception_handler(StarletteHTTPException)
+    async def http_exception(request: Request, exc: StarletteHTTPException) -> Response:
+        headers = dict(exc.headers or {})
+        if exc.status_code == 405:
+            # Only the static files say 405 without Allow; they serve GET and HEAD.
+            allow = headers.get("Allow", "GET, HEAD")
+            if request.method == "OPTIONS":
+                return Response(status_code=204, headers={"Allow": f"{allow}, OPTIONS"})
+            headers["Allow"] = allow
+        return body(exc.status_code, normalise(exc.status_code, exc.detail), headers or None)
+
+    @app.exception_handler(RequestValidationError)
+    async def validation_error(request: Request, exc: RequestValidationError) -> Response:
+        # Drop the echoed input: a preset may carry whole shader files.
+        errors = clean_errors(list(exc.errors()))
+        return body(422, {"error": "validation", "message": summary(errors), "errors": errors})
+
+    @app.exception_handler(Exception)
+    async def unexpected(request: Request, exc: Exception) -> Response:
+        # The safety net: a bug is logged with its traceback and answered without internals.
+        log.exception("unexpected error on %s %s", request.method, request.url.path)
+        return body(500, {"error": "internal", "message": INTERNAL_MESSAGE})

@@ -5,12 +5,12 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from fastapi import APIRouter, HTTPException, Query, Request
+from fastapi import APIRouter, Query, Request
 
 from ...render.images import MAX_IMAGE_BYTES
 from ...worker.protocol import WorkerError
 from ..deps import ServiceDep, SettingsDep, TokenDep
-from ..errors import http_error
+from ..errors import UPLOAD_CODES, error_responses, http_error
 from ..uploads import content_name, read_body, store, upload_suffix
 from .meshes import files_with
 
@@ -25,7 +25,7 @@ async def list_images(settings: SettingsDep) -> dict[str, Any]:
     }
 
 
-@router.post("", status_code=201, dependencies=[TokenDep])
+@router.post("", status_code=201, dependencies=[TokenDep], responses=error_responses(*UPLOAD_CODES))
 async def upload_image(
     request: Request,
     service: ServiceDep,
@@ -45,6 +45,5 @@ async def upload_image(
     except WorkerError as exc:
         if not existed:
             path.unlink(missing_ok=True)
-        error = http_error(exc)
-        raise HTTPException(error.status_code, error.detail) from None
+        raise http_error(exc) from None
     return {"image": f"upload:{name}", "filename": filename, "bytes": len(data), **info}

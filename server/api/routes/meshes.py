@@ -11,7 +11,7 @@ from ...render.meshes.builtin import BUILTIN_MESHES
 from ...render.meshes.loader import MESH_SUFFIXES
 from ...worker.protocol import WorkerError
 from ..deps import ServiceDep, SettingsDep, TokenDep
-from ..errors import http_error
+from ..errors import UPLOAD_CODES, error_responses, http_error
 from ..uploads import content_name, read_body, store, upload_suffix
 
 router = APIRouter(prefix="/api/meshes", tags=["meshes"])
@@ -38,7 +38,7 @@ async def list_meshes(settings: SettingsDep) -> dict[str, Any]:
     }
 
 
-@router.post("", status_code=201, dependencies=[TokenDep])
+@router.post("", status_code=201, dependencies=[TokenDep], responses=error_responses(*UPLOAD_CODES))
 async def upload_mesh(
     request: Request,
     service: ServiceDep,

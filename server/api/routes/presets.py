@@ -4,36 +4,62 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from fastapi import APIRouter, HTTPException, Path, Response
+from fastapi import APIRouter, Path, Response
 from pydantic import ValidationError
 
-from ...preset import Preset
+from ...preset import NAME_RE, Preset, clean_errors
 from ...preset_store import PresetNameError, PresetStore
 from ...worker.protocol import WorkerError
-from ..deps import JsonDep, ServiceDep, SettingsDep, StoreDep, TokenDep
-from ..errors import http_error
+from ..deps import JsonDep, ServiceDep, SettingsDep, StoreDep, TokenDep, anchored_pattern
+from ..errors import JSON_BODY_CODES, api_error, error_responses, http_error, scrub
 from .render import PNG_RESPONSES, check_renderable, png_response
 
 router = APIRouter(prefix="/api/presets", tags=["presets"])
 
-NameParam = Annotated[str, Path(description="Preset name: letters, digits, '_' and '-'")]
+NameParam = Annotated[
+    str,
+    Path(
+        description="Preset name: letters, digits, '_' and '-'",
+        pattern=anchored_pattern(NAME_RE),
+    ),
+]
+
+
+def _name_error(exc: PresetNameError):
+    return api_error(
+        422, "name", str(exc), [{"loc": ["path", "name"], "msg": str(exc), "type": "name"}]
+    )
+
+
+def _not_found(name: str):
+    return api_error(404, "not_found", f"no preset {name!r}")
+
+
+def _unusable(name: str, exc: OSError, doing: str):
+    """A preset file the OS refuses (a directory named NAME.json, no permission): 409, the
+    file named relative to the presets folder."""
+    return api_error(
+        409, "unusable_file", f"preset file {name}.json cannot be {doing}: {exc.strerror}"
+    )
 
 
 def _load(store: PresetStore, name: str) -> Preset:
     try:
         return store.load(name)
     except PresetNameError as exc:
-        raise HTTPException(422, {"error": "name", "message": str(exc)}) from None
+        raise _name_error(exc) from None
     except FileNotFoundError:
-        raise HTTPException(404, {"error": "not_found", "message": f"no preset {name!r}"}) from None
+        raise _not_found(name) from None
+    except UnicodeDecodeError:
+        raise api_error(409, "broken_file", f"preset file {name!r} is not UTF-8 text") from None
+    except OSError as exc:
+        raise _unusable(name, exc, "read") from None
     except ValidationError as exc:
-        raise HTTPException(
+        raise api_error(
             409,
-            {
-                "error": "broken_file",
-                "message": f"preset file {name!r} does not validate",
-                "errors": exc.errors(include_url=False, include_input=False),
-            },
+            "broken_file",
+            f"preset file {name!r} does not validate",
+            clean_errors(list(exc.errors())),
         ) from None
 
 
@@ -50,13 +76,17 @@ def summary(preset: Preset) -> dict[str, Any]:
 
 
 @router.get("")
-async def list_presets(store: StoreDep) -> dict[str, Any]:
+async def list_presets(store: StoreDep, settings: SettingsDep) -> dict[str, Any]:
     """Every preset in the folder; files that do not validate are listed under ``broken``."""
     good, bad = store.load_all()
-    return {"presets": [summary(p) for p in good], "broken": bad}
+    return {"presets": [summary(p) for p in good], "broken": scrub(bad, [settings.presets_dir])}
 
 
-@router.get("/{name}.png", response_class=Response, responses=PNG_RESPONSES)
+@router.get(
+    "/{name}.png",
+    response_class=Response,
+    responses={**PNG_RESPONSES, **error_responses(404, 409, 422)},
+)
 async def preset_png(
     name: NameParam, store: StoreDep, service: ServiceDep, settings: SettingsDep
 ) -> Response:
@@ -69,12 +99,19 @@ async def preset_png(
     return png_response(reply)
 
 
-@router.get("/{name}")
+@router.get("/{name}", responses=error_responses(404, 409, 422))
 async def get_preset(name: NameParam, store: StoreDep) -> dict[str, Any]:
     return _load(store, name).model_dump(mode="json")
 
 
-@router.put("/{name}", dependencies=[TokenDep, JsonDep])
+@router.put(
+    "/{name}",
+    dependencies=[TokenDep, JsonDep],
+    responses={
+        201: {"description": "Created: a new preset"},
+        **error_responses(403, 409, *JSON_BODY_CODES),
+    },
+)
 async def put_preset(
     name: NameParam, preset: Preset, store: StoreDep, response: Response
 ) -> dict[str, Any]:
@@ -82,19 +119,29 @@ async def put_preset(
     try:
         store.path(name)
     except PresetNameError as exc:
-        raise HTTPException(422, {"error": "name", "message": str(exc)}) from None
+        raise _name_error(exc) from None
     preset = preset.model_copy(update={"name": name})
-    created = store.save(preset)
+    try:
+        created = store.save(preset)
+    except OSError as exc:
+        raise _unusable(name, exc, "written") from None
     response.status_code = 201 if created else 200
     return preset.model_dump(mode="json")
 
 
-@router.delete("/{name}", status_code=204, dependencies=[TokenDep])
+@router.delete(
+    "/{name}",
+    status_code=204,
+    dependencies=[TokenDep],
+    responses=error_responses(403, 404, 409, 422),
+)
 async def delete_preset(name: NameParam, store: StoreDep) -> Response:
     try:
         store.delete(name)
     except PresetNameError as exc:
-        raise HTTPException(422, {"error": "name", "message": str(exc)}) from None
+        raise _name_error(exc) from None
     except FileNotFoundError:
-        raise HTTPException(404, {"error": "not_found", "message": f"no preset {name!r}"}) from None
+        raise _not_found(name) from None
+    except OSError as exc:
+        raise _unusable(name, exc, "deleted") from None
     return Response(status_code=204)

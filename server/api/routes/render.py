@@ -12,43 +12,42 @@ from ...preset import Preset
 from ...render.targets import TARGET_DESCRIPTIONS, available_targets
 from ...worker.protocol import WorkerError
 from ..deps import JsonDep, ServiceDep, SettingsDep
-from ..errors import http_error
+from ..errors import JSON_BODY_CODES, WORKER_CODES, error_responses, http_error
 
 router = APIRouter(prefix="/api", tags=["render"])
 
+# The longest file name the OS takes (NAME_MAX): a longer one can name no file.
+MAX_FILE_NAME_BYTES = 255
+
 PNG_RESPONSES: dict[int | str, dict[str, Any]] = {
-    200: {"content": {"image/png": {}}, "description": "The rendered image"},
-    422: {"description": "Invalid preset, shader compile/link errors, unknown target"},
-    504: {"description": "The render ran past the deadline; the worker was replaced"},
+    200: {
+        "content": {"image/png": {"schema": {"type": "string", "format": "binary"}}},
+        "description": "The rendered image",
+    },
+    **error_responses(*WORKER_CODES),
 }
 
 
+def _problem(loc: list[str | int], msg: str) -> dict[str, Any]:
+    return {"loc": loc, "msg": msg, "type": "value_error"}
+
+
 def check_renderable(preset: Preset, target: str, settings: Settings) -> None:
-    """Limits the model cannot know (server settings) and the target name."""
+    """Limits the model cannot know (server settings, the OS) and the target name.
+
+    Raises a 422 whose detail is a list of validation errors: the HTTP handler wraps it in the
+    one error shape, the stream sends it as it is."""
     if max(preset.size) > settings.max_size:
-        raise HTTPException(
-            422,
-            [
-                {
-                    "loc": ["body", "size"],
-                    "msg": f"width and height must be at most "
-                    f"{settings.max_size} (TOONLAB_MAX_SIZE)",
-                    "type": "value_error",
-                }
-            ],
-        )
+        msg = f"width and height must be at most {settings.max_size} (TOONLAB_MAX_SIZE)"
+        raise HTTPException(422, [_problem(["body", "size"], msg)])
+    kind, _, name = preset.scene.mesh.source.partition(":")
+    if kind == "file" and len(name.encode()) > MAX_FILE_NAME_BYTES:
+        msg = f"a mesh file name is at most {MAX_FILE_NAME_BYTES} bytes long"
+        raise HTTPException(422, [_problem(["body", "scene", "mesh", "source"], msg)])
     known = available_targets(preset)
     if target not in known:
-        raise HTTPException(
-            422,
-            [
-                {
-                    "loc": ["query", "target"],
-                    "msg": f"unknown target {target!r}; this preset has: {', '.join(known)}",
-                    "type": "value_error",
-                }
-            ],
-        )
+        msg = f"unknown target {target!r}; this preset has: {', '.join(known)}"
+        raise HTTPException(422, [_problem(["query", "target"], msg)])
 
 
 def png_response(reply: dict[str, Any]) -> Response:
@@ -65,7 +64,12 @@ def png_response(reply: dict[str, Any]) -> Response:
     )
 
 
-@router.post("/render", response_class=Response, responses=PNG_RESPONSES, dependencies=[JsonDep])
+@router.post(
+    "/render",
+    response_class=Response,
+    responses={**PNG_RESPONSES, **error_responses(*JSON_BODY_CODES)},
+    dependencies=[JsonDep],
+)
 async def render(
     preset: Preset,
     service: ServiceDep,

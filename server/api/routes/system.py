@@ -2,18 +2,22 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Annotated, Any
 
-from fastapi import APIRouter, HTTPException
+from fastapi import APIRouter, Path
 
 from ... import techniques
 from ...preset import Preset
 from ...render.targets import TARGET_DESCRIPTIONS
 from ...worker.protocol import WorkerError
 from ..deps import ServiceDep
-from ..errors import http_error
+from ..errors import WORKER_CODES, api_error, error_responses, http_error
 
 router = APIRouter(tags=["system"])
+
+TechniqueName = Annotated[
+    str, Path(description="A technique's name, e.g. cel", pattern=r"^[a-z][a-z0-9_]{0,63}$")
+]
 
 
 @router.get("/healthz")
@@ -22,7 +26,7 @@ async def healthz(service: ServiceDep) -> dict[str, Any]:
     return {"status": "ok", "worker_pid": pool.active_pid, "replacements": pool.replacements}
 
 
-@router.get("/api/gl")
+@router.get("/api/gl", responses=error_responses(*WORKER_CODES))
 async def gl(service: ServiceDep) -> dict[str, Any]:
     """Renderer, version and the limits the techniques depend on, from the render worker."""
     try:
@@ -39,12 +43,12 @@ async def list_techniques() -> dict[str, Any]:
     }
 
 
-@router.get("/api/techniques/{name}")
-async def get_technique(name: str) -> dict[str, Any]:
+@router.get("/api/techniques/{name}", responses=error_responses(404, 422))
+async def get_technique(name: TechniqueName) -> dict[str, Any]:
     try:
         return techniques.get(name).describe()
     except KeyError as exc:
-        raise HTTPException(404, {"error": "not_found", "message": str(exc.args[0])}) from None
+        raise api_error(404, "not_found", str(exc.args[0])) from None
 
 
 @router.get("/api/schema")
