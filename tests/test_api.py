@@ -58,7 +58,10 @@ def test_parameter_change_rebuilds_nothing_in_the_worker(client):
 def test_invalid_preset_names_the_field(client):
     r = render(client, {"material": {"technique": "cel", "params": {"threshold": 7}}})
     assert r.status_code == 422
-    [err] = r.json()["detail"]
+    detail = r.json()["detail"]
+    assert detail["error"] == "validation"
+    assert detail["message"].startswith("body.material.params.threshold: ")
+    [err] = detail["errors"]
     assert err["loc"] == ["body", "material", "params", "threshold"]
     assert "less than or equal to 1" in err["msg"]
     assert "input" not in err  # no echo of the submitted preset
@@ -67,7 +70,7 @@ def test_invalid_preset_names_the_field(client):
 def test_unknown_technique_lists_known(client):
     r = render(client, {"material": {"technique": "hatching"}})
     assert r.status_code == 422
-    msg = r.json()["detail"][0]["msg"]
+    msg = r.json()["detail"]["errors"][0]["msg"]
     assert "hatching" in msg and "cel" in msg
 
 
@@ -100,15 +103,16 @@ def test_targets(client):
         assert render(client, SMALL, target=target).status_code == 200
     r = render(client, SMALL, target="stencil")
     assert r.status_code == 422
-    assert r.json()["detail"][0]["loc"] == ["query", "target"]
-    assert "normal" in r.json()["detail"][0]["msg"]
+    [err] = r.json()["detail"]["errors"]
+    assert err["loc"] == ["query", "target"]
+    assert "normal" in err["msg"]
 
 
 def test_size_limit_from_settings(client):
     limit = client.app.state.settings.max_size
     r = render(client, {"size": [limit + 16, 64]})
     assert r.status_code == 422
-    assert r.json()["detail"][0]["loc"][-1] == "size"
+    assert r.json()["detail"]["errors"][0]["loc"][-1] == "size"
 
 
 def test_json_only(client):

@@ -223,7 +223,7 @@ def test_custom_uniforms_from_edited_glsl(stream_client):
     wrong = stream_client.post("/api/render", json={**body, "uniforms": {"u_gain": [1, 2]}})
     assert wrong.status_code == 422 and "u_gain" in wrong.json()["detail"]["message"]
     bad_name = stream_client.post("/api/render", json={**body, "uniforms": {"1x": 1}})
-    assert bad_name.status_code == 422 and bad_name.json()["detail"][0]["loc"] == [
+    assert bad_name.status_code == 422 and bad_name.json()["detail"]["errors"][0]["loc"] == [
         "body",
         "uniforms",
     ]

@@ -29,9 +29,7 @@ def post_raw(client, technique: str, params: dict):
 
 
 def locs(response) -> list[list]:
-    detail = response.json()["detail"]
-    errors = detail if isinstance(detail, list) else detail["errors"]
-    return [e["loc"] for e in errors]
+    return [e["loc"] for e in response.json()["detail"]["errors"]]
 
 
 # -- validation: bounds, names, cross-field checks ---------------------------------------------
@@ -81,7 +79,7 @@ def test_out_of_range_parameters_name_the_field(client, technique, params, field
 def test_unknown_names_list_the_known_ones(client, technique, params, field, known):
     r = post_raw(client, technique, params)
     assert r.status_code == 422
-    [error] = [e for e in r.json()["detail"] if e["loc"] == [*LOC, field]]
+    [error] = [e for e in r.json()["detail"]["errors"] if e["loc"] == [*LOC, field]]
     assert known in error["msg"]
 
 

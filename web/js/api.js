@@ -64,17 +64,16 @@ export async function uploadImage(file) {
   return reply.json();
 }
 
-/** One line a person can act on, from any of the API's error shapes. */
+const fieldError = (e) => `${(e.loc || []).filter((p) => p !== "body").join(".") || "preset"}: ${e.msg}`;
+
+/** One line a person can act on, from the API's error shape ({error, message, errors}) or the
+ * stream's (a list of validation errors). */
 export function describeError(status, detail) {
-  if (Array.isArray(detail)) {
-    return detail
-      .map((e) => `${(e.loc || []).filter((p) => p !== "body").join(".") || "preset"}: ${e.msg}`)
-      .join("\n");
-  }
+  if (Array.isArray(detail)) return detail.map(fieldError).join("\n");
   if (detail && typeof detail === "object") {
     if (Array.isArray(detail.errors) && detail.errors.length) {
       return detail.errors
-        .map((e) => (e.file ? `${e.file}:${e.line ?? "?"}: ${e.message}` : e.msg || e.message))
+        .map((e) => (e.file ? `${e.file}:${e.line ?? "?"}: ${e.message}` : e.loc ? fieldError(e) : e.msg || e.message))
         .join("\n");
     }
     return detail.message || detail.error || JSON.stringify(detail);

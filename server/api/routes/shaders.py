@@ -5,7 +5,7 @@ from __future__ import annotations
 import errno
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Path
+from fastapi import APIRouter, Path, Response
 from fastapi.responses import PlainTextResponse
 
 from ...render.shader_source import SHADER_PATH_RE, check_shader_path
@@ -43,9 +43,13 @@ async def list_shaders(settings: SettingsDep) -> dict[str, Any]:
 
 @router.get(
     "/{path:path}",
-    response_class=PlainTextResponse,
+    # Response, not PlainTextResponse: the error answers are JSON, documented as such.
+    response_class=Response,
     responses={
-        200: {"content": {"text/plain": {"schema": {"type": "string"}}}},
+        200: {
+            "content": {"text/plain": {"schema": {"type": "string"}}},
+            "description": "The file's text",
+        },
         **error_responses(404, 409, 422),
     },
 )

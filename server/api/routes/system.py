@@ -11,7 +11,7 @@ from ...preset import Preset
 from ...render.targets import TARGET_DESCRIPTIONS
 from ...worker.protocol import WorkerError
 from ..deps import ServiceDep
-from ..errors import WORKER_CODES, api_error, error_responses, http_error
+from ..errors import api_error, error_responses, http_error
 
 router = APIRouter(tags=["system"])
 
@@ -26,7 +26,7 @@ async def healthz(service: ServiceDep) -> dict[str, Any]:
     return {"status": "ok", "worker_pid": pool.active_pid, "replacements": pool.replacements}
 
 
-@router.get("/api/gl", responses=error_responses(*WORKER_CODES))
+@router.get("/api/gl", responses=error_responses(502, 503, 504))
 async def gl(service: ServiceDep) -> dict[str, Any]:
     """Renderer, version and the limits the techniques depend on, from the render worker."""
     try:
