@@ -10,6 +10,7 @@ from typing import Any
 from fastapi import FastAPI, WebSocket
 from fastapi.responses import HTMLResponse, Response
 from fastapi.staticfiles import StaticFiles
+from starlette.routing import Route
 
 from ..config import Settings, get_settings
 from ..preset_store import PresetStore
@@ -72,19 +73,8 @@ def create_app(settings: Settings | None = None, pool: WorkerPool | None = None)
     app.state.store = PresetStore(settings.presets_dir)
     app.state.hub = StreamHub()
 
-    install_error_handlers(
-        app,
-        (
-            settings.shaders_dir,
-            settings.presets_dir,
-            settings.meshes_dir,
-            settings.uploads_dir,
-            settings.textures_dir,
-            settings.web_dir,
-        ),
-    )
-
-    for module in (render, presets, meshes, images, shaders, system):
+    routers = (render, presets, meshes, images, shaders, system)
+    for module in routers:
         app.include_router(module.router)
 
     @app.websocket("/api/stream")
@@ -114,6 +104,22 @@ def create_app(settings: Settings | None = None, pool: WorkerPool | None = None)
 
     if settings.web_dir.is_dir():
         app.mount("/", RevalidatedStaticFiles(directory=settings.web_dir), name="web")
+
+    install_error_handlers(
+        app,
+        roots=(
+            settings.shaders_dir,
+            settings.presets_dir,
+            settings.meshes_dir,
+            settings.uploads_dir,
+            settings.textures_dir,
+            settings.web_dir,
+        ),
+        routes=[
+            *(route for module in routers for route in module.router.routes),
+            *(route for route in app.router.routes if isinstance(route, Route)),
+        ],
+    )
 
     app.add_middleware(
         BodyLimit,

@@ -21,6 +21,7 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse, Response
 from pydantic import BaseModel, ConfigDict, Field
 from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.routing import BaseRoute, Route
 
 from ..preset import clean_errors
 from ..worker.protocol import WorkerCrashed, WorkerError, WorkerTimeout
@@ -194,8 +195,27 @@ def summary(errors: list[dict[str, Any]]) -> str:
     return text + (f" (and {len(errors) - 1} more)" if len(errors) > 1 else "")
 
 
-def install_error_handlers(app: FastAPI, roots: Iterable[Path]) -> None:
+def allowed_methods(request: Request, routes: Iterable[BaseRoute]) -> str:
+    """Every method some route serves at this path. Starlette's Allow names only the first route
+    that matches, and FastAPI makes one route per method (GET, PUT, DELETE /api/presets/{name})."""
+    path = request.scope["path"]
+    methods: set[str] = set()
+    for route in routes:
+        if isinstance(route, Route) and route.methods and route.path_regex.match(path):
+            methods |= route.methods
+    if not methods:
+        methods = {"GET", "HEAD"}  # the static files, mounted at /
+    order = ("GET", "HEAD", "POST", "PUT", "PATCH", "DELETE")
+    return ", ".join(sorted(methods, key=lambda m: (order.index(m) if m in order else 99, m)))
+
+
+def install_error_handlers(
+    app: FastAPI, roots: Iterable[Path], routes: Iterable[BaseRoute]
+) -> None:
+    """``roots``: the configured folders (paths in answers are made relative to them);
+    ``routes``: every HTTP route, for the Allow header of 405 and OPTIONS."""
     roots = tuple(roots)
+    routes = tuple(routes)
 
     def body(status: int, detail: dict[str, Any], headers: dict[str, str] | None = None):
         content = {"detail": jsonable_encoder(scrub(detail, roots))}
@@ -205,8 +225,7 @@ def install_error_handlers(app: FastAPI, roots: Iterable[Path]) -> None:
     async def http_exception(request: Request, exc: StarletteHTTPException) -> Response:
         headers = dict(exc.headers or {})
         if exc.status_code == 405:
-            # Only the static files say 405 without Allow; they serve GET and HEAD.
-            allow = headers.get("Allow", "GET, HEAD")
+            allow = allowed_methods(request, routes)
             if request.method == "OPTIONS":
                 return Response(status_code=204, headers={"Allow": f"{allow}, OPTIONS"})
             headers["Allow"] = allow
