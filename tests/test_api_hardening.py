@@ -10,7 +10,6 @@ import pytest
 from fastapi.testclient import TestClient
 
 from server.api.app import create_app
-from server.api.errors import ErrorBody, http_error, scrub
 from server.worker.protocol import WorkerError
 
 from .conftest import make_settings
@@ -23,10 +22,15 @@ def error_of(r, status: int, kind: str | None = None) -> dict:
     """The body of an error answer, checked against the one documented shape."""
     assert r.status_code == status, r.text
     assert r.headers["content-type"] == "application/json"
-    detail = ErrorBody.model_validate(r.json()).detail
+    body = r.json()
+    assert set(body) == {"detail"} and isinstance(body["detail"], dict), r.text
+    detail = body["detail"]
+    assert set(detail) <= {"error", "message", "errors"}, r.text
+    assert isinstance(detail["error"], str) and isinstance(detail["message"], str), r.text
+    assert all(isinstance(e, dict) for e in detail.get("errors", [])), r.text
     if kind is not None:
-        assert detail.error == kind, r.text
-    return r.json()["detail"]
+        assert detail["error"] == kind, r.text
+    return detail
 
 
 def no_server_paths(r, *folders: Path) -> None:
@@ -142,6 +146,8 @@ def test_an_unexpected_exception_is_a_generic_500_without_paths(client, monkeypa
 
 
 def test_a_worker_bug_is_a_generic_500_and_user_errors_keep_their_text():
+    from server.api.errors import http_error
+
     bug = http_error(WorkerError("internal", "OSError: [Errno 36] File name too long: '/a/b/c'"))
     assert bug.status_code == 500 and "/a/b" not in str(bug.detail)
     mesh = http_error(WorkerError("mesh", "mesh 'file:x.obj' not found in /srv/toonlab/meshes"))
@@ -150,6 +156,8 @@ def test_a_worker_bug_is_a_generic_500_and_user_errors_keep_their_text():
 
 
 def test_scrub_makes_paths_relative_to_the_configured_folders(tmp_path):
+    from server.api.errors import scrub
+
     shaders = tmp_path / "shaders"
     text = f"cannot read {shaders}/cel/cel.frag in {shaders}, nor /etc/x/passwd; keep a/b and n/l"
     assert (
