@@ -57,17 +57,15 @@ def test_a_4_kb_shader_path_is_a_422_naming_the_path(client, app_settings):
     no_server_paths(r, app_settings.shaders_dir)
 
 
-def test_a_shader_file_that_is_not_utf8_is_a_409(client, app_settings):
-    # The shaders folder is the repository's: a stray non-UTF-8 file there, named like a shader.
-    bad = app_settings.shaders_dir / "zz_latin1_test.glsl"
-    bad.write_bytes("// caf\xe9\n".encode("latin-1"))
-    try:
-        r = client.get("/api/shaders/zz_latin1_test.glsl")
-    finally:
-        bad.unlink()
-    assert error_of(r, 409, "broken_file")["message"] == (
-        "shader file 'zz_latin1_test.glsl' is not UTF-8 text"
-    )
+def test_a_shader_file_that_is_not_utf8_is_a_409(tmp_path):
+    shaders = tmp_path / "shaders"
+    shaders.mkdir()
+    (shaders / "latin1.glsl").write_bytes("// caf\xe9\n".encode("latin-1"))
+    # Not entered: no worker is needed to read a shader file.
+    app = create_app(make_settings(tmp_path, shaders_dir=shaders))
+    r = TestClient(app, base_url=BASE_URL).get("/api/shaders/latin1.glsl")
+    detail = error_of(r, 409, "broken_file")
+    assert detail["message"] == "shader file 'latin1.glsl' is not UTF-8 text"
 
 
 def test_a_5000_character_mesh_file_name_is_a_422_naming_the_source(client, app_settings):
