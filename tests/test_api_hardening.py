@@ -46,7 +46,7 @@ def test_a_256_character_shader_name_is_a_422_naming_the_path(client, app_settin
     r = client.get("/api/shaders/" + "a" * 256 + ".frag")
     detail = error_of(r, 422, "validation")
     assert detail["errors"][0]["loc"] == ["path", "path"]
-    assert "255" in detail["errors"][0]["msg"]
+    assert "pattern" in detail["errors"][0]["msg"]  # at most 64 characters a part
     no_server_paths(r, app_settings.shaders_dir)
 
 
@@ -90,7 +90,7 @@ def test_a_missing_mesh_file_names_no_server_folder(client, app_settings):
     [
         ("not-utf8", b'{"name": "\xff"}', "broken_file", "is not UTF-8 text"),
         ("latin1", '{"description": "caf\xe9"}'.encode("latin-1"), "broken_file", "UTF-8"),
-        ("a-directory", None, "unusable_file", "a-directory.json cannot be read: Is a directory"),
+        ("a-directory", None, "broken_file", "a-directory.json is a folder, not a file"),
     ],
 )
 def test_unreadable_preset_files_are_409_and_the_listing_still_answers(
@@ -103,7 +103,8 @@ def test_unreadable_preset_files_are_409_and_the_listing_still_answers(
         path.write_bytes(content)
     try:
         r = client.get(f"/api/presets/{name}")
-        assert words in error_of(r, 409, kind)["message"]
+        detail = error_of(r, 409, kind)
+        assert words in " ".join([detail["message"], *(e["msg"] for e in detail["errors"])])
         no_server_paths(r, app_settings.presets_dir)
         listing = client.get("/api/presets")
         assert listing.status_code == 200

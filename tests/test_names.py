@@ -133,7 +133,8 @@ def test_api_refuses_a_preset_name_with_a_newline(client):
     for name in ("nl%0A", "nl%00", "nl%0D", "nl%09x"):
         r = client.put(f"/api/presets/{name}", json={"size": [64, 64]}, headers=TOKEN)
         assert r.status_code == 422, (name, r.status_code)
-        assert r.json()["detail"]["error"] == "name"
+        detail = r.json()["detail"]
+        assert detail["error"] == "validation" and detail["errors"][0]["loc"] == ["path", "name"]
         assert client.get(f"/api/presets/{name}").status_code == 422
     assert sorted(p.name for p in folder.iterdir()) == before
 
@@ -142,7 +143,7 @@ def test_api_refuses_a_shader_override_key_with_a_newline(client):
     body = {"size": [32, 32], "shaders": {"cel/cel.frag\n": "#version 330 core\n"}}
     r = client.post("/api/render", json=body)
     assert r.status_code == 422
-    [err] = r.json()["detail"]
+    [err] = r.json()["detail"]["errors"]
     assert err["loc"] == ["body", "shaders"] and "cel/cel.frag\\n" in err["msg"]
 
 
@@ -155,7 +156,7 @@ def test_api_long_names_are_422s_without_server_paths(client):
     for changes, loc in cases:
         r = client.post("/api/render", json={"size": [32, 32], **changes})
         assert r.status_code == 422, r.text[:200]
-        assert r.json()["detail"][0]["loc"] == loc
+        assert r.json()["detail"]["errors"][0]["loc"] == loc
     include = '#version 330 core\n#include "' + "a" * 300 + '.glsl"\nvoid main() {}\n'
     r = client.post("/api/render", json={"size": [32, 32], "shaders": {"cel/cel.frag": include}})
     assert r.status_code == 422

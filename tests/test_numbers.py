@@ -110,7 +110,7 @@ def test_api_refuses_a_boolean_in_the_camera_target(client):
     body["scene"]["camera"]["target"] = [0, False, 0]
     r = client.post("/api/render", json=body)
     assert r.status_code == 422
-    [err] = r.json()["detail"]
+    [err] = r.json()["detail"]["errors"]
     assert err["loc"] == ["body", "scene", "camera", "target", 1]
     assert "boolean" in err["msg"]
 

@@ -144,4 +144,4 @@ def test_api_error_path_of_a_perspective_camera(client):
         json={"size": [32, 32], "scene": {"camera": {"type": "perspective", "up": [0, 0, 0]}}},
     )
     assert r.status_code == 422
-    assert r.json()["detail"][0]["loc"] == ["body", "scene", "camera", "up"]
+    assert r.json()["detail"]["errors"][0]["loc"] == ["body", "scene", "camera", "up"]
