@@ -6,15 +6,22 @@ from pathlib import Path
 from typing import Annotated, Any
 
 from fastapi import APIRouter, Query, Request
+from pydantic import ValidationError
 
+from ...preset import MeshSpec, clean_errors
 from ...render.meshes.builtin import BUILTIN_MESHES
 from ...render.meshes.loader import MESH_SUFFIXES
 from ...worker.protocol import WorkerError
 from ..deps import ServiceDep, SettingsDep, TokenDep
-from ..errors import UPLOAD_CODES, error_responses, http_error
+from ..errors import UPLOAD_CODES, WORKER_CODES, api_error, error_responses, http_error
 from ..uploads import content_name, read_body, store, upload_suffix
 
 router = APIRouter(prefix="/api/meshes", tags=["meshes"])
+
+
+def preset_errors(exc: ValidationError, prefix: tuple[str, ...]) -> list[dict[str, Any]]:
+    """A MeshSpec's errors located at the query parameter that carried the field."""
+    return [{**e, "loc": [*prefix, *e["loc"]]} for e in clean_errors(list(exc.errors()))]
 
 
 def files_with(folder: Path, suffixes: tuple[str, ...]) -> list[str]:
@@ -36,6 +43,39 @@ async def list_meshes(settings: SettingsDep) -> dict[str, Any]:
         "uploads": [f"upload:{n}" for n in files_with(settings.uploads_dir, MESH_SUFFIXES)],
         "formats": list(MESH_SUFFIXES),
     }
+
+
+@router.get("/edges", responses=error_responses(*WORKER_CODES))
+async def mesh_edges(
+    service: ServiceDep,
+    source: Annotated[str, Query(description="A mesh source, as in a preset's scene.mesh")],
+    detail: Annotated[int | None, Query(ge=1, le=512, description="Built-in detail")] = None,
+    crease_angle: Annotated[
+        float,
+        Query(
+            gt=0.0,
+            lt=180.0,
+            description="Crease where the angle between the two face normals exceeds this "
+            "(degrees; n1·n2 < cos θ), not the dihedral angle",
+        ),
+    ] = 60.0,
+) -> dict[str, Any]:
+    """The edge classes preprocessing finds on the welded mesh: border (one face), crease,
+    material (two materials meet), non-manifold (three or more faces), degenerate (no usable
+    normal), and all edges ("edges"). Silhouettes depend on the view and are found at render time."""
+    try:
+        spec = MeshSpec.model_validate({"source": source, "detail": detail})
+    except ValidationError as exc:
+        raise api_error(
+            422, "validation", "the mesh is invalid", preset_errors(exc, ("query",))
+        ) from None
+    job = {"op": "mesh_edges", "mesh": spec.model_dump(mode="json"), "crease_angle": crease_angle}
+    try:
+        reply = await service.call(job)
+    except WorkerError as exc:
+        raise http_error(exc) from None
+    reply.pop("ok", None)
+    return reply
 
 
 @router.post("", status_code=201, dependencies=[TokenDep], responses=error_responses(*UPLOAD_CODES))

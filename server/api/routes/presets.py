@@ -68,6 +68,8 @@ def summary(preset: Preset) -> dict[str, Any]:
         "name": preset.name,
         "description": preset.description,
         "technique": preset.material.technique,
+        "edges": [entry.technique for entry in preset.edges],
+        "post": [entry.technique for entry in preset.post],
         "mesh": preset.scene.mesh.source,
         "size": list(preset.size),
         "url": f"/api/presets/{preset.name}",
