@@ -2,6 +2,7 @@
 // (GET /api/schema, every technique's params_schema inside it) plus the user uniforms found in
 // the GLSL. Only the mesh picker is hand-made (its options come from GET /api/meshes).
 
+import { getJSON } from "./api.js";
 import { h } from "./dom.js";
 import { SchemaForm } from "./schema-form.js";
 import { TechniqueList } from "./technique-list.js";
@@ -190,16 +191,47 @@ export class ControlsPanel {
       "upload…",
     );
     upload.addEventListener("click", () => this.onUpload());
+    // What edge preprocessing finds on this mesh (GET /api/meshes/edges), for the inking passes.
+    const counts = h("div", { class: "edge-counts", "aria-live": "polite", title:
+      "Edges of the welded mesh by class (crease: face normals more than 60° apart)" });
+    let asked = "";
+    const showCounts = () => {
+      const source = this.doc.get(path) ?? "builtin:teapot";
+      const detail = this.doc.get(["scene", "mesh", "detail"]);
+      const query = new URLSearchParams({ source });
+      if (Number.isInteger(detail)) query.set("detail", String(detail));
+      const key = query.toString();
+      if (key === asked) return;
+      asked = key;
+      getJSON(`/api/meshes/edges?${key}`).then((r) => {
+        if (asked !== key) return;
+        const e = r.edges;
+        counts.textContent = `edges ${e.edges} · crease ${e.crease} · border ${e.border} · ` +
+          `material ${e.material}` + (e.nonmanifold ? ` · non-manifold ${e.nonmanifold}` : "");
+      }, () => { if (asked === key) counts.textContent = ""; });
+    };
+    const onChange = (ev) => {
+      if (!counts.isConnected && asked) { // the panel was rebuilt: this picker is gone
+        this.doc.removeEventListener("change", onChange);
+        return;
+      }
+      const changed = (ev.detail?.path || []).join(".");
+      if (!changed || changed.startsWith("scene.mesh")) showCounts();
+    };
+    this.doc.addEventListener("change", onChange);
     const el = h(
       "div",
       { class: "field", dataset: { path: path.join(".") } },
       h("label", { title: "builtin:NAME, file:NAME from the meshes folder, or an upload" }, "source"),
       h("div", { class: "ctl" }, select, upload),
+      counts,
     );
     this.form.register(path, (v) => {
       if (v && ![...select.options].some((o) => o.value === v)) select.append(h("option", { value: v }, v));
       select.value = v ?? "builtin:teapot";
+      showCounts();
     }, el);
+    showCounts();
     return el;
   }
 }
