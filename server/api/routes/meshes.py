@@ -62,7 +62,7 @@ async def mesh_edges(
 ) -> dict[str, Any]:
     """The edge classes preprocessing finds on the welded mesh: border (one face), crease,
     material (two materials meet), non-manifold (three or more faces), degenerate (no usable
-    normal), and all edges ("edges"). Silhouettes depend on the view and are found at render time."""
+    normal), and all edges ("edges"). Silhouettes depend on the view: found at render time."""
     try:
         spec = MeshSpec.model_validate({"source": source, "detail": detail})
     except ValidationError as exc:
