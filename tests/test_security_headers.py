@@ -5,7 +5,6 @@ httptools hands the application only the path of such a target."""
 
 from __future__ import annotations
 
-import asyncio
 import socket
 from collections.abc import Iterator
 from pathlib import Path
@@ -14,6 +13,7 @@ import pytest
 
 from server.api.security import HostAllowList
 from server.devserver import DevServer, dev_server
+from tests.helpers import run_async
 
 WS_HEADERS = [
     (b"upgrade", b"websocket"),
@@ -45,7 +45,8 @@ def call(scope_type: str, headers: list, raw_path: bytes = b"/api/presets", meth
         "raw_path": raw_path,
         "headers": headers,
     }
-    asyncio.run(HostAllowList(app, [])(scope, receive, send))
+    # In a thread of its own: after a browser test, Playwright keeps a loop on this one.
+    run_async(lambda: HostAllowList(app, [])(scope, receive, send))
     return seen, sent
 
 

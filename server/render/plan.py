@@ -124,13 +124,18 @@ class MeshDraw:
 
 @dataclass
 class LayerPass:
-    """Mesh draws into a fresh RGBA target with its own depth buffer (cleared to transparent),
-    multisampled like the scene; with ``composite`` the layer is then blended over the image
-    (source-over, premultiplied by its alpha) and the result becomes the image."""
+    """Mesh draws into a fresh RGBA target (cleared to transparent), multisampled like the
+    scene; with ``composite`` the layer is then blended over the image (source-over,
+    premultiplied by its alpha) and the result becomes the image.
+
+    depth: ``scene`` tests the draws against the scene pass's depth buffer (no depth writes):
+    ink is hidden wherever the surface hides it without drawing the mesh again; ``own`` gives
+    the layer a fresh depth buffer that its draws fill themselves."""
 
     name: str
     draws: list[MeshDraw]
     composite: bool = True
+    depth: Literal["scene", "own"] = "scene"
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,7 @@ from ..render.plan import LayerPass, MeshDraw, ProgramSpec, SceneInfo
 from ..schema_types import Color, Float, rgb
 from . import register
 from .base import Technique
-from .inking import INK_FRAG, depth_prepass, ink_field
+from .inking import INK_FRAG, ink_field
 
 BIASED_VERT = "edges/biased.vert"
 
@@ -46,9 +46,9 @@ def build(params: BackfaceParams, scene: SceneInfo) -> list[LayerPass]:
         cull="front",  # draw only the back faces
         polygon_offset=(0.0, 0.0) if constant else (-params.factor, -params.units),
     )
-    front = depth_prepass()
-    front.cull = "back"
-    return [LayerPass("backface", [front, back])]
+    # The scene's depth is the front surface's: the biased back faces show only where they come
+    # in front of it, near the silhouette.
+    return [LayerPass("backface", [back])]
 
 
 register(

@@ -15,7 +15,7 @@ from ..render.plan import LayerPass, MeshDraw, ProgramSpec, SceneInfo
 from ..schema_types import Color, Float, rgb
 from . import register
 from .base import Technique
-from .inking import INK_FRAG, OFFSET_VERT, depth_prepass, ink_field, width_field
+from .inking import INK_FRAG, OFFSET_VERT, ink_field, width_field
 
 
 class EdgeExpansionParams(BaseModel):
@@ -32,7 +32,7 @@ def build(params: EdgeExpansionParams, scene: SceneInfo) -> list[LayerPass]:
         uniforms={"u_ink": rgb(params.color), "u_width": params.width},
         cull="front",
     )
-    return [LayerPass("edge_expansion", [depth_prepass(), expanded])]
+    return [LayerPass("edge_expansion", [expanded])]
 
 
 register(

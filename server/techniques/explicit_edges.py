@@ -21,7 +21,7 @@ from ..render.plan import LayerPass, MeshDraw, ProgramSpec, SceneInfo
 from ..schema_types import Color, Float, rgb
 from . import register
 from .base import Technique
-from .inking import depth_prepass, width_field
+from .inking import width_field
 
 FILES = ("edges/edge_lines.vert", "edges/edge_lines.geom", "edges/edge_lines.frag")
 CLASS_VIEW_COLORS = ("#e8202a", "#1fae4b", "#1f63e8", "#f08a00")  # sil, border, crease, material
@@ -79,7 +79,7 @@ def build(params: ExplicitEdgesParams, scene: SceneInfo) -> list[LayerPass]:
         },
         crease_angle=p.crease_angle,
     )
-    return [LayerPass("edge_lines", [depth_prepass(), lines])]
+    return [LayerPass("edge_lines", [lines])]
 
 
 register(

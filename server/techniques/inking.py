@@ -1,5 +1,6 @@
-"""What the edge (inking) techniques share: the ink colour and width fields, the depth
-pre-pass that hides ink behind the surface, and the common vertex shader.
+"""What the edge (inking) techniques share: the ink colour and width fields and the shader
+files. (Ink layers are depth-tested against the scene pass's own depth buffer: see
+server/render/passes/layer.py.)
 
 Widths are in output pixels. The methods that draw geometry moved on screen (edge and shell
 expansion, explicit edges) honour them at any output size; back-face biasing, the surface angle
@@ -13,10 +14,7 @@ from typing import Any
 
 from pydantic import Field
 
-from ..render.plan import MeshDraw, ProgramSpec
-
 MESH_VERT = "scene/mesh.vert"
-DEPTH_ONLY = ProgramSpec(MESH_VERT, "edges/depth_only.frag")
 INK_FRAG = "edges/ink.frag"
 OFFSET_VERT = "edges/screen_offset.vert"
 MAX_WIDTH = 32.0
@@ -28,8 +26,3 @@ def ink_field(default: str = "#111111") -> Any:
 
 def width_field(default: float = 3.0, what: str = "Line width") -> Any:
     return Field(default, ge=0.5, le=MAX_WIDTH, description=f"{what} in output pixels")
-
-
-def depth_prepass(geometry: str = "mesh") -> MeshDraw:
-    """The mesh's depth alone: the first draw of every geometric ink layer."""
-    return MeshDraw(DEPTH_ONLY, geometry=geometry, color_write=False)  # type: ignore[arg-type]

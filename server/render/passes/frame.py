@@ -57,3 +57,29 @@ class FrameState:
             return Target(fbo, texs, rb_depth, extra)
 
         return self.cache.target((key, w, h, samples, dtype, outputs, depth), make)
+
+    def scene_depth(self) -> object:
+        """The depth buffer the scene pass drew into (the multisampled one under MSAA)."""
+        scene = self.targets["color"]
+        return scene.extra[2] if scene.extra else scene.depth
+
+    def layer_target(self, key: str) -> Target:
+        """A transparent RGBA layer that shares the scene pass's depth buffer, so ink is tested
+        against the surface without drawing the mesh again; with MSAA a multisampled twin (the
+        scene's sample count) to draw into and resolve from. The shared buffer belongs to the
+        scene target: the layer never releases it."""
+        ctx, w, h, samples = self.ctx, self.width, self.height, self.samples
+        depth = self.scene_depth()
+
+        def make() -> Target:
+            tex = ctx.texture((w, h), 4)
+            tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            tex.repeat_x = tex.repeat_y = False
+            if samples > 1:
+                rb = ctx.renderbuffer((w, h), 4, samples=samples)
+                return Target(
+                    ctx.framebuffer([tex]), [tex], None, [ctx.framebuffer([rb], depth), rb]
+                )
+            return Target(ctx.framebuffer([tex], depth), [tex])
+
+        return self.cache.target((key, w, h, samples, "shared", depth.glo), make)
