@@ -24,7 +24,7 @@ from pydantic import (
 )
 
 from .render.meshes.builtin import MAX_DETAIL
-from .render.shader_source import MAX_SOURCE_BYTES, check_shader_path
+from .render.shader_source import MAX_SOURCE_BYTES, SHADER_PATH_RE, check_shader_path
 from .schema_types import Color, Direction, Float, Int, Vec3, is_finite_number, json_integer
 from .techniques import by_kind
 from .techniques.base import TechniqueKind
@@ -244,9 +244,21 @@ PostEntry = _entry_type("post")
 
 
 class Preset(Strict):
-    name: str = Field("untitled", description="Letters, digits, '_' and '-'; the file name")
+    # Each documented rule is also in the JSON Schema (json_schema_extra), so the schema tells a
+    # client what is accepted; the validators below keep their own, clearer messages.
+    name: str = Field(
+        "untitled",
+        description="Letters, digits, '_' and '-'; the file name",
+        json_schema_extra={"pattern": NAME_RE.pattern, "maxLength": 64},
+    )
     description: str = Field("", max_length=2000)
-    size: tuple[Int, Int] = Field((512, 512), description="Output [width, height] in pixels")
+    size: tuple[Int, Int] = Field(
+        (512, 512),
+        description=f"Output [width, height] in pixels, each 16..{MAX_SIZE}",
+        json_schema_extra={
+            "prefixItems": [{"type": "integer", "minimum": 16, "maximum": MAX_SIZE}] * 2
+        },
+    )
     samples: Annotated[Literal[1, 2, 4, 8], BeforeValidator(json_integer)] = Field(
         1, description="MSAA samples (capped at the GL limit)"
     )
@@ -259,12 +271,17 @@ class Preset(Strict):
     shaders: dict[str, str] = Field(
         default_factory=dict,
         description="GLSL overrides: new source for any shader file, by its path under shaders/",
+        json_schema_extra={
+            "propertyNames": {"pattern": SHADER_PATH_RE.pattern},
+            "maxProperties": 32,
+        },
     )
 
     uniforms: dict[str, UniformValue] = Field(
         default_factory=dict,
         description="Values for uniforms declared in edited GLSL that no technique sets "
         "(the page makes controls from '// @range' annotations); applied to the material pass",
+        json_schema_extra={"propertyNames": {"pattern": UNIFORM_RE.pattern}, "maxProperties": 64},
     )
 
     @field_validator("uniforms")

@@ -116,3 +116,23 @@ def test_a_save_keeps_the_files_mode_and_a_new_file_follows_the_umask(tmp_path):
     finally:
         os.umask(old_umask)
     assert not [p for p in tmp_path.iterdir() if p.suffix == ".tmp"]
+
+
+def test_the_app_clears_stale_upload_temps_at_start(tmp_path) -> None:
+    """An upload killed mid-write leaves a hidden temp in the uploads folder: gone at start."""
+    import os
+    import time
+
+    from server.api.app import create_app
+    from tests.conftest import make_settings
+
+    settings = make_settings(tmp_path)
+    settings.uploads_dir.mkdir(parents=True)
+    stale = settings.uploads_dir / ".abc.obj.0123456789abcdef.tmp"
+    stale.write_bytes(b"half")
+    old = time.time() - 3600
+    os.utime(stale, (old, old))
+    kept = settings.uploads_dir / "0123456789abcdef.obj"
+    kept.write_bytes(b"whole")
+    create_app(settings)
+    assert not stale.exists() and kept.exists()

@@ -5,6 +5,7 @@ httptools hands the application only the path of such a target."""
 
 from __future__ import annotations
 
+import json
 import socket
 from collections.abc import Iterator
 from pathlib import Path
@@ -59,7 +60,9 @@ def test_http_needs_exactly_one_allowed_host(hosts):
     seen, sent = call("http", hosts)
     assert not seen
     assert sent[0]["type"] == "http.response.start" and sent[0]["status"] == 400
-    assert b"Host" in sent[1]["body"]
+    assert (b"content-type", b"application/json") in sent[0]["headers"]
+    detail = json.loads(sent[1]["body"])["detail"]  # the API's one error shape
+    assert detail["error"] == "bad_host" and "Host" in detail["message"]
 
 
 @pytest.mark.parametrize("hosts", [[GOOD, EVIL], [EVIL, GOOD], []])

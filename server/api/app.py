@@ -12,6 +12,7 @@ from fastapi.responses import HTMLResponse, Response
 from fastapi.staticfiles import StaticFiles
 from starlette.routing import Route
 
+from ..atomic import remove_stale_temps
 from ..config import Settings, get_settings
 from ..preset_store import PresetStore
 from ..worker.pool import WorkerPool
@@ -71,6 +72,7 @@ def create_app(settings: Settings | None = None, pool: WorkerPool | None = None)
     app.state.token = settings.token or new_token()
     app.state.render = RenderService(pool, settings.shaders_dir)
     app.state.store = PresetStore(settings.presets_dir)
+    remove_stale_temps(settings.uploads_dir)  # an upload killed mid-write leaves a hidden temp
     app.state.hub = StreamHub()
 
     routers = (render, presets, meshes, images, shaders, system)

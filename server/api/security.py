@@ -8,6 +8,7 @@ our own that covers both http and websocket scopes.
 
 from __future__ import annotations
 
+import json
 import secrets
 from collections.abc import Iterable
 from urllib.parse import urlsplit
@@ -42,14 +43,19 @@ class HostAllowList:
         if scope["type"] == "websocket":
             await send({"type": "websocket.close", "code": 1008, "reason": problem})
             return
+        # The API's one error shape (server/api/errors.py), built here without FastAPI.
+        body = json.dumps({"detail": {"error": "bad_host", "message": problem}}).encode()
         await send(
             {
                 "type": "http.response.start",
                 "status": 400,
-                "headers": [(b"content-type", b"text/plain; charset=utf-8")],
+                "headers": [
+                    (b"content-type", b"application/json"),
+                    (b"content-length", str(len(body)).encode()),
+                ],
             }
         )
-        await send({"type": "http.response.body", "body": problem.encode()})
+        await send({"type": "http.response.body", "body": body})
 
     def refusal(self, scope: Scope) -> str | None:
         """Why this request is refused, or None. Exactly one Host header: with two, the
