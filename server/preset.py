@@ -260,6 +260,12 @@ class Preset(Strict):
         default_factory=dict,
         description="GLSL overrides: new source for any shader file, by its path under shaders/",
     )
+    stages: dict[str, str] = Field(
+        default_factory=dict,
+        description="Stage replacements: a technique's stage file (the key, e.g. "
+        "'cel/cel.frag') is built from another file (the value, e.g. 'my/bands.frag': on disk "
+        "or in `shaders`) in every program that uses it; the suffix must match",
+    )
 
     uniforms: dict[str, UniformValue] = Field(
         default_factory=dict,
@@ -302,6 +308,21 @@ class Preset(Strict):
             check_shader_path(path)
             if len(source.encode()) > MAX_SOURCE_BYTES:
                 raise ValueError(f"override {path!r} is larger than {MAX_SOURCE_BYTES} bytes")
+        return v
+
+    @field_validator("stages")
+    @classmethod
+    def _stages(cls, v: dict[str, str]) -> dict[str, str]:
+        if len(v) > 16:
+            raise ValueError("at most 16 stage replacements")
+        for stage, path in v.items():
+            check_shader_path(stage)
+            check_shader_path(path)
+            if stage.rsplit(".", 1)[1] != path.rsplit(".", 1)[1] or stage.endswith(".glsl"):
+                raise ValueError(
+                    f"stage {stage!r} can only be replaced by a file of the same stage "
+                    f"(.vert, .geom or .frag), not {path!r}"
+                )
         return v
 
     @property

@@ -80,7 +80,11 @@ class Regression:
         )
 
     def golden_path(self, name: str) -> Path:
-        return self.golden_dir / f"{name}.png"
+        return self.golden_path_in(self.golden_dir, name)
+
+    @staticmethod
+    def golden_path_in(golden_dir: Path, name: str) -> Path:
+        return golden_dir / f"{name}.png"
 
     def check(self, preset: Preset, render: RenderFn, update: bool = False) -> Outcome:
         start = time.perf_counter()

@@ -108,6 +108,7 @@ STATUS_BY_KIND = {
     "mesh": 422,
     "target": 422,
     "uniform": 422,
+    "probe": 422,
     "image": 422,
     "busy": 503,
     "closed": 503,

@@ -24,14 +24,18 @@ class Busy(WorkerError):
 
 @dataclass(frozen=True)
 class RenderArgs:
-    """What to render: a validated preset, a target name and a time in seconds."""
+    """What to render: a validated preset, a target name, a time in seconds, and Shadertoy's
+    mouse (x, y, click x, click y in pixels) and frame number."""
 
     preset: Preset
     target: str = "final"
     time: float = 0.0
+    mouse: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
+    frame: int = 0
 
     def job(self) -> dict[str, Any]:
-        return render_job(self.preset.model_dump(mode="json"), self.target, self.time)
+        job = render_job(self.preset.model_dump(mode="json"), self.target, self.time)
+        return {**job, "mouse": list(self.mouse), "frame": self.frame}
 
 
 def render_job(body: dict[str, Any], target: str, time: float) -> dict[str, Any]:
@@ -92,6 +96,13 @@ class RenderService:
             while len(self._png_cache) > 64:
                 self._png_cache.popitem(last=False)
         return reply
+
+    async def probe(
+        self, preset: Preset, target: str, time: float, x: int, y: int
+    ) -> dict[str, Any]:
+        """The raw values of ``target`` at pixel (x, y), rendered in the worker as a request."""
+        job = {**render_job(preset.model_dump(mode="json"), target, time), "op": "probe"}
+        return await self.call({**job, "x": x, "y": y})
 
     async def render_newest(
         self, take: Callable[[], Args | None]

@@ -71,6 +71,22 @@ def prepare(state: dict[str, Any], settings: Settings) -> Prepared | Refusal:
     draft = state.get("draft")
     if draft is not None and not isinstance(draft, bool):
         return Refusal(seq, 422, [_field_error("draft", "draft must be true or false")])
+    # Shadertoy's iMouse and iFrame (u_mouse, u_frame): pixels over the preview, frame count.
+    mouse = state.get("mouse")
+    if mouse is None:
+        mouse = [0.0, 0.0, 0.0, 0.0]
+    if (
+        not isinstance(mouse, list)
+        or len(mouse) != 4
+        or not all(_is_number(m) and abs(m) <= 1e6 for m in mouse)
+    ):
+        msg = "mouse must be [x, y, click x, click y], pixels within ±1e6"
+        return Refusal(seq, 422, [_field_error("mouse", msg)])
+    frame = state.get("frame")
+    if frame is None:
+        frame = 0
+    if not _is_int(frame) or not 0 <= frame <= 2**31 - 1:
+        return Refusal(seq, 422, [_field_error("frame", "frame must be an integer ≥ 0")])
     body = state.get("preset")
     try:
         preset = Preset.model_validate({} if body is None else body)
@@ -86,7 +102,14 @@ def prepare(state: dict[str, Any], settings: Settings) -> Prepared | Refusal:
     if draft:
         preset = preset.model_copy(update={"samples": 1})
     return Prepared(
-        preset=preset, target=target, time=float(time), seq=seq, state=state, draft=draft
+        preset=preset,
+        target=target,
+        time=float(time),
+        mouse=(float(mouse[0]), float(mouse[1]), float(mouse[2]), float(mouse[3])),
+        frame=frame,
+        seq=seq,
+        state=state,
+        draft=draft,
     )
 
 
@@ -296,6 +319,7 @@ class StreamSession:
             "render_ms": round(reply["render_ms"], 2),
             "encode_ms": round(reply["encode_ms"], 2),
             "built": reply["built"],
+            "passes": reply.get("passes", []),  # [{name, ms}]: GPU time of each pass
             "width": reply["width"],
             "height": reply["height"],
             "target": prepared.target,

@@ -134,7 +134,7 @@ class GpuCache:
         for stage, _ in STAGES:
             path = getattr(spec, stage)
             if path:
-                sources[stage] = assemble(files, path, stage, defines)
+                sources[stage] = assemble(files, files.stage(path), stage, defines)
         key = hashlib.sha256("\0".join(s.text for s in sources.values()).encode()).hexdigest()
         cached = self.programs.get(key)
         if cached is not None:

@@ -27,6 +27,7 @@ from .meshes.mesh import MeshData
 from .passes import FrameState, composite, fullscreen, run_layer, run_screen
 from .plan import GBUFFER, FramePlan, LayerPass, MaterialPlan, ProgramSpec, SceneInfo
 from .shader_source import ShaderFiles
+from .timing import PassTimer
 from .uniforms import scene_uniforms, set_uniforms
 
 if TYPE_CHECKING:  # the preset model imports the technique registry; only its type is used
@@ -52,6 +53,7 @@ class Frame:
     pixels: np.ndarray  # (H, W, 3) uint8, top row first
     render_ms: float
     built: dict[str, int] = field(default_factory=dict)  # what this render had to create
+    passes: list[dict[str, float | str | None]] = field(default_factory=list)  # GPU ms each
 
 
 class Renderer:
@@ -77,10 +79,19 @@ class Renderer:
         self.max_samples = int(ctx.info.get("GL_MAX_SAMPLES", 1) or 1)
         self._meshes: dict[tuple[object, ...], MeshData] = {}
         self.last_targets: dict[str, Target] = {}
+        self.timer = PassTimer(ctx)
+        self.last_output: Target | None = None
 
     # -- public ---------------------------------------------------------------------------
 
-    def render(self, preset: Preset, target: str = "final", time: float = 0.0) -> Frame:
+    def render(
+        self,
+        preset: Preset,
+        target: str = "final",
+        time: float = 0.0,
+        mouse: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0),
+        frame_index: int = 0,
+    ) -> Frame:
         before = self.cache.stats.snapshot()
         start = clock.perf_counter()
         samples = min(preset.samples, self.max_samples)
@@ -103,46 +114,54 @@ class Renderer:
         frame = FrameState(
             self.ctx,
             self.cache,
-            ShaderFiles(self.shaders_dir, preset.shaders),
+            ShaderFiles(self.shaders_dir, preset.shaders, preset.stages),
             mesh,
             spec.normals,
             spec.crease_angle,
-            scene_uniforms(preset, cam, time),
+            scene_uniforms(preset, cam, time, mouse, frame_index),
             preset.width,
             preset.height,
             samples,
         )
+        self.timer.start_frame()
         out = self._run(preset, plan, frame, cam, target)
         self.last_targets = frame.targets  # what this frame made, for tests and probes
+        self.last_output = out  # the target asked for
         pixels = self._read(out, over_white=target in frame.layers)
         elapsed = (clock.perf_counter() - start) * 1000.0
         after = self.cache.stats.snapshot()
-        return Frame(pixels, elapsed, {k: after[k] - before[k] for k in after})
+        built = {k: after[k] - before[k] for k in after}
+        return Frame(pixels, elapsed, built, self.timer.results())
 
     def _run(
         self, preset: Preset, plan: FramePlan, frame: FrameState, cam: CameraMatrices, target: str
     ) -> Target:
-        image = frame.targets["color"] = self._scene_pass(preset, plan.material, frame)
+        measure = self.timer.measure  # each pass's GPU time, by the target it makes
+        with measure("color"):
+            image = frame.targets["color"] = self._scene_pass(preset, plan.material, frame)
         if target == "color":
             return image
         if plan.needs_gbuffer() or target in ("normal", "depth"):
-            frame.targets[GBUFFER] = self._gbuffer_pass(frame)
+            with measure(GBUFFER):
+                frame.targets[GBUFFER] = self._gbuffer_pass(frame)
             if target == "normal":
                 return frame.targets[GBUFFER]
             if target == "depth":
-                return self._show_depth(frame, cam)
+                with measure("depth"):
+                    return self._show_depth(frame, cam)
         # A stencil group's passes share a name (one target built by several draws): the
         # target is done after the last pass of that name.
         last = {step.name: i for i, step in enumerate(plan.passes)}
         for i, step in enumerate(plan.passes):
-            if isinstance(step, LayerPass):
-                layer = frame.targets[step.name] = run_layer(frame, step)
-                if step.composite:
-                    image = composite(frame, image, layer, step.name)
-            else:
-                out = frame.targets[step.name] = run_screen(frame, step, image)
-                if step.advances:
-                    image = out
+            with measure(step.name):
+                if isinstance(step, LayerPass):
+                    layer = frame.targets[step.name] = run_layer(frame, step)
+                    if step.composite:
+                        image = composite(frame, image, layer, step.name)
+                else:
+                    out = frame.targets[step.name] = run_screen(frame, step, image)
+                    if step.advances:
+                        image = out
             if target == step.name and last[step.name] == i:  # nothing later changes it
                 return frame.targets[step.name]
         return image

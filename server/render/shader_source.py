@@ -73,11 +73,22 @@ class ShaderReadError(Exception):
 
 
 class ShaderFiles:
-    """Reads shader files from disk, with per-request overrides taking precedence."""
+    """Reads shader files from disk, with per-request overrides taking precedence; ``stages``
+    (a preset's ``stages``) replaces a stage file of any program by another file."""
 
-    def __init__(self, root: Path, overrides: Mapping[str, str] | None = None) -> None:
+    def __init__(
+        self,
+        root: Path,
+        overrides: Mapping[str, str] | None = None,
+        stages: Mapping[str, str] | None = None,
+    ) -> None:
         self.root = root
         self.overrides = dict(overrides or {})
+        self.stages = dict(stages or {})
+
+    def stage(self, path: str) -> str:
+        """The file a program's stage ``path`` is built from: itself unless redirected."""
+        return self.stages.get(path, path)
 
     def read(self, path: str) -> str | None:
         """The source of ``path`` (relative to the root), None when there is no such file, or

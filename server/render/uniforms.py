@@ -42,8 +42,15 @@ def set_uniforms(program: moderngl.Program, values: Mapping[str, Any]) -> None:
             member.value = value
 
 
-def scene_uniforms(preset: Preset, cam: CameraMatrices, time: float) -> dict[str, Any]:
-    """The uniforms every scene pass gets (the table in shaders/README.md)."""
+def scene_uniforms(
+    preset: Preset,
+    cam: CameraMatrices,
+    time: float,
+    mouse: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0),
+    frame_index: int = 0,
+) -> dict[str, Any]:
+    """The uniforms every pass gets (the table in shaders/README.md). ``mouse`` and
+    ``frame_index`` are Shadertoy's iMouse and iFrame, as the page sends them."""
     scene = preset.scene
     model = euler_xyz(scene.mesh.rotation)
     normal_matrix = np.linalg.inv(model[:3, :3]).T
@@ -68,6 +75,8 @@ def scene_uniforms(preset: Preset, cam: CameraMatrices, time: float) -> dict[str
         "u_light_color": [rgb(light.color) for light in lights] or [(0.0, 0.0, 0.0)],
         "u_resolution": (float(preset.width), float(preset.height)),
         "u_time": float(time),
+        "u_mouse": tuple(float(m) for m in mouse),
+        "u_frame": int(frame_index),
         "u_near": float(cam.near),
         "u_far": float(cam.far),
         "u_material_tint": tints,

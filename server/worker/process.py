@@ -19,22 +19,30 @@ from pydantic import ValidationError
 
 from ..pipeline import plan_frame
 from ..preset import MeshSpec, Preset, clean_errors
+from ..render.camera import camera_matrices
 from ..render.gl_context import create_context, describe
 from ..render.images import ImageError, load_user_image
 from ..render.meshes import disk_cache
 from ..render.meshes.edges import DEFAULT_CREASE_ANGLE, edge_table
 from ..render.meshes.loader import MeshError, parse_mesh_bytes
+from ..render.plan import GBUFFER
 from ..render.png import encode_png
-from ..render.renderer import Renderer, TargetError, UniformError
+from ..render.renderer import Frame, Renderer, TargetError, UniformError
 from ..render.shader_errors import ShaderBuildError
 from ..render.shader_source import SourceError
 from .protocol import WorkerConfig
+
+
+class ProbeError(ValueError):
+    """A probe outside the image."""
+
 
 # Errors caused by what the user sent, by kind (server/api/errors.py maps kinds to statuses).
 USER_ERRORS: tuple[tuple[type[Exception], str], ...] = (
     (MeshError, "mesh"),
     (TargetError, "target"),
     (UniformError, "uniform"),
+    (ProbeError, "probe"),
 )
 
 
@@ -73,6 +81,8 @@ def handle(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dic
             return {"ok": True, "gl": describe(renderer.ctx)}
         if op == "render":
             return render_job(renderer, job, config)
+        if op == "probe":
+            return probe_job(renderer, job)
         if op == "inspect_mesh":  # parse an upload here, where a hostile file can be killed
             mesh = parse_mesh_bytes(job["data"], job["suffix"], "upload", config.max_triangles)
             return {
@@ -116,9 +126,21 @@ def handle(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dic
         }
 
 
-def render_job(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dict[str, Any]:
+def _render(renderer: Renderer, job: dict[str, Any]) -> tuple[Preset, Frame]:
     preset = Preset.model_validate(job["preset"])
-    frame = renderer.render(preset, job.get("target", "final"), float(job.get("time", 0.0)))
+    mouse = tuple(float(m) for m in job.get("mouse", (0.0, 0.0, 0.0, 0.0)))
+    frame = renderer.render(
+        preset,
+        job.get("target", "final"),
+        float(job.get("time", 0.0)),
+        (mouse[0], mouse[1], mouse[2], mouse[3]),
+        int(job.get("frame", 0)),
+    )
+    return preset, frame
+
+
+def render_job(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dict[str, Any]:
+    preset, frame = _render(renderer, job)
     start = time.perf_counter()
     png = encode_png(frame.pixels, config.png_compress_level)
     encode_ms = (time.perf_counter() - start) * 1000.0
@@ -131,8 +153,42 @@ def render_job(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) ->
         "render_ms": frame.render_ms,
         "encode_ms": encode_ms,
         "built": frame.built,
+        "passes": frame.passes,
         "gl_error": error,
     }
+
+
+def probe_job(renderer: Renderer, job: dict[str, Any]) -> dict[str, Any]:
+    """The raw float values of the asked target at one pixel (x right, y down from the top):
+    the target's RGBA as stored (8-bit targets in steps of 1/255), the normal as the vector,
+    depth as the G-buffer's linear depth."""
+    preset, frame = _render(renderer, job)
+    x, y = int(job["x"]), int(job["y"])
+    if not (0 <= x < preset.width and 0 <= y < preset.height):
+        raise ProbeError(f"x, y must be inside the {preset.width}x{preset.height} image")
+    target = job.get("target", "final")
+    source = renderer.last_output
+    if target in ("normal", "depth"):
+        source = renderer.last_targets[GBUFFER]
+    value = [float(v) for v in renderer.read_float(source)[y, x]]
+    tex = source.textures[0]
+    reply: dict[str, Any] = {
+        "ok": True,
+        "target": target,
+        "x": x,
+        "y": y,
+        "rgba": value,
+        "precision": "8-bit" if tex.dtype == "f1" else "float32",
+        "render_ms": frame.render_ms,
+        "passes": frame.passes,
+    }
+    if target == "normal":
+        reply["normal"] = [2.0 * c - 1.0 for c in value[:3]]
+    if target == "depth":  # stored between the near and far planes; also in scene units
+        cam = camera_matrices(preset.scene.camera, preset.width, preset.height)
+        reply["depth"] = value[3]
+        reply["view_depth"] = cam.near + value[3] * (cam.far - cam.near)
+    return reply
 
 
 def mesh_edges_job(renderer: Renderer, job: dict[str, Any]) -> dict[str, Any]:

@@ -9,6 +9,7 @@ from pydantic import ValidationError
 
 from ...preset import NAME_RE, Preset, clean_errors
 from ...preset_store import PresetNameError, PresetStore
+from ...regress import Regression
 from ...worker.protocol import WorkerError
 from ..deps import JsonDep, ServiceDep, SettingsDep, StoreDep, TokenDep, anchored_pattern
 from ..errors import JSON_BODY_CODES, api_error, error_responses, http_error, scrub
@@ -99,6 +100,25 @@ async def preset_png(
     except WorkerError as exc:
         raise http_error(exc) from None
     return png_response(reply)
+
+
+@router.get(
+    "/{name}/golden.png",
+    response_class=Response,
+    responses={
+        200: {"content": {"image/png": {}}, "description": "The golden image"},
+        **error_responses(404, 422),
+    },
+)
+async def preset_golden(name: NameParam, settings: SettingsDep) -> Response:
+    """The preset's golden image in tests/golden/ as `toonlab regress` compares it (read-only:
+    only `toonlab regress --update` writes goldens)."""
+    path = Regression.golden_path_in(settings.golden_dir, name)
+    try:
+        data = path.read_bytes()
+    except OSError:
+        raise api_error(404, "not_found", f"no golden image for preset {name!r}") from None
+    return Response(data, media_type="image/png", headers={"Cache-Control": "no-store"})
 
 
 @router.get("/{name}", responses=error_responses(404, 409, 422))

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import json
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 from fastapi import APIRouter, HTTPException, Query, Response
+from fastapi.responses import JSONResponse
 
 from ...config import Settings
 from ...pipeline import TARGET_DESCRIPTIONS, available_targets
@@ -59,6 +60,8 @@ def png_response(reply: dict[str, Any]) -> Response:
             "X-Encode-Ms": f"{reply['encode_ms']:.2f}",
             "X-Roundtrip-Ms": f"{reply.get('roundtrip_ms', 0.0):.2f}",
             "X-Built": json.dumps(reply["built"], separators=(",", ":")),
+            # Each pass's GPU time (GL timer queries): [{"name": target, "ms": float|null}].
+            "X-Pass-Ms": json.dumps(reply.get("passes", []), separators=(",", ":")),
             "Cache-Control": "no-store",
         },
     )
@@ -67,7 +70,17 @@ def png_response(reply: dict[str, Any]) -> Response:
 @router.post(
     "/render",
     response_class=Response,
-    responses={**PNG_RESPONSES, **error_responses(*JSON_BODY_CODES)},
+    responses={
+        **PNG_RESPONSES,
+        **error_responses(*JSON_BODY_CODES),
+        200: {
+            "content": {
+                **PNG_RESPONSES[200]["content"],
+                "application/json": {"schema": {"type": "object"}},
+            },
+            "description": "The rendered image, or (format=json-probe) one pixel's values",
+        },
+    },
     dependencies=[JsonDep],
 )
 async def render(
@@ -82,9 +95,30 @@ async def render(
         ),
     ] = "final",
     time: Annotated[float, Query(ge=0.0, le=1e6, description="Seconds, for animation")] = 0.0,
+    format: Annotated[
+        Literal["png", "json-probe"],
+        Query(description="png: the image; json-probe: the raw values of the target at (x, y)"),
+    ] = "png",
+    x: Annotated[int | None, Query(ge=0, description="json-probe: column from the left")] = None,
+    y: Annotated[int | None, Query(ge=0, description="json-probe: row from the top")] = None,
 ) -> Response:
-    """Render an inline preset (the body) and answer the PNG."""
+    """Render an inline preset (the body) and answer the PNG, or with ``format=json-probe`` the
+    target's stored values at one pixel: ``{rgba, precision}`` (``8-bit`` targets hold steps of
+    1/255, ``float32`` ones the value), plus ``normal`` (the vector 2c-1), or ``depth`` (as the
+    G-buffer stores it, 0..1 from the near to the far plane) and ``view_depth`` (scene units)."""
     check_renderable(preset, target, settings)
+    if format == "json-probe":
+        for name, value, size in (("x", x, preset.width), ("y", y, preset.height)):
+            if value is None or value >= size:
+                msg = f"json-probe needs {name} in 0..{size - 1} (the image is {size} px)"
+                raise HTTPException(422, [_problem(["query", name], msg)])
+        assert x is not None and y is not None
+        try:
+            reply = await service.probe(preset, target, time, x, y)
+        except WorkerError as exc:
+            raise http_error(exc) from None
+        reply.pop("ok", None)
+        return JSONResponse(reply, headers={"Cache-Control": "no-store"})
     try:
         reply = await service.render(preset, target, time)
     except WorkerError as exc:
