@@ -15,6 +15,8 @@ uniform vec3 u_light_dir[MAX_LIGHTS];   // unit, world space, from the surface t
 uniform vec3 u_light_color[MAX_LIGHTS];
 uniform vec2 u_resolution;       // output size in pixels
 uniform float u_time;            // seconds
+uniform vec4 u_mouse;            // Shadertoy's iMouse: xy current, zw click (negated: released)
+uniform int u_frame;             // Shadertoy's iFrame: frames painted by the page
 uniform vec3 u_material_tint[8]; // per material id multiplier (white when the scene sets none)
 
 // Unit vector from the surface toward the eye (v), for both camera types.

@@ -26,6 +26,7 @@ export class LiveSession {
     this.paintedSeq = -1;
     this.painting = Promise.resolve(); // paints run one after another, in arrival order
     this.staleFrames = 0; // frames that came after a newer one (a server bug if ever > 0)
+    this.extraState = () => ({}); // more state fields (inspect.js: Shadertoy's mouse, frame)
 
     stream.addEventListener("frame", (e) => this._frame(e.detail));
     stream.addEventListener("error", (e) => this._error(e.detail));
@@ -51,6 +52,7 @@ export class LiveSession {
           target: this.getTarget(),
           time: this.timeline.tick(),
           draft: this.draft.take(),
+          ...this.extraState(),
         },
         since,
       );

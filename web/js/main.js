@@ -22,6 +22,7 @@ import { FrameStream, streamUrl } from "./stream.js";
 import { installSplitter } from "./splitter.js";
 import { Timeline } from "./timeline.js";
 import { uniformSchema } from "./uniform-annotations.js";
+import { installInspect } from "./inspect.js";
 
 const DEFAULT_PRESET = "cel-two-tone-teapot";
 
@@ -303,8 +304,12 @@ async function boot() {
   });
   installSplitter($("splitter"), $("layout"));
 
+  const inspect = installInspect({
+    preview, doc, live, tabs, editor, catalogue, targetSelect, timeline,
+    stageBar: document.querySelector("#stage .stage-bar"), openFile: $("open-file"),
+  });
   // For the browser tests and the benchmark: the live objects, read-only by convention.
-  window.toonlab = { doc, stream, preview, editor, controls, tabs, actions, camera, timeline, live };
+  window.toonlab = { doc, stream, preview, editor, controls, tabs, actions, camera, timeline, live, inspect };
 
   // -- go -------------------------------------------------------------------------------------
   browser.setPresets(presetList);

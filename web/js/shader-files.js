@@ -24,6 +24,11 @@ export class ShaderCatalogue {
 
   /** The file as it is on disk (cached until a hot reload says it changed). */
   diskText(path) {
+    // A file the list does not have (one made on the page, kept in the preset) is not asked
+    // for: the 404 would only be noise in the console.
+    if (this.files.length && !this.files.some((f) => f.path === path)) {
+      return Promise.reject(new Error(`${path} is not on disk`));
+    }
     if (!this.disk.has(path)) {
       const url = `/api/shaders/${path.split("/").map(encodeURIComponent).join("/")}`;
       const text = getText(url);
@@ -35,6 +40,8 @@ export class ShaderCatalogue {
 
   invalidate(path) {
     this.disk.delete(path);
+    // A file that changed on disk exists there now, even if it is new since the list was read.
+    if (!this.files.some((f) => f.path === path)) this.files.push({ path, kind: this.kindOf(path) });
   }
 
   /** [{path, kind}] for these stage files, with includes after the file that first needs them.

@@ -1,0 +1,226 @@
+// Compare: the frame on screen against a reference, side by side, as a wipe (a draggable divider:
+// the reference right of it) or as the difference by regress's rule (pixel-rule.js). References:
+// the saved preset's render (GET /api/presets/{name}.png), its golden image
+// (GET /api/presets/{name}/golden.png) or another target of the same state (POST /api/render).
+// The reference is drawn on its own canvas laid exactly over (or beside) the preview's canvas.
+
+import { describeError } from "./api.js";
+import { h } from "./dom.js";
+import { comparePixels, decodePng } from "./pixel-rule.js";
+
+export const MODES = ["side", "wipe", "diff"];
+
+export class CompareView {
+  constructor({ preview, doc, getTarget, getTime, statusEl }) {
+    this.preview = preview;
+    this.doc = doc;
+    this.getTarget = getTarget;
+    this.getTime = getTime;
+    this.statusEl = statusEl;
+    this.reference = ""; // "", "saved", "golden" or "target:NAME"
+    this.mode = "wipe";
+    this.wipe = 0.5; // the divider, as a fraction of the image's width
+    this.refImage = null; // ImageData of the reference
+    this.refKey = ""; // what refImage shows (reference + state for a target)
+    this.fetching = null;
+    this.result = null; // the last comparePixels result, for the tests
+    this.canvas = h("canvas", { class: "compare-ref", "aria-label": "reference image" });
+    this.canvas.hidden = true;
+    this.divider = h("div", {
+      class: "wipe-divider",
+      role: "slider",
+      tabindex: "0",
+      "aria-label": "wipe position",
+      "aria-valuemin": "0",
+      "aria-valuemax": "100",
+      title: "Drag: current render on the left, the reference on the right (←/→ move it)",
+    });
+    this.divider.hidden = true;
+    preview.el.append(this.canvas, this.divider);
+    this._dividerEvents();
+    const fitted = preview.onFit;
+    preview.onFit = () => {
+      fitted?.();
+      this.layout();
+    };
+    new ResizeObserver(() => this.layout()).observe(preview.el);
+    preview.el.addEventListener("painted", () => this.update());
+    doc.addEventListener("load", () => this._invalidate());
+  }
+
+  get active() {
+    return this.reference !== "";
+  }
+
+  setReference(reference) {
+    this.reference = reference;
+    this._invalidate();
+    this.preview.fit(); // back to the whole area (side by side halves it); calls layout()
+  }
+
+  setMode(mode) {
+    if (!MODES.includes(mode)) return;
+    this.mode = mode;
+    this.preview.fit();
+    this.draw();
+  }
+
+  _invalidate() {
+    this.refImage = null;
+    this.refKey = "";
+    this.result = null;
+    this.layout();
+    this.update();
+  }
+
+  /** What the reference image depends on: the saved file and golden only on the preset's
+   * name; another target on the whole state. */
+  _key() {
+    if (this.reference.startsWith("target:")) {
+      return `${this.reference}|${JSON.stringify(this.doc.preset)}|${this.getTime()}`;
+    }
+    return `${this.reference}|${this.doc.name}`;
+  }
+
+  async update() {
+    if (!this.active || !this.doc.preset) return;
+    const key = this._key();
+    if (key !== this.refKey && !this.fetching) {
+      this.fetching = this._fetch(key).finally(() => {
+        this.fetching = null;
+        this.update(); // draws it, or fetches again if the state moved on meanwhile
+      });
+    }
+    this.draw();
+  }
+
+  async _fetch(key) {
+    const ref = this.reference;
+    const name = encodeURIComponent(this.doc.name);
+    let reply;
+    try {
+      if (ref === "saved") reply = await fetch(`/api/presets/${name}.png`);
+      else if (ref === "golden") reply = await fetch(`/api/presets/${name}/golden.png`);
+      else {
+        const target = encodeURIComponent(ref.slice("target:".length));
+        reply = await fetch(`/api/render?target=${target}&time=${this.getTime()}`, {
+          method: "POST",
+          headers: { "Content-Type": "application/json" },
+          body: JSON.stringify(this.doc.preset),
+        });
+      }
+      if (ref !== this.reference) return;
+      if (!reply.ok) {
+        let detail = reply.statusText;
+        try {
+          detail = (await reply.json()).detail ?? detail;
+        } catch {
+          /* not JSON */
+        }
+        this.refImage = null;
+        this.refKey = key;
+        this._say(`No reference: ${describeError(reply.status, detail)}`);
+        return;
+      }
+      this.refImage = await decodePng(await reply.blob());
+      this.refKey = key;
+    } catch (err) {
+      this.refImage = null;
+      this.refKey = key; // not asked again until the state changes
+      this._say(`No reference: ${err.message}`);
+    }
+  }
+
+  /** Lay the reference canvas over (wipe, diff) or beside (side) the preview's canvas. */
+  layout() {
+    const frame = this.preview.canvas;
+    const on = this.active;
+    this.canvas.hidden = !on;
+    this.divider.hidden = !(on && this.mode === "wipe");
+    this.preview.el.classList.toggle("compare-side", on && this.mode === "side");
+    if (!on) return;
+    const area = this.preview.el;
+    if (this.mode === "side") {
+      // Both images side by side, each as large as half the area allows (at most 2x).
+      const pad = 24;
+      const s = Math.min((area.clientWidth - pad) / 2 / frame.width, (area.clientHeight - pad) / frame.height, 2);
+      if (s > 0) {
+        frame.style.width = `${Math.floor(frame.width * s)}px`;
+        frame.style.height = `${Math.floor(frame.height * s)}px`;
+      }
+      this.canvas.style.cssText = `width:${frame.style.width};height:${frame.style.height}`;
+      return;
+    }
+    const box = frame.getBoundingClientRect();
+    const outer = area.getBoundingClientRect();
+    const left = box.left - outer.left;
+    const top = box.top - outer.top;
+    this.canvas.style.cssText =
+      `position:absolute;left:${left}px;top:${top}px;width:${box.width}px;height:${box.height}px`;
+    this.canvas.style.clipPath = this.mode === "wipe" ? `inset(0 0 0 ${this.wipe * 100}%)` : "";
+    this.divider.style.cssText =
+      `left:${left + box.width * this.wipe}px;top:${top}px;height:${box.height}px`;
+    this.divider.setAttribute("aria-valuenow", String(Math.round(this.wipe * 100)));
+  }
+
+  /** Draw the reference (side, wipe) or the difference (diff), and say what differs. */
+  draw() {
+    if (!this.active) return;
+    const ref = this.refImage;
+    if (!ref) {
+      if (!this.fetching) return;
+      this._say("Loading the reference…");
+      return;
+    }
+    const frame = this.preview.canvas;
+    const current = this.preview.ctx.getImageData(0, 0, frame.width, frame.height);
+    const result = comparePixels(current, ref);
+    this.result = { ...result, diff: undefined };
+    const shown = this.mode === "diff" ? new ImageData(result.diff, result.width, result.height) : ref;
+    if (this.canvas.width !== shown.width || this.canvas.height !== shown.height) {
+      this.canvas.width = shown.width;
+      this.canvas.height = shown.height;
+    }
+    this.canvas.getContext("2d").putImageData(shown, 0, 0);
+    const pct = (result.fraction * 100).toFixed(2);
+    const verdict = result.passed ? "within" : "beyond";
+    const draft = this.preview.lastMeta?.draft ? " · the frame is a draft (no MSAA)" : "";
+    this._say(
+      `${result.differing} of ${result.total} px differ (${pct} %, ${verdict} regress's 0.5 %) · ` +
+        `largest channel difference ${result.maxChannelDiff}/255 · a pixel differs when a channel is off by more than 8/255${draft}`,
+    );
+    this.layout();
+  }
+
+  _say(text) {
+    this.statusEl.textContent = text;
+    this.statusEl.title = text;
+  }
+
+  _dividerEvents() {
+    const move = (clientX) => {
+      const box = this.preview.canvas.getBoundingClientRect();
+      this.wipe = Math.min(1, Math.max(0, (clientX - box.left) / box.width));
+      this.layout();
+    };
+    this.divider.addEventListener("pointerdown", (e) => {
+      e.stopPropagation(); // not an orbit
+      e.preventDefault();
+      this.divider.setPointerCapture(e.pointerId);
+      const onMove = (ev) => move(ev.clientX);
+      const onUp = () => {
+        this.divider.removeEventListener("pointermove", onMove);
+        this.divider.removeEventListener("pointerup", onUp);
+      };
+      this.divider.addEventListener("pointermove", onMove);
+      this.divider.addEventListener("pointerup", onUp);
+    });
+    this.divider.addEventListener("keydown", (e) => {
+      if (e.key !== "ArrowLeft" && e.key !== "ArrowRight") return;
+      e.stopPropagation();
+      e.preventDefault();
+      this.wipe = Math.min(1, Math.max(0, this.wipe + (e.key === "ArrowLeft" ? -0.05 : 0.05)));
+      this.layout();
+    });
+  }
+}
