@@ -22,13 +22,16 @@ SHOTS = os.environ.get("TOONLAB_INSPECT_SHOTS")  # a folder: save screenshots th
 
 JS_COMPARE = """async ([a, b]) => {
   const { comparePixels, decodePng } = await import('/js/pixel-rule.js');
-  const blob = (s) => new Blob([Uint8Array.from(atob(s), (c) => c.charCodeAt(0))], { type: 'image/png' });
+  const blob = (s) =>
+    new Blob([Uint8Array.from(atob(s), (c) => c.charCodeAt(0))], { type: 'image/png' });
   const r = comparePixels(await decodePng(blob(a)), await decodePng(blob(b)));
   const rgb = new Uint8Array(r.total * 3);
   for (let i = 0, j = 0; i < r.diff.length; i += 4, j += 3) rgb.set(r.diff.subarray(i, i + 3), j);
   const digest = new Uint8Array(await crypto.subtle.digest('SHA-256', rgb));
   const hex = [...digest].map((v) => v.toString(16).padStart(2, '0')).join('');
-  return { differing: r.differing, total: r.total, max: r.maxChannelDiff, passed: r.passed, digest: hex };
+  return {
+    differing: r.differing, total: r.total, max: r.maxChannelDiff, passed: r.passed, digest: hex,
+  };
 }"""
 
 
@@ -179,7 +182,9 @@ def test_pass_times_show_every_pass_of_the_frame(page, server):
     names = [p["name"] for p in meta["passes"]]
     assert names[:2] == ["color", "gbuffer"] and "sobel" in names
     assert all(p["ms"] >= 0 for p in meta["passes"])
-    shown = page.eval_on_selector_all("#pass-times [data-pass]", "els => els.map(e => e.dataset.pass)")
+    shown = page.eval_on_selector_all(
+        "#pass-times [data-pass]", "els => els.map(e => e.dataset.pass)"
+    )
     assert shown == names
     assert "render" in page.text_content("#pass-times")
 
