@@ -19,6 +19,9 @@ import { ShaderCatalogue } from "./shader-files.js";
 import { ShaderTabs } from "./shader-tabs.js";
 import { presetTargets } from "./targets.js";
 import { FrameStream, streamUrl } from "./stream.js";
+import { EditHistory } from "./history.js";
+import { HistoryPanel } from "./history-panel.js";
+import { WorkSaver } from "./work-saver.js";
 import { installSplitter } from "./splitter.js";
 import { Timeline } from "./timeline.js";
 import { uniformSchema } from "./uniform-annotations.js";
@@ -117,7 +120,18 @@ async function boot() {
     },
   });
   preview.onFit = () => camera.drawGizmo();
-  const actions = new PresetActions({ doc, browser, editor, beforeOpen: () => preview.setState("waiting") });
+  // Edits still in the editor's debounce reach the document before a switch or a save asks
+  // whether it is dirty (else an edit made just before clicking another preset was dropped).
+  const settle = async () => {
+    editor.flush();
+    await tabs.settled;
+  };
+  const actions = new PresetActions({ doc, browser, editor, settle, beforeOpen: () => preview.setState("waiting") });
+  const history = new EditHistory({ doc });
+  new HistoryPanel({ history, after: document.querySelector('#topbar .toolbar[aria-label="preset"]') });
+  const saver = new WorkSaver({ doc, editor });
+  // An undo, a redo or a restore can change shader overrides: the tabs show them.
+  doc.addEventListener("change", (e) => e.detail.path[0] === "shaders" && e.detail.origin !== "editor" && tabs.sync());
 
   /** User uniforms get controls; a newly declared one gets its default written into the
    * preset, so the first frame uses the annotated value rather than GL's 0. Values of uniforms
@@ -304,7 +318,7 @@ async function boot() {
   installSplitter($("splitter"), $("layout"));
 
   // For the browser tests and the benchmark: the live objects, read-only by convention.
-  window.toonlab = { doc, stream, preview, editor, controls, tabs, actions, camera, timeline, live };
+  window.toonlab = { doc, stream, preview, editor, controls, tabs, actions, camera, timeline, live, history, saver };
 
   // -- go -------------------------------------------------------------------------------------
   browser.setPresets(presetList);

@@ -9,8 +9,9 @@ import { canonical } from "./dom.js";
 const NAME_RE = /^[A-Za-z0-9][A-Za-z0-9_-]{0,63}$/;
 
 export class PresetActions {
-  constructor({ doc, browser, editor, beforeOpen }) {
+  constructor({ doc, browser, editor, beforeOpen, settle }) {
     this.doc = doc;
+    this.settle = settle || (async () => editor.flush()); // pending editor text into the doc
     this.browser = browser;
     this.editor = editor;
     this.beforeOpen = beforeOpen || (() => {});
@@ -25,6 +26,7 @@ export class PresetActions {
   /** Open a preset by name; asks first when there are unsaved edits. Returns true if opened. */
   async open(name, { force = false } = {}) {
     if (name === this.doc.name && !force) return true;
+    await this.settle();
     if (!force && this.doc.dirty) {
       const ok = await confirmDialog({
         title: "Discard unsaved changes?",
@@ -53,13 +55,13 @@ export class PresetActions {
 
   async save() {
     if (!this.doc.preset) return;
-    this.editor.flush();
+    await this.settle();
     await this._put(this.doc.name, { open: false });
   }
 
   async saveAs() {
     if (!this.doc.preset) return;
-    this.editor.flush();
+    await this.settle();
     const name = await askName({
       title: "Save as",
       value: this.freeName(`${this.doc.name}-copy`),
@@ -76,7 +78,7 @@ export class PresetActions {
   /** The current state, edits included, as a new preset with a free name; then open it. */
   async duplicate() {
     if (!this.doc.preset) return;
-    this.editor.flush();
+    await this.settle();
     await this._put(this.freeName(`${this.doc.name}-copy`), { open: true });
   }
 

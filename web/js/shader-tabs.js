@@ -21,7 +21,11 @@ export class ShaderTabs {
     this.generation = 0;
     this.files = [];
 
-    editor.addEventListener("edit", (e) => this.edited(e.detail.path, e.detail.text));
+    this.settled = Promise.resolve(); // resolves once every edit the editor emitted is in the doc
+    editor.addEventListener("edit", (e) => {
+      const done = this.edited(e.detail.path, e.detail.text).catch((err) => console.error(err));
+      this.settled = Promise.all([this.settled, done]);
+    });
     editor.addEventListener("select", () => this._revertState());
     editor.addEventListener("close", (e) => {
       this.extra.delete(e.detail.path);
