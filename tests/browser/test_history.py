@@ -237,21 +237,18 @@ def test_undone_state_is_what_save_writes(page, server) -> None:
     original = target.read_text()
     try:
         open_app(page, server, name)
-        saved = json.loads(original)["material"]["params"]["lit_color"]
+        assert json.loads(original)["material"]["params"]["lit_color"] != "#00ff00"
         hex_box = field(page, "material.params.lit_color").locator("input.hex")
         hex_box.fill("#00ff00")
         number_box(page, "material.params.threshold").click()
         number_box(page, "material.params.threshold").fill("0.3")
         page.keyboard.press("Control+z")  # the threshold
-        page.wait_for_function(
-            "() => window.toonlab.doc.preset.material.params.threshold !== 0.3"
-        )
+        page.wait_for_function("() => window.toonlab.doc.preset.material.params.threshold !== 0.3")
         assert doc_get(page, "material.params.lit_color") == "#00ff00"
         page.keyboard.press("Control+s")
         page.locator("#doc-dirty").wait_for(state="hidden")
         written = json.loads(target.read_text())["material"]["params"]
         assert written["lit_color"] == "#00ff00"
         assert written["threshold"] == json.loads(original)["material"]["params"]["threshold"]
-        assert saved != "#00ff00"
     finally:
         target.write_text(original)

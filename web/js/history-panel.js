@@ -64,7 +64,7 @@ export class HistoryPanel {
     this.redoButton.disabled = !this.history.canRedo;
     this.undoButton.title = this.history.canUndo ? `Undo ${steps[index - 1].label} (Ctrl+Z)` : "Undo (Ctrl+Z)";
     this.redoButton.title = this.history.canRedo ? `Redo ${steps[index].label} (Ctrl+Shift+Z)` : "Redo (Ctrl+Shift+Z)";
-    this.menuButton.textContent = steps.length ? `History ${index}/${steps.length}` : "History";
+    this.menuButton.title = `Edit history: ${index} of ${steps.length} steps applied; click a step to go back to it`;
     if (this.panel.hidden) return;
     const item = (count, label) => {
       const state = count === index ? "current" : count > index ? "undone" : "done";
