@@ -250,5 +250,16 @@ def test_undone_state_is_what_save_writes(page, server) -> None:
         written = json.loads(target.read_text())["material"]["params"]
         assert written["lit_color"] == "#00ff00"
         assert written["threshold"] == json.loads(original)["material"]["params"]["threshold"]
+
+        # A select: one step, undone to the saved option, the menu showing it.
+        select = field(page, "material.params.ramp_filter").locator("select")
+        before = select.input_value()
+        select.select_option(label="linear" if "nearest" in before else "nearest")
+        page.wait_for_function(
+            "() => window.toonlab.history.steps.at(-1)?.label.startsWith('ramp filter')"
+        )
+        page.keyboard.press("Control+z")
+        page.wait_for_function("() => !window.toonlab.doc.dirty")
+        assert select.input_value() == before
     finally:
         target.write_text(original)
