@@ -20,6 +20,7 @@ from ..schema_types import Color, Float, rgb
 from . import register
 from .base import Technique
 from .inking import INK_FRAG, depth_prepass, ink_field
+from .schema_rules import active_when
 
 BIASED_VERT = "edges/biased.vert"
 
@@ -32,9 +33,27 @@ class BackfaceParams(BaseModel):
         description="constant: move back faces toward the eye by delta; "
         "slope: glPolygonOffset(-factor, -units), scaled by each face's depth slope",
     )
-    delta: Float = Field(0.04, ge=0.0, le=1.0, description="constant bias, world units")
-    factor: Float = Field(4.0, ge=0.0, le=64.0, description="slope bias: polygon offset factor")
-    units: Float = Field(4.0, ge=0.0, le=4096.0, description="slope bias: polygon offset units")
+    delta: Float = Field(
+        0.04,
+        ge=0.0,
+        le=1.0,
+        description="constant bias, world units",
+        json_schema_extra=active_when({"bias": "constant"}),
+    )
+    factor: Float = Field(
+        4.0,
+        ge=0.0,
+        le=64.0,
+        description="slope bias: polygon offset factor",
+        json_schema_extra=active_when({"bias": "slope"}),
+    )
+    units: Float = Field(
+        4.0,
+        ge=0.0,
+        le=4096.0,
+        description="slope bias: polygon offset units",
+        json_schema_extra=active_when({"bias": "slope"}),
+    )
     color: Color = ink_field()
 
 

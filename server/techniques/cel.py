@@ -23,6 +23,7 @@ from ..render.plan import MaterialPlan, ProgramSpec, TextureSpec, ramp_texture
 from ..schema_types import Color, Float, Int, rgb
 from . import register
 from .base import SceneInfo, Technique
+from .schema_rules import active_when, bound, rules
 
 MODES = ("single", "two_tone", "three_tone", "lake_ramp")
 
@@ -36,34 +37,82 @@ class CelParams(BaseModel):
     method: Literal["conditional", "texture"] = Field(
         "conditional",
         description="two/three tone: compare in the shader, or look up a 1D texture (classic)",
+        json_schema_extra=active_when({"mode": ["two_tone", "three_tone"]}),
     )
     lighting: Literal["per_vertex", "per_fragment"] = Field(
         "per_vertex",
         description="n·l per vertex and interpolated (the seed's method) or per fragment",
+        json_schema_extra=active_when({"mode": ["two_tone", "three_tone", "lake_ramp"]}),
     )
     lit_color: Color = Field("#f08c3c", description="Lit tone; the only colour in single mode")
-    shadow_color: Color = Field("#7a3a22", description="Shadow tone")
-    highlight_color: Color = Field("#fff4dc", description="Highlight tone (three tone, Lake)")
+    shadow_color: Color = Field(
+        "#7a3a22",
+        description="Shadow tone",
+        json_schema_extra=active_when({"mode": ["two_tone", "three_tone", "lake_ramp"]}),
+    )
+    highlight_color: Color = Field(
+        "#fff4dc",
+        description="Highlight tone (three tone, Lake)",
+        json_schema_extra=active_when({"mode": ["three_tone", "lake_ramp"]}),
+    )
     threshold: Float = Field(
-        0.5, ge=0.0, le=1.0, description="max(0, n·l) at or above this is lit, below is shadow"
+        0.5,
+        ge=0.0,
+        le=1.0,
+        description="max(0, n·l) at or above this is lit, below is shadow",
+        json_schema_extra=active_when({"mode": ["two_tone", "three_tone"]}),
     )
     highlight_threshold: Float = Field(
-        0.95, ge=0.0, le=1.0, description="three tone: max(0, n·l) at or above this is highlight"
+        0.95,
+        ge=0.0,
+        le=1.0,
+        description="three tone: max(0, n·l) at or above this is highlight",
+        json_schema_extra=rules(
+            active_when({"mode": "three_tone"}),
+            bound("minimum", "threshold", message="at or above threshold"),
+        ),
     )
     texture_size: Int = Field(
-        256, ge=2, le=4096, description="Width in texels of the two/three tone lookup texture"
+        256,
+        ge=2,
+        le=4096,
+        description="Width in texels of the two/three tone lookup texture",
+        json_schema_extra=active_when({"mode": ["two_tone", "three_tone"], "method": "texture"}),
     )
     ramp_texels: Int = Field(
-        16, ge=3, le=256, description="Lake ramp width: half shadow, the rest lit, top highlight"
+        16,
+        ge=3,
+        le=256,
+        description="Lake ramp width: half shadow, the rest lit, top highlight",
+        json_schema_extra=active_when({"mode": "lake_ramp"}),
     )
     highlight_texels: Int = Field(
-        1, ge=0, le=128, description="Lake ramp: texels of highlight at the top (usually one)"
+        1,
+        ge=0,
+        le=128,
+        description="Lake ramp: texels of highlight at the top (usually one)",
+        json_schema_extra=rules(
+            active_when({"mode": "lake_ramp"}),
+            # The model's check: highlight_texels <= ramp_texels - ramp_texels // 2 - 1.
+            bound(
+                "maximum",
+                "ramp_texels",
+                times=0.5,
+                round="ceil",
+                plus=-1,
+                message="must leave at least one lit texel in the ramp (ramp texels)",
+            ),
+        ),
     )
     ramp_filter: Literal["nearest", "linear"] = Field(
-        "nearest", description="Lake ramp filtering; linear smears the highlight (the known trap)"
+        "nearest",
+        description="Lake ramp filtering; linear smears the highlight (the known trap)",
+        json_schema_extra=active_when({"mode": "lake_ramp"}),
     )
     texel_centres: bool = Field(
-        True, description="Lake ramp: snap lookups to texel centres (off shows edge bleeding)"
+        True,
+        description="Lake ramp: snap lookups to texel centres (off shows edge bleeding)",
+        json_schema_extra=active_when({"mode": "lake_ramp"}),
     )
 
     @model_validator(mode="after")

@@ -22,6 +22,7 @@ from ..schema_types import Color, Float, rgb
 from . import register
 from .base import Technique
 from .inking import depth_prepass, width_field
+from .schema_rules import active_when
 
 FILES = ("edges/edge_lines.vert", "edges/edge_lines.geom", "edges/edge_lines.frag")
 CLASS_VIEW_COLORS = ("#e8202a", "#1fae4b", "#1f63e8", "#f08a00")  # sil, border, crease, material
@@ -37,16 +38,32 @@ class ExplicitEdgesParams(BaseModel):
         description="Crease where the angle between the face normals exceeds this (degrees)",
     )
     silhouettes: bool = Field(True, description="Draw silhouette edges")
-    silhouette_color: Color = Field("#111111", description="Silhouette colour")
+    silhouette_color: Color = Field(
+        "#111111",
+        description="Silhouette colour",
+        json_schema_extra=active_when({"silhouettes": True, "show_classes": False}),
+    )
     silhouette_width: Float = width_field(3.0, "Silhouette width")
     creases: bool = Field(True, description="Draw crease edges")
-    crease_color: Color = Field("#111111", description="Crease colour")
+    crease_color: Color = Field(
+        "#111111",
+        description="Crease colour",
+        json_schema_extra=active_when({"creases": True, "show_classes": False}),
+    )
     crease_width: Float = width_field(2.0, "Crease width")
     borders: bool = Field(True, description="Draw border edges (used by one face)")
-    border_color: Color = Field("#111111", description="Border colour")
+    border_color: Color = Field(
+        "#111111",
+        description="Border colour",
+        json_schema_extra=active_when({"borders": True, "show_classes": False}),
+    )
     border_width: Float = width_field(2.0, "Border width")
     materials: bool = Field(True, description="Draw material edges (between materials)")
-    material_color: Color = Field("#111111", description="Material edge colour")
+    material_color: Color = Field(
+        "#111111",
+        description="Material edge colour",
+        json_schema_extra=active_when({"materials": True, "show_classes": False}),
+    )
     material_width: Float = width_field(2.0, "Material edge width")
     show_classes: bool = Field(
         False, description="Edge-type view: each class in its own colour, whatever is set above"

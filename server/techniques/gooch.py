@@ -35,6 +35,7 @@ from .ramps import (
     stops_from_pairs,
     stops_texture,
 )
+from .schema_rules import active_when
 
 
 def _default_stops() -> list[GradientStop]:
@@ -45,11 +46,39 @@ def _default_stops() -> list[GradientStop]:
 class GoochParams(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
-    k_d: Color = Field("#cccccc", description="k_d, the object's diffuse colour")
-    b: Float = Field(0.55, ge=0.0, le=1.0, description="b, blue of k_cool = (0, 0, b) + α k_d")
-    y: Float = Field(0.3, ge=0.0, le=1.0, description="y, yellow of k_warm = (y, y, 0) + β k_d")
-    alpha: Float = Field(0.25, ge=0.0, le=1.0, description="α, share of k_d in k_cool")
-    beta: Float = Field(0.5, ge=0.0, le=1.0, description="β, share of k_d in k_warm")
+    k_d: Color = Field(
+        "#cccccc",
+        description="k_d, the object's diffuse colour",
+        json_schema_extra=active_when({"gradient": "formula"}),
+    )
+    b: Float = Field(
+        0.55,
+        ge=0.0,
+        le=1.0,
+        description="b, blue of k_cool = (0, 0, b) + α k_d",
+        json_schema_extra=active_when({"gradient": "formula"}),
+    )
+    y: Float = Field(
+        0.3,
+        ge=0.0,
+        le=1.0,
+        description="y, yellow of k_warm = (y, y, 0) + β k_d",
+        json_schema_extra=active_when({"gradient": "formula"}),
+    )
+    alpha: Float = Field(
+        0.25,
+        ge=0.0,
+        le=1.0,
+        description="α, share of k_d in k_cool",
+        json_schema_extra=active_when({"gradient": "formula"}),
+    )
+    beta: Float = Field(
+        0.5,
+        ge=0.0,
+        le=1.0,
+        description="β, share of k_d in k_warm",
+        json_schema_extra=active_when({"gradient": "formula"}),
+    )
     gradient: Literal["formula", "stops"] = Field(
         "formula",
         description="Build the gradient from b, y, α, β, k_d (t k_warm + (1 - t) k_cool), "
@@ -59,6 +88,7 @@ class GoochParams(BaseModel):
         default_factory=_default_stops,
         description="gradient 'stops': colours along t = (1 + n·l)/2, 0 cool (away from the "
         "light) to 1 warm (toward it)",
+        json_schema_extra=active_when({"gradient": "stops"}),
     )
     texture_size: Int = Field(256, ge=2, le=4096, description="Gradient texture width")
     filter: Literal["nearest", "linear"] = Field(
@@ -72,10 +102,18 @@ class GoochParams(BaseModel):
     )
     highlight: bool = Field(False, description="Add a Phong-style highlight")
     highlight_exponent: Float = Field(
-        32.0, ge=1.0, le=512.0, description="Highlight exponent in max(0, r·v)^exponent"
+        32.0,
+        ge=1.0,
+        le=512.0,
+        description="Highlight exponent in max(0, r·v)^exponent",
+        json_schema_extra=active_when({"highlight": True}),
     )
     highlight_strength: Float = Field(
-        0.6, ge=0.0, le=2.0, description="Highlight strength (times the key light's colour)"
+        0.6,
+        ge=0.0,
+        le=2.0,
+        description="Highlight strength (times the key light's colour)",
+        json_schema_extra=active_when({"highlight": True}),
     )
 
 

@@ -22,6 +22,7 @@ from ..render.plan import IMAGE, SceneInfo, ScreenPass
 from . import register
 from .base import Technique
 from .post_common import SCREEN_QUAD, SOURCE_LIB, Addressing, addressing_field, image_pass
+from .schema_rules import active_when
 
 FRAGMENT = "post/blur.frag"
 TAPS_LIB = "post/blur_taps.glsl"
@@ -48,7 +49,11 @@ class BlurParams(BaseModel):
     addressing: Addressing = addressing_field()
     radius: int = Field(3, ge=1, le=MAX_RADIUS, description="Kernel radius r in texels (2r+1 wide)")
     sigma: float | None = Field(
-        None, gt=0.0, le=64.0, description="Gaussian standard deviation in texels (default r/2)"
+        None,
+        gt=0.0,
+        le=64.0,
+        description="Gaussian standard deviation in texels (default r/2)",
+        json_schema_extra=active_when({"kernel": "gaussian"}),
     )
 
     @field_validator("radius")

@@ -27,6 +27,7 @@ from .post_contrast import FRAGMENT as CONTRAST
 from .post_grayscale import FRAGMENT as GRAYSCALE
 from .post_grayscale import LUMA
 from .post_sepia import FRAGMENT as SEPIA
+from .schema_rules import active_when
 
 MARK_VERTEX = "post/ripple_water.vert"
 MARK = "post/stencil_mark.frag"
@@ -47,11 +48,20 @@ class Area(BaseModel):
     rect: tuple[float, float, float, float] = Field(
         (0.25, 0.25, 0.75, 0.75),
         description="rect: x0, y0, x1, y1 in image coordinates 0..1, origin top-left",
+        json_schema_extra=active_when({"shape": "rect"}),
     )
     circle: tuple[float, float, float] = Field(
-        (0.5, 0.5, 0.25), description="circle: centre x, y (0..1, top-left) and radius (heights)"
+        (0.5, 0.5, 0.25),
+        description="circle: centre x, y (0..1, top-left) and radius (heights)",
+        json_schema_extra=active_when({"shape": "circle"}),
     )
-    level: float = Field(-0.6, ge=-10.0, le=10.0, description="water: height of the plane")
+    level: float = Field(
+        -0.6,
+        ge=-10.0,
+        le=10.0,
+        description="water: height of the plane",
+        json_schema_extra=active_when({"shape": "water"}),
+    )
     value: int = Field(1, ge=1, le=255, description="Stencil value written for this area")
     effect: Effect = Field("blur", description="The effect applied where the stencil is value")
 

@@ -19,6 +19,7 @@ from ..schema_types import Color, Float, rgb
 from . import register
 from .base import Technique
 from .inking import ink_field
+from .schema_rules import active_when
 
 FULLSCREEN = "post/fullscreen.vert"
 FILES = ("edges/sobel_horizontal.frag", "edges/sobel_vertical.frag", "edges/sobel_composite.frag")
@@ -28,13 +29,29 @@ class SobelParams(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     enabled: bool = Field(True, description="Sobel on/off: off leaves the image as it is")
-    use_normal: bool = Field(True, description="Ink discontinuities of the normal")
-    use_depth: bool = Field(True, description="Ink discontinuities of the depth")
+    use_normal: bool = Field(
+        True,
+        description="Ink discontinuities of the normal",
+        json_schema_extra=active_when({"enabled": True}),
+    )
+    use_depth: bool = Field(
+        True,
+        description="Ink discontinuities of the depth",
+        json_schema_extra=active_when({"enabled": True}),
+    )
     normal_threshold: Float = Field(
-        0.8, ge=0.0, le=8.0, description="Normal gradient magnitude over which to ink"
+        0.8,
+        ge=0.0,
+        le=8.0,
+        description="Normal gradient magnitude over which to ink",
+        json_schema_extra=active_when({"enabled": True, "use_normal": True}),
     )
     depth_threshold: Float = Field(
-        0.4, ge=0.0, le=100.0, description="Depth gradient magnitude (view-space units)"
+        0.4,
+        ge=0.0,
+        le=100.0,
+        description="Depth gradient magnitude (view-space units)",
+        json_schema_extra=active_when({"enabled": True, "use_depth": True}),
     )
     color: Color = ink_field()
 

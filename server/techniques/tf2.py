@@ -36,6 +36,7 @@ from ..schema_types import Color, Direction, Float, Int, rgb
 from . import register
 from .base import SceneInfo, Technique
 from .ramps import WARP_RAMPS, GradientStop, GradientStops, WarpName, stops_texture
+from .schema_rules import active_when
 
 # A nested Literal flattens into one (not a union of two), so an unknown name is one error
 # that lists every choice.
@@ -70,47 +71,156 @@ def _default_warp_stops() -> list[GradientStop]:
 class Tf2Params(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
-    k_d: Color = Field("#b8583a", description="k_d, the diffuse albedo")
+    k_d: Color = Field(
+        "#b8583a",
+        description="k_d, the diffuse albedo",
+        json_schema_extra=active_when(
+            {"debug": "off", "ambient_term": True},
+            {"debug": "off", "diffuse_term": True},
+            {"debug": ["ambient", "diffuse_warp"]},
+        ),
+    )
     ambient: AmbientCube = Field(
-        default_factory=AmbientCube, description="a(n), a(v): the ambient cube's six colours"
+        default_factory=AmbientCube,
+        description="a(n), a(v): the ambient cube's six colours",
+        json_schema_extra=active_when(
+            {"debug": "off", "ambient_term": True},
+            {"debug": "off", "up_rim_term": True},
+            {"debug": ["ambient", "up_rim"]},
+        ),
     )
     warp_ramp: WarpChoice = Field(
         "tf2_warm",
         description="The diffuse warp w: a built-in ramp by name (tf2_warm, tf2_cool, linear "
         "= identity, two_band, three_band) or 'stops' for warp_stops",
+        json_schema_extra=active_when(
+            {"debug": "off", "diffuse_term": True}, {"debug": "diffuse_warp"}
+        ),
     )
     warp_stops: GradientStops = Field(
         default_factory=_default_warp_stops,
         description="warp_ramp 'stops': the ramp w(x) for x = (α n·l + β)^γ in 0..1",
+        json_schema_extra=active_when(
+            {"warp_ramp": "stops", "debug": "off", "diffuse_term": True},
+            {"warp_ramp": "stops", "debug": "diffuse_warp"},
+        ),
     )
     warp_filter: Literal["nearest", "linear"] = Field(
-        "linear", description="Warp ramp filtering: linear for painted ramps, nearest for bands"
+        "linear",
+        description="Warp ramp filtering: linear for painted ramps, nearest for bands",
+        json_schema_extra=active_when(
+            {"debug": "off", "diffuse_term": True}, {"debug": "diffuse_warp"}
+        ),
     )
-    warp_size: Int = Field(256, ge=2, le=4096, description="Warp ramp width in texels")
-    alpha: Float = Field(0.5, ge=0.0, le=4.0, description="α, scale of n·l in (α n·l + β)^γ")
-    beta: Float = Field(0.5, ge=-2.0, le=2.0, description="β, offset in (α n·l + β)^γ")
+    warp_size: Int = Field(
+        256,
+        ge=2,
+        le=4096,
+        description="Warp ramp width in texels",
+        json_schema_extra=active_when(
+            {"debug": "off", "diffuse_term": True}, {"debug": "diffuse_warp"}
+        ),
+    )
+    alpha: Float = Field(
+        0.5,
+        ge=0.0,
+        le=4.0,
+        description="α, scale of n·l in (α n·l + β)^γ",
+        json_schema_extra=active_when(
+            {"debug": "off", "diffuse_term": True}, {"debug": "diffuse_warp"}
+        ),
+    )
+    beta: Float = Field(
+        0.5,
+        ge=-2.0,
+        le=2.0,
+        description="β, offset in (α n·l + β)^γ",
+        json_schema_extra=active_when(
+            {"debug": "off", "diffuse_term": True}, {"debug": "diffuse_warp"}
+        ),
+    )
     gamma: Float = Field(
-        1.0, gt=0.0, le=8.0, description="γ, the power of (α n·l + β), clamped at 0 first"
+        1.0,
+        gt=0.0,
+        le=8.0,
+        description="γ, the power of (α n·l + β), clamped at 0 first",
+        json_schema_extra=active_when(
+            {"debug": "off", "diffuse_term": True}, {"debug": "diffuse_warp"}
+        ),
     )
-    k_s: Color = Field("#ffffff", description="k_s, the specular colour (mask), a constant")
+    k_s: Color = Field(
+        "#ffffff",
+        description="k_s, the specular colour (mask), a constant",
+        json_schema_extra=active_when(
+            {"debug": "off", "specular_term": True},
+            {"debug": "off", "rim_term": True},
+            {"debug": ["specular", "rim"]},
+        ),
+    )
     f_s: Float = Field(
-        0.6, ge=0.0, le=4.0, description="f_s, the artist-tuned Fresnel factor of the specular"
+        0.6,
+        ge=0.0,
+        le=4.0,
+        description="f_s, the artist-tuned Fresnel factor of the specular",
+        json_schema_extra=active_when(
+            {"debug": "off", "specular_term": True}, {"debug": "specular"}
+        ),
     )
     k_spec: Float = Field(
-        24.0, ge=1.0, le=512.0, description="k_spec, the specular exponent, a constant"
+        24.0,
+        ge=1.0,
+        le=512.0,
+        description="k_spec, the specular exponent, a constant",
+        json_schema_extra=active_when(
+            {"debug": "off", "specular_term": True}, {"debug": "specular"}
+        ),
     )
-    k_r: Float = Field(1.0, ge=0.0, le=4.0, description="k_r, the rim mask, a constant")
+    k_r: Float = Field(
+        1.0,
+        ge=0.0,
+        le=4.0,
+        description="k_r, the rim mask, a constant",
+        json_schema_extra=active_when(
+            {"debug": "off", "rim_term": True},
+            {"debug": "off", "up_rim_term": True},
+            {"debug": ["rim", "up_rim"]},
+        ),
+    )
     k_rim: Float = Field(
-        2.0, gt=0.0, le=64.0, description="k_rim, the rim exponent (small: broad rims)"
+        2.0,
+        gt=0.0,
+        le=64.0,
+        description="k_rim, the rim exponent (small: broad rims)",
+        json_schema_extra=active_when({"debug": "off", "rim_term": True}, {"debug": "rim"}),
     )
     up: Direction = Field(
-        (0.0, 1.0, 0.0), description="u, world up for the (n·u) f_r k_r a(v) term (normalised)"
+        (0.0, 1.0, 0.0),
+        description="u, world up for the (n·u) f_r k_r a(v) term (normalised)",
+        json_schema_extra=active_when({"debug": "off", "up_rim_term": True}, {"debug": "up_rim"}),
     )
-    ambient_term: bool = Field(True, description="Include k_d a(n)")
-    diffuse_term: bool = Field(True, description="Include k_d Σ c_i w((α n·l_i + β)^γ)")
-    specular_term: bool = Field(True, description="Include f_s (v·r_i)^k_spec in the max()")
-    rim_term: bool = Field(True, description="Include f_r k_r (v·r_i)^k_rim in the max()")
-    up_rim_term: bool = Field(True, description="Include (n·u) f_r k_r a(v)")
+    ambient_term: bool = Field(
+        True, description="Include k_d a(n)", json_schema_extra=active_when({"debug": "off"})
+    )
+    diffuse_term: bool = Field(
+        True,
+        description="Include k_d Σ c_i w((α n·l_i + β)^γ)",
+        json_schema_extra=active_when({"debug": "off"}),
+    )
+    specular_term: bool = Field(
+        True,
+        description="Include f_s (v·r_i)^k_spec in the max()",
+        json_schema_extra=active_when({"debug": "off"}),
+    )
+    rim_term: bool = Field(
+        True,
+        description="Include f_r k_r (v·r_i)^k_rim in the max()",
+        json_schema_extra=active_when({"debug": "off"}),
+    )
+    up_rim_term: bool = Field(
+        True,
+        description="Include (n·u) f_r k_r a(v)",
+        json_schema_extra=active_when({"debug": "off"}),
+    )
     debug: Literal["off", "ambient", "diffuse_warp", "specular", "rim", "up_rim"] = Field(
         "off",
         description="Show one term alone, whatever the switches: ambient k_d a(n); diffuse_warp "

@@ -33,6 +33,7 @@ from ..render.plan import MaterialPlan, ProgramSpec, TextureSpec
 from ..schema_types import Float
 from . import register
 from .base import SceneInfo, Technique
+from .schema_rules import active_when, bound, rules
 from .tonemaps import TONEMAPS, tonemap_data
 
 DETAIL_MODES = ("orientation", "depth", "highlight")
@@ -56,9 +57,17 @@ class XToonParams(BaseModel):
         le=64.0,
         description="s in D = max(0, n·v)^s or max(0, r·v)^s; larger narrows the low-D rim "
         "(orientation) or the high-D spot (highlight); 0 makes D = 1 everywhere",
+        json_schema_extra=active_when({"detail": ["orientation", "highlight"]}),
     )
     z_min: Float = Field(
-        2.5, gt=0.0, le=1000.0, description="Depth mode: view depth of full detail (D = 1)"
+        2.5,
+        gt=0.0,
+        le=1000.0,
+        description="Depth mode: view depth of full detail (D = 1)",
+        json_schema_extra=rules(
+            active_when({"detail": "depth"}),
+            bound("exclusiveMaximum", "z_max", message="less than z_max"),
+        ),
     )
     z_max: Float = Field(
         5.0,
@@ -66,6 +75,10 @@ class XToonParams(BaseModel):
         le=10000.0,
         description="Depth mode: view depth of least detail (D = 0); must exceed z_min "
         "(the paper's r = z_max / z_min > 1)",
+        json_schema_extra=rules(
+            active_when({"detail": "depth"}),
+            bound("exclusiveMinimum", "z_min", message="greater than z_min"),
+        ),
     )
     tone_map: ToneMapName = Field(
         "rim_light",
@@ -78,6 +91,7 @@ class XToonParams(BaseModel):
         description="tone_map 'image': file:NAME.png from the textures folder or "
         "upload:HASH.png; PNG, 2..1024 pixels a side, converted to RGB; read like a plot "
         "(D = 0 is the bottom row)",
+        json_schema_extra=active_when({"tone_map": "image"}),
     )
     filter: Literal["nearest", "linear"] = Field(
         "nearest", description="Tone map filtering: nearest keeps bands crisp, linear blends"
