@@ -78,6 +78,7 @@ export class ControlsPanel {
     ];
     this.container.replaceChildren(...sections.filter(Boolean));
     this.container.parentElement.scrollTop = scroll;
+    this.form.applyRules(); // disabled-with-reason and sibling limits, before the first paint
     if (this.revealUniforms) {
       // A uniform just got its first control: show it (it is below the material's params).
       this.revealUniforms = false;

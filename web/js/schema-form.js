@@ -10,6 +10,7 @@
 // The form reads and writes a PresetDocument by path; it never owns the values.
 
 import { fmt, h } from "./dom.js";
+import { applyFieldRules } from "./field-rules.js";
 
 const INDEX = "*";
 
@@ -29,11 +30,28 @@ export class SchemaForm {
     // (schema, path) => {el, update} | null: a special control for a kind of value (image refs)
     this.widget = options.widget || (() => null);
     this.controls = [];
+    // Fields whose schema declares x-active-when / x-bounds (field-rules.js), re-checked after
+    // every change once the controls have caught up.
+    this.rules = [];
+    let queued = false;
+    doc.addEventListener("change", () => {
+      if (queued) return;
+      queued = true;
+      requestAnimationFrame(() => {
+        queued = false;
+        this.applyRules();
+      });
+    });
+  }
+
+  applyRules() {
+    applyFieldRules(this);
   }
 
   /** Forget registered controls (before the owner rebuilds its sections). */
   reset() {
     this.controls = [];
+    this.rules = [];
   }
 
   // -- schema helpers -------------------------------------------------------------------------
@@ -166,6 +184,8 @@ export class SchemaForm {
       if (skip.includes(key)) continue;
       const el = this.field(prop, [...path, key], labelOf(key));
       if (el) out.push(el);
+      const p = this.deref(prop);
+      if (el && (p["x-active-when"] || p["x-bounds"])) this.rules.push({ el, path: [...path, key], parent: s, schema: p });
     }
     return out;
   }
@@ -227,9 +247,10 @@ export class SchemaForm {
     }
     box.addEventListener("input", () => {
       const v = Number(box.value);
+      // min/max as they are now: field-rules.js narrows them by a sibling's value.
       const ok =
         box.value !== "" && Number.isFinite(v) && (!integer || Number.isInteger(v)) &&
-        !(v < lo) && !(v > hi);
+        !(v < Number(box.min || -Infinity)) && !(v > Number(box.max || Infinity));
       box.classList.toggle("invalid", !ok);
       if (!ok) return;
       if (slider) slider.value = String(v);
