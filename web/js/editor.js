@@ -8,6 +8,7 @@
 import {
   EditorState,
   EditorView,
+  HighlightStyle,
   autocompletion,
   bracketMatching,
   closeBrackets,
@@ -31,15 +32,25 @@ import {
   keymap,
   lineNumbers,
   lintGutter,
-  oneDark,
+  oneDarkHighlightStyle,
+  oneDarkTheme,
   rectangularSelection,
   searchKeymap,
   setDiagnostics,
+  syntaxHighlighting,
+  tags,
 } from "/vendor/codemirror.js";
 import { h } from "./dom.js";
 import { glsl } from "./glsl-language.js";
 
 const EDIT_DEBOUNCE_MS = 250;
+
+
+// oneDark's highlighting with a lighter comment grey: its own is under 4.5:1 (axe colour-contrast).
+const HIGHLIGHT = HighlightStyle.define([
+  ...oneDarkHighlightStyle.specs.filter((spec) => ![spec.tag].flat().includes(tags.comment)),
+  { tag: tags.comment, color: "#9aa3b2", fontStyle: "italic" },
+]);
 
 export class ShaderEditor extends EventTarget {
   constructor({ tabsEl, editorsEl, infoEl }) {
@@ -243,8 +254,18 @@ export class ShaderEditor extends EventTarget {
         indentWithTab,
       ]),
       glsl(),
-      oneDark,
-      EditorView.theme({ "&": { backgroundColor: "#1e2127" }, ".cm-gutters": { backgroundColor: "#1b1e23" } }),
+      // Before oneDark's theme so that it wins (earlier extensions take precedence): a background
+      // on which every oneDark colour reads at 4.5:1 or better, and lighter line numbers.
+      EditorView.theme({ "&": { backgroundColor: "#1b1e23" }, ".cm-gutters": { backgroundColor: "#17191d", color: "#9aa3b2" } }),
+      oneDarkTheme,
+      syntaxHighlighting(HIGHLIGHT),
+      // The text area's accessible name (a screen reader says which file it is in), and how to
+      // leave it: Tab indents here.
+      EditorView.contentAttributes.of({
+        "aria-label": `GLSL source: ${path}`,
+        "aria-description": "Tab indents; Esc then Tab leaves the editor",
+        tabindex: "0", // so that checkers see the scrolling region's content as focusable
+      }),
       EditorView.updateListener.of((update) => {
         if (update.docChanged && !this.silent) this._queue(path);
       }),

@@ -4,6 +4,7 @@
 
 import { getJSON, token, tokenMissing, uploadImage, uploadMesh } from "./api.js";
 import { CameraController } from "./camera.js";
+import { installConnStatus } from "./conn-status.js";
 import { ControlsPanel } from "./controls.js";
 import { toast } from "./dialogs.js";
 import { $, canonical, h } from "./dom.js";
@@ -147,6 +148,7 @@ async function boot() {
 
   function updateTitle() {
     $("doc-name").textContent = doc.name || "—";
+    $("doc-name").title = doc.name ? `${doc.name}: the open preset (the URL names it)` : ""; // it may be cut off
     $("doc-dirty").hidden = !doc.dirty;
     document.title = `${doc.dirty ? "● " : ""}${doc.name || "toonlab"} · toonlab`;
     $("btn-save").disabled = !doc.preset;
@@ -188,11 +190,7 @@ async function boot() {
   doc.addEventListener("dirty", updateTitle);
 
   // -- stream events --------------------------------------------------------------------------
-  stream.addEventListener("status", (e) => {
-    const el = $("conn");
-    el.dataset.state = e.detail.state;
-    el.textContent = e.detail.state === "closed" && e.detail.reason ? e.detail.reason : e.detail.state;
-  });
+  installConnStatus({ el: $("conn"), stream, preview: $("preview") }); // "stale" while it is
   stream.addEventListener("changed", async (e) => {
     const { kind, path } = e.detail;
     if (kind === "shader") {

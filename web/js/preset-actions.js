@@ -89,6 +89,7 @@ export class PresetActions {
       ok: "Delete",
     });
     if (!ok) return;
+    const neighbour = this.browser.neighbour(name); // the one beside it, not the first of all
     try {
       await deletePreset(name);
     } catch (err) {
@@ -97,7 +98,7 @@ export class PresetActions {
     }
     toast(`Deleted ${name}`, "ok");
     this.browser.setPresets(await getJSON("/api/presets"));
-    const next = this.browser.presets[0]?.name;
+    const next = this.browser.has(neighbour) ? neighbour : this.browser.presets[0]?.name;
     if (next) await this.open(next, { force: true });
   }
 

@@ -20,6 +20,7 @@ export class ShaderTabs {
     this.extra = new Set(); // files opened by hand
     this.generation = 0;
     this.files = [];
+    this.derived = []; // the user uniforms of the text as it is now (derive())
 
     editor.addEventListener("edit", (e) => this.edited(e.detail.path, e.detail.text));
     editor.addEventListener("select", () => this._revertState());
@@ -108,6 +109,20 @@ export class ShaderTabs {
     delete shaders[path];
     this.doc.set(["shaders"], shaders, { origin: "editor" });
     await this.sync();
+    this._dropUndeclaredUniforms();
+  }
+
+  /** After a revert: values of user uniforms that the dropped text declared and the saved
+   * preset does not have go too, so reverting every edit leaves the preset saved. */
+  _dropUndeclaredUniforms() {
+    const current = this.doc.get(["uniforms"]);
+    if (!current) return;
+    const saved = this.doc.savedPreset?.uniforms || {};
+    const declared = new Set(this.derived.map((u) => u.name));
+    const keep = Object.fromEntries(Object.entries(current).filter(([name]) => declared.has(name) || name in saved));
+    if (Object.keys(keep).length === Object.keys(current).length) return;
+    const empty = Object.keys(keep).length === 0 && !(this.doc.savedPreset && "uniforms" in this.doc.savedPreset);
+    this.doc.set(["uniforms"], empty ? undefined : keep, { origin: "uniforms", structural: true });
   }
 
   /** A file changed on disk (hot reload): refresh it where it is shown and not edited. */
@@ -130,6 +145,7 @@ export class ShaderTabs {
       disk[f.path] = await this.catalogue.diskText(f.path).catch(() => "");
     }
     const uniforms = userUniforms(current, disk);
+    this.derived = uniforms;
     const animated = usesTime(Object.values(current));
     this.onDerived({ uniforms, animated });
   }

@@ -9,10 +9,16 @@ export function installSplitter(bar, layout) {
     const max = layout.clientWidth - 300 - (parseFloat(getComputedStyle(layout).getPropertyValue("--side")) || 264);
     const width = Math.round(Math.max(MIN, Math.min(max, px)));
     layout.style.setProperty("--code", `${width}px`);
+    // A focusable separator carries its position (ARIA): the editor's width in pixels.
+    bar.setAttribute("aria-valuemin", String(MIN));
+    bar.setAttribute("aria-valuemax", String(Math.max(MIN, Math.round(max))));
+    bar.setAttribute("aria-valuenow", String(width));
+    bar.setAttribute("aria-valuetext", `editor ${width} px wide`);
     return width;
   };
   const saved = Number(localStorage.getItem(KEY));
   if (saved) apply(saved);
+  else bar.setAttribute("aria-valuenow", String(Math.round(layout.lastElementChild.getBoundingClientRect().width)));
   const current = () => layout.lastElementChild.getBoundingClientRect().width;
   bar.addEventListener("pointerdown", (e) => {
     bar.setPointerCapture(e.pointerId);

@@ -1,0 +1,21 @@
+// The header's connection figure: the stream's state (connecting, live, closed), except that a
+// live stream whose preview shows a stale frame (the last good image, after an error) says
+// "stale" — "live" there would claim the image answers the current state when it does not.
+
+const STALE_TITLE = "Connected, but the preview shows the last good frame: the newest state failed (see the message under the image)";
+
+export function installConnStatus({ el, stream, preview }) {
+  let conn = { state: stream.state || "connecting", reason: "" };
+  const show = () => {
+    const stale = conn.state === "live" && preview.dataset.state === "stale";
+    el.dataset.state = stale ? "stale" : conn.state;
+    el.textContent = stale ? "stale" : conn.state === "closed" && conn.reason ? conn.reason : conn.state;
+    el.title = stale ? STALE_TITLE : "Live stream";
+  };
+  stream.addEventListener("status", (e) => {
+    conn = e.detail;
+    show();
+  });
+  new MutationObserver(show).observe(preview, { attributes: true, attributeFilter: ["data-state"] });
+  show();
+}
