@@ -32,7 +32,8 @@ CLIPPED = """() => {
     for (const [x, y] of points) {
       const hit = document.elementFromPoint(x, y);
       if (!hit || !(hit === el || el.contains(hit))) {
-        out.push(`${name}: covered at ${Math.round(x)},${Math.round(y)} by ${hit?.id || hit?.className || hit?.tagName}`);
+        const by = hit?.id || hit?.className || hit?.tagName;
+        out.push(`${name}: covered at ${Math.round(x)},${Math.round(y)} by ${by}`);
         break;
       }
     }
@@ -88,8 +89,10 @@ def test_a_width_remembered_from_a_wider_window_clips_nothing(browser, server) -
         # The separator says where it is (ARIA), within the bounds it gives.
         bar = page.locator("#splitter")
         now = int(bar.get_attribute("aria-valuenow"))
-        assert int(bar.get_attribute("aria-valuemin")) <= now <= int(
-            bar.get_attribute("aria-valuemax")
+        assert (
+            int(bar.get_attribute("aria-valuemin"))
+            <= now
+            <= int(bar.get_attribute("aria-valuemax"))
         )
     finally:
         context.close()
