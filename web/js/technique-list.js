@@ -150,7 +150,8 @@ export class TechniqueList {
     });
     const li = h(
       "li",
-      { class: "tech-entry", role: "group", "aria-label": label, dataset: { path: entryPath.join("."), technique: name ?? "" } },
+      // A plain list item, named (role "group" inside the <ol> would break the list for readers).
+      { class: "tech-entry", "aria-label": label, dataset: { path: entryPath.join("."), technique: name ?? "" } },
       head,
       body,
     );
