@@ -12,8 +12,9 @@ VICTIM = "cel-lake-ramp-teapot"  # only these tests change it
 
 def test_ctrl_s_saves_the_file_and_a_reload_shows_the_saved_values(page, server) -> None:
     seq = open_app(page, server, VICTIM)
-    box = field(page, "material.params.threshold").locator('input[type="number"]')
-    box.fill("0.3")
+    # ramp_texels: a Lake ramp's own parameter (threshold has no effect there and is disabled).
+    box = field(page, "material.params.ramp_texels").locator('input[type="number"]')
+    box.fill("20")
     page.locator("#doc-dirty").wait_for(state="visible")
     # Orbit a little too: the camera is part of the preset.
     frame = page.locator("#frame").bounding_box()
@@ -28,14 +29,14 @@ def test_ctrl_s_saves_the_file_and_a_reload_shows_the_saved_values(page, server)
     page.keyboard.press("Control+s")
     page.locator("#doc-dirty").wait_for(state="hidden")
     saved = json.loads((server.presets_dir / f"{VICTIM}.json").read_text())
-    assert saved["material"]["params"]["threshold"] == 0.3
+    assert saved["material"]["params"]["ramp_texels"] == 20
     assert saved["scene"]["camera"]["eye"] == eye
 
     page.reload()
     open_app(page, server, VICTIM)
     assert (
-        field(page, "material.params.threshold").locator('input[type="number"]').input_value()
-        == "0.3"
+        field(page, "material.params.ramp_texels").locator('input[type="number"]').input_value()
+        == "20"
     )
     assert doc_get(page, "scene.camera.eye") == eye
     assert not page.locator("#doc-dirty").is_visible()
