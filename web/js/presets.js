@@ -117,8 +117,8 @@ export class PresetBrowser extends EventTarget {
         const id = `preset-group-${group}`;
         const count = list.length === total.get(group) ? `${list.length}` : `${list.length} of ${total.get(group)}`;
         return h(
-          "li",
-          { class: "pgroup", dataset: { group } },
+          "div",
+          { class: "pgroup", role: "group", "aria-label": `${group}: ${count} presets`, dataset: { group } },
           h(
             "button",
             {
