@@ -114,6 +114,8 @@ def cmd_render(args: argparse.Namespace) -> int:
         print(f"invalid preset {args.preset}:\n{exc}", file=sys.stderr)
         return 2
     settings = get_settings()
+    if args.frames is not None:
+        return _render_frames(args, preset, settings)
     pool = _pool(settings)
     try:
         reply = pool.call(
@@ -137,18 +139,73 @@ def cmd_render(args: argparse.Namespace) -> int:
     return 0
 
 
-def _progress(done: int, total: int, label: str) -> None:
-    """A progress bar redrawn in place on a terminal, one line per step in a log."""
-    width = 30
-    filled = width * done // max(total, 1)
-    bar = "#" * filled + "." * (width - filled)
-    if sys.stderr.isatty():
-        sys.stderr.write(f"\r[{bar}] {done}/{total} {label:<40.40}")
-        if done == total:
-            sys.stderr.write("\n")
-    else:
-        sys.stderr.write(f"[{bar}] {done}/{total} {label}\n")
-    sys.stderr.flush()
+def _backend(args: argparse.Namespace, settings: Settings):  # noqa: ANN202 - lazy imports
+    """The batch backend the options name: the local worker pool, or Ray."""
+    if args.backend == "ray":
+        from .batch.ray_backend import RayBackend
+
+        return RayBackend(settings, address=args.address, actors=args.workers)
+    from .batch.local import LocalBackend
+
+    return LocalBackend(settings)
+
+
+def _render_frames(args: argparse.Namespace, preset: Preset, settings: Settings) -> int:
+    from .batch.animation import frame_jobs, output_format, write_animation
+    from .batch.progress import Progress
+
+    if args.frames < 1 or args.fps <= 0:
+        print("--frames must be at least 1 and --fps above 0", file=sys.stderr)
+        return 2
+    if output_format(args.output) is None:
+        print(
+            f"cannot write {args.output}: use .webp, .gif, .apng or a folder ending in /",
+            file=sys.stderr,
+        )
+        return 2
+    jobs = frame_jobs(preset.model_dump(mode="json"), args.frames, args.fps, args.target)
+    backend = _backend(args, settings)
+    try:
+        results = backend.run(jobs, Progress(len(jobs), "frames "))
+    finally:
+        backend.close()
+    bad = [r for r in results if not r.ok]
+    for r in bad:
+        print(f"{r.label}: {r.status} {r.kind}: {r.message}", file=sys.stderr)
+    if bad:
+        print(f"{len(bad)} of {len(jobs)} frames failed; nothing written", file=sys.stderr)
+        return 1
+    written = write_animation(results, args.output, args.fps)
+    where = args.output if len(written) == 1 else f"{len(written)} PNGs in {args.output}"
+    print(
+        f"wrote {where} ({args.frames} frames at {args.fps:g} fps, {preset.width}x{preset.height})"
+    )
+    return 0
+
+
+def _add_backend_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--backend",
+        choices=("local", "ray"),
+        default="local",
+        help="where jobs run: this machine's render worker (default) or a Ray cluster",
+    )
+    parser.add_argument(
+        "--address",
+        help="Ray cluster: 'auto' (one started with `ray start`) or ray://HOST:PORT; "
+        "unset: start a Ray on this machine for the batch",
+    )
+    parser.add_argument(
+        "--workers",
+        type=int,
+        help="Ray actors (default: one per GPU of the cluster, else one per CPU)",
+    )
+
+
+def _png_or_raise(result) -> bytes:  # noqa: ANN001 - a batch Result
+    if result.png is None:
+        raise RuntimeError(f"{result.status} {result.kind}: {result.message}")
+    return result.png
 
 
 def cmd_regress(args: argparse.Namespace) -> int:
@@ -170,22 +227,29 @@ def cmd_regress(args: argparse.Namespace) -> int:
     if not presets:
         print("no presets to check", file=sys.stderr)
         return 2
-    pool = _pool(settings)
+    from .batch.jobs import Job, Result, render_request
+    from .batch.progress import Progress
+
+    jobs = [
+        Job(i, p.name, render_request(p.model_dump(mode="json"))) for i, p in enumerate(presets)
+    ]
+    backend = _backend(args, settings)
     try:
-        gl = pool.gl_info
-        renderer = f"{gl['renderer']} | {gl['version']}"
-        regression = Regression(settings.golden_dir, Path(args.report), renderer)
-
-        def render(preset: Preset) -> bytes:
-            return pool.call({"op": "render", "preset": preset.model_dump(mode="json")})["png"]
-
-        outcomes = []
-        for i, preset in enumerate(presets):
-            _progress(i, len(presets), preset.name)
-            outcomes.append(regression.check(preset, render, update=args.update))
-        _progress(len(presets), len(presets), "done")
+        renderers = sorted({r for rs in backend.describe()["nodes"].values() for r in rs})
+        results: list[Result] = backend.run(jobs, Progress(len(jobs), "regress "))
     finally:
-        pool.close()
+        backend.close()
+    renderer = renderers[0] if len(renderers) == 1 else " + ".join(renderers)
+    regression = Regression(settings.golden_dir, Path(args.report), renderer)
+    outcomes = []
+    for preset, result in zip(presets, results, strict=True):
+        outcome = regression.check(
+            preset, lambda _p, r=result: _png_or_raise(r), update=args.update, made=result
+        )
+        outcomes.append(outcome)
+    retried = [r for r in results if r.retried_on]
+    for r in retried:
+        print(f"{r.label}: retried after losing {', '.join(r.retried_on)}; made on {r.node}")
     print(f"renderer now: {renderer}")
     col = max(len(o.name) for o in outcomes) + 2
     print(f"{'preset':<{col}} {'status':<8} {'differ':>8}  golden made by / message")
@@ -252,10 +316,19 @@ def build_parser() -> argparse.ArgumentParser:
 
     render = sub.add_parser("render", help="render a preset file to PNG")
     render.add_argument("preset", help="preset JSON file")
-    render.add_argument("-o", "--output", required=True, help="output PNG")
+    render.add_argument(
+        "-o", "--output", required=True, help="output PNG (with --frames: animation or DIR/)"
+    )
     render.add_argument("--size", type=_parse_size, help="override the size, WIDTHxHEIGHT")
     render.add_argument("--target", default="final", help="render target (default final)")
     render.add_argument("--time", type=float, default=0.0, help="seconds, for animation")
+    render.add_argument(
+        "--frames",
+        type=int,
+        help="render N frames (frame k at time k/FPS) to -o .webp, .gif, .apng or DIR/",
+    )
+    render.add_argument("--fps", type=float, default=24.0, help="frames per second (default 24)")
+    _add_backend_options(render)
     render.set_defaults(func=cmd_render)
 
     regress = sub.add_parser("regress", help="compare every preset with its golden image")
@@ -272,6 +345,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     regress.add_argument("--preset", action="append", help="only this preset (repeatable)")
     regress.add_argument("--json", metavar="FILE", help="write every preset's outcome as JSON")
+    _add_backend_options(regress)
     regress.set_defaults(func=cmd_regress)
 
     gl = sub.add_parser("gl", help="list the EGL devices and their renderers")

@@ -13,6 +13,7 @@ import xml.etree.ElementTree as ET
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -64,6 +65,8 @@ class Outcome:
     fraction: float = 0.0
     golden_renderer: str | None = None
     max_channel_diff: int | None = None  # the largest difference on any channel, 0..255
+    node: str = ""  # the machine that rendered it (a Ray node, on that backend)
+    renderer: str = ""  # GL_RENDERER | version that rendered it
 
 
 RenderFn = Callable[[Preset], bytes]
@@ -82,7 +85,19 @@ class Regression:
     def golden_path(self, name: str) -> Path:
         return self.golden_dir / f"{name}.png"
 
-    def check(self, preset: Preset, render: RenderFn, update: bool = False) -> Outcome:
+    def check(
+        self, preset: Preset, render: RenderFn, update: bool = False, made: Any = None
+    ) -> Outcome:
+        """Render and compare one preset. ``made`` is the batch Result when the render was done
+        ahead (server/batch): its node, renderer and time go into the outcome."""
+        outcome = self._check(preset, render, update, made.renderer if made else self.renderer)
+        if made is not None:
+            outcome.node, outcome.renderer, outcome.seconds = made.node, made.renderer, made.seconds
+        else:
+            outcome.renderer = self.renderer
+        return outcome
+
+    def _check(self, preset: Preset, render: RenderFn, update: bool, renderer: str) -> Outcome:
         start = time.perf_counter()
         made_by = self.renderers.get(preset.name)
         try:
@@ -94,9 +109,9 @@ class Regression:
         if update:
             self.golden_dir.mkdir(parents=True, exist_ok=True)
             golden_file.write_bytes(png)
-            self.renderers[preset.name] = self.renderer
+            self.renderers[preset.name] = renderer
             self.renderers_path.write_text(json.dumps(self.renderers, indent=2, sort_keys=True))
-            return Outcome(preset.name, "updated", "golden written", elapsed, 0.0, self.renderer)
+            return Outcome(preset.name, "updated", "golden written", elapsed, 0.0, renderer)
         if not golden_file.is_file():
             self._write_report(preset.name, png, None)
             return Outcome(
@@ -152,6 +167,10 @@ def write_junit(outcomes: list[Outcome], path: Path) -> None:
         case = ET.SubElement(
             suite, "testcase", classname="presets", name=o.name, time=f"{o.seconds:.3f}"
         )
+        # Which machine and renderer made the image: where a cluster's failure comes from.
+        props = ET.SubElement(case, "properties")
+        ET.SubElement(props, "property", name="node", value=o.node)
+        ET.SubElement(props, "property", name="renderer", value=o.renderer)
         if o.status in ("failed", "missing"):
             ET.SubElement(case, "failure", message=o.message)
         elif o.status == "error":
@@ -172,6 +191,8 @@ def write_json(outcomes: list[Outcome], renderer: str, path: Path) -> None:
                 "fraction_differing": o.fraction,
                 "max_channel_diff": o.max_channel_diff,
                 "golden_renderer": o.golden_renderer,
+                "node": o.node,
+                "renderer": o.renderer,
                 "seconds": round(o.seconds, 3),
                 "message": o.message,
             }

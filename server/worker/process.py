@@ -38,15 +38,12 @@ USER_ERRORS: tuple[tuple[type[Exception], str], ...] = (
 )
 
 
-def worker_main(conn: Connection, config: WorkerConfig) -> None:
-    """Entry point of the spawned process."""
-    try:
-        ctx = create_context(config.egl_device, config.llvmpipe_threads)
-    except Exception as exc:
-        conn.send({"ok": False, "kind": "startup", "detail": str(exc)})
-        return
+def start_renderer(config: WorkerConfig) -> Renderer:
+    """This process's GL context and the render core on it (the spawned worker's, and each Ray
+    actor's: server/batch/ray_backend.py). Raises when no context can be made."""
+    ctx = create_context(config.egl_device, config.llvmpipe_threads)
     disk_cache.configure(Path(config.cache_dir, "meshes") if config.cache_dir else None)
-    renderer = Renderer(
+    return Renderer(
         ctx,
         Path(config.shaders_dir),
         Path(config.meshes_dir),
@@ -55,7 +52,16 @@ def worker_main(conn: Connection, config: WorkerConfig) -> None:
         Path(config.textures_dir),
         planner=plan_frame,
     )
-    conn.send({"ok": True, "ready": True, "pid": os.getpid(), "gl": describe(ctx)})
+
+
+def worker_main(conn: Connection, config: WorkerConfig) -> None:
+    """Entry point of the spawned process."""
+    try:
+        renderer = start_renderer(config)
+    except Exception as exc:
+        conn.send({"ok": False, "kind": "startup", "detail": str(exc)})
+        return
+    conn.send({"ok": True, "ready": True, "pid": os.getpid(), "gl": describe(renderer.ctx)})
     while True:
         try:
             job = conn.recv()
