@@ -1,4 +1,4 @@
-"""The ``toonlab`` command: serve, render, regress."""
+"""The ``toonlab`` command: serve, render (frames too), regress, sweep, gl."""
 
 from __future__ import annotations
 
@@ -273,6 +273,73 @@ def cmd_regress(args: argparse.Namespace) -> int:
     return 1 if bad or broken else 0
 
 
+def _read_preset_doc(ref: str, settings: Settings) -> dict:
+    """A preset file, or the name of one in the presets folder, as JSON."""
+    path = Path(ref)
+    if not path.is_file() and (settings.presets_dir / f"{ref}.json").is_file():
+        path = settings.presets_dir / f"{ref}.json"
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from pydantic import ValidationError
+
+    from .batch.jobs import Job, render_request
+    from .batch.progress import Progress
+    from .batch.sheet import compose, index
+    from .batch.sweep import SweepError, make_cells, parse_cli_axis
+
+    settings = get_settings()
+    try:
+        doc = _read_preset_doc(args.preset, settings)
+        doc["size"] = list(args.size)
+        base = Preset.model_validate(doc).model_dump(mode="json")
+    except (OSError, json.JSONDecodeError) as exc:
+        print(f"cannot read {args.preset}: {exc}", file=sys.stderr)
+        return 2
+    except ValidationError as exc:
+        print(f"invalid preset {args.preset}:\n{exc}", file=sys.stderr)
+        return 2
+    try:
+        if not args.axes or len(args.axes) > 2:
+            raise SweepError(["params"], "give one or two of --param / --entries")
+        axes = [
+            parse_cli_axis(base, text, i, entries=kind == "entries")
+            for i, (kind, text) in enumerate(args.axes)
+        ]
+        cells = make_cells(base, axes)
+    except SweepError as exc:
+        print(f"bad sweep: {exc.msg}", file=sys.stderr)
+        return 2
+    jobs = [
+        Job(c.index, " ".join(c.labels), render_request(c.preset, args.target, args.time))
+        for c in cells
+    ]
+    backend = _backend(args, settings)
+    try:
+        results = backend.run(jobs, Progress(len(jobs), "sweep "))
+    finally:
+        backend.close()
+    out = Path(args.output or f"sweep-{base['name']}")
+    (out / "cells").mkdir(parents=True, exist_ok=True)
+    files: dict[int, str] = {}
+    for cell, result in zip(cells, results, strict=True):
+        if result.png is not None:
+            files[cell.index] = f"cells/{cell.index:03d}-r{cell.row}-c{cell.col}.png"
+            (out / files[cell.index]).write_bytes(result.png)
+    size = (base["size"][0], base["size"][1])
+    compose(axes, cells, results, size).save(out / "sheet.png")
+    record = index(base["name"], axes, cells, results, files, size)
+    record["sheet"] = "sheet.png"
+    record["backend"] = backend.describe()
+    (out / "index.json").write_text(json.dumps(record, indent=2))
+    bad = [r for r in results if not r.ok]
+    for r in bad:
+        print(f"cell {r.label}: {r.status} {r.kind}: {r.message}", file=sys.stderr)
+    print(f"wrote {out}/sheet.png, {len(files)} cells and index.json ({len(bad)} failed)")
+    return 1 if bad else 0
+
+
 def cmd_gl(args: argparse.Namespace) -> int:
     """The EGL devices and what each renders with (the setting TOONLAB_EGL_DEVICE picks one)."""
     from .render.gl_context import create_context, describe
@@ -347,6 +414,35 @@ def build_parser() -> argparse.ArgumentParser:
     regress.add_argument("--json", metavar="FILE", help="write every preset's outcome as JSON")
     _add_backend_options(regress)
     regress.set_defaults(func=cmd_regress)
+
+    sweep = sub.add_parser(
+        "sweep", help="render a preset over one or two parameters into a contact sheet"
+    )
+    sweep.add_argument("preset", help="preset JSON file, or the name of one in presets/")
+    sweep.add_argument(
+        "--param",
+        dest="axes",
+        action="append",
+        type=lambda t: ("param", t),
+        metavar="PATH=FROM:TO:STEPS",
+        help="a JSON path and its values: FROM:TO:STEPS or [v1,v2,...] (one or two axes)",
+    )
+    sweep.add_argument(
+        "--entries",
+        dest="axes",
+        action="append",
+        type=lambda t: ("entries", t),
+        metavar="PATH=@FILE.json",
+        help="whole technique entries, e.g. edges=@silhouettes.json (a JSON list)",
+    )
+    sweep.add_argument("-o", "--output", help="output folder (default sweep-NAME)")
+    sweep.add_argument(
+        "--size", type=_parse_size, default=(192, 192), help="cell size (default 192x192)"
+    )
+    sweep.add_argument("--target", default="final", help="render target (default final)")
+    sweep.add_argument("--time", type=float, default=0.0, help="seconds, for animation")
+    _add_backend_options(sweep)
+    sweep.set_defaults(func=cmd_sweep)
 
     gl = sub.add_parser("gl", help="list the EGL devices and their renderers")
     gl.add_argument("--json", metavar="FILE", help="also write them, with their limits, as JSON")

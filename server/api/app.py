@@ -19,7 +19,7 @@ from ..worker.protocol import WorkerConfig
 from .body_limit import BodyLimit
 from .errors import install_error_handlers
 from .render_service import RenderService
-from .routes import images, meshes, presets, render, shaders, system
+from .routes import images, meshes, presets, render, shaders, sheet, system
 from .security import HostAllowList, new_token, origin_allowed, tokens_match
 from .stream import StreamHub, StreamSession
 from .watch import watch_folders
@@ -73,7 +73,7 @@ def create_app(settings: Settings | None = None, pool: WorkerPool | None = None)
     app.state.store = PresetStore(settings.presets_dir)
     app.state.hub = StreamHub()
 
-    routers = (render, presets, meshes, images, shaders, system)
+    routers = (render, presets, meshes, images, shaders, system, sheet)
     for module in routers:
         app.include_router(module.router)
 

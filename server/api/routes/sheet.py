@@ -1,0 +1,169 @@
+"""POST /api/sheet: a sweep of a preset over one or two parameters, as a contact sheet.
+
+The same sweep as ``toonlab sweep`` (server/batch/sweep.py), rendered cell by cell through the
+render service (each cell under the render deadline), bounded: at most MAX_CELLS cells of at
+most MAX_CELL_SIDE pixels a side. ``format=png`` answers the sheet; ``format=json`` the index
+with a URL per cell, served from a small in-memory store of the last few sheets.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import uuid
+from collections import OrderedDict
+from typing import Any, Literal
+
+from fastapi import APIRouter, Request, Response
+from pydantic import BaseModel, Field, ValidationError
+
+from ...batch.jobs import Job, Result, failed
+from ...batch.sheet import compose, index
+from ...batch.sweep import SweepError, entries_axis, make_cells, range_axis, value_axis
+from ...pipeline import available_targets
+from ...preset import Preset, clean_errors
+from ...worker.protocol import WorkerError
+from ..deps import JsonDep, ServiceDep
+from ..errors import (
+    JSON_BODY_CODES,
+    WORKER_CODES,
+    api_error,
+    error_responses,
+    field_error,
+)
+
+router = APIRouter(prefix="/api", tags=["sheet"])
+
+MAX_CELLS = 81  # a 9 x 9 sweep
+MAX_CELL_SIDE = 512
+KEEP_SHEETS = 4  # sheets whose cells stay fetchable
+
+
+class SheetAxis(BaseModel):
+    """One axis: a JSON path in the preset and exactly one of range, values or entries."""
+
+    path: str = Field(description="Dotted JSON path, e.g. material.params.threshold or edges")
+    range: tuple[float, float, int] | None = Field(None, description="[FROM, TO, STEPS]")
+    values: list[Any] | None = Field(None, description="Values to set at the path")
+    entries: list[dict[str, Any]] | None = Field(
+        None, description="Whole technique entries (each may carry a 'label')"
+    )
+
+
+class SheetRequest(BaseModel):
+    preset: dict[str, Any] = Field(description="The preset to sweep (as for POST /api/render)")
+    params: list[SheetAxis] = Field(min_length=1, max_length=2, description="Columns, rows")
+    cell_size: tuple[int, int] = Field((160, 160), description="[width, height] of each cell")
+    target: str = "final"
+    time: float = Field(0.0, ge=0.0, le=1e6)
+    format: Literal["png", "json"] = "png"
+
+
+def _store(request: Request) -> OrderedDict[str, dict[str, Any]]:
+    if not hasattr(request.app.state, "sheets"):
+        request.app.state.sheets = OrderedDict()
+    return request.app.state.sheets
+
+
+def _axes(base: dict[str, Any], body: SheetRequest) -> list:
+    axes = []
+    for i, a in enumerate(body.params):
+        loc: list[str | int] = ["params", i]
+        given = [k for k in ("range", "values", "entries") if getattr(a, k) is not None]
+        if len(given) != 1:
+            raise SweepError(loc, "give exactly one of range, values or entries")
+        if a.range is not None:
+            axes.append(range_axis(base, a.path, *a.range, loc))
+        elif a.values is not None:
+            axes.append(value_axis(base, a.path, a.values, loc))
+        else:
+            axes.append(entries_axis(base, a.path, a.entries or [], loc))
+    return axes
+
+
+@router.post(
+    "/sheet",
+    response_class=Response,
+    responses={
+        200: {
+            "content": {
+                "image/png": {"schema": {"type": "string", "format": "binary"}},
+                "application/json": {"schema": {"type": "object"}},
+            },
+            "description": "The contact sheet (format=png), or its index with cell URLs",
+        },
+        **error_responses(*JSON_BODY_CODES, *WORKER_CODES),
+    },
+    dependencies=[JsonDep],
+)
+async def sheet(body: SheetRequest, request: Request, service: ServiceDep) -> Response:
+    """Render every combination of one or two swept values and answer a labelled sheet."""
+    w, h = body.cell_size
+    if not (16 <= w <= MAX_CELL_SIDE and 16 <= h <= MAX_CELL_SIDE):
+        raise field_error(422, ["body", "cell_size"], f"each side within 16..{MAX_CELL_SIDE}")
+    try:
+        base = Preset.model_validate({**body.preset, "size": [w, h]}).model_dump(mode="json")
+    except ValidationError as exc:
+        errors = [{**e, "loc": ["body", "preset", *e["loc"]]} for e in clean_errors(exc.errors())]
+        raise api_error(422, "validation", "the preset is invalid", errors) from None
+    count = 1
+    for a in body.params:
+        count *= a.range[2] if a.range else len(a.values or a.entries or [])
+    if count > MAX_CELLS:
+        raise field_error(422, ["body", "params"], f"{count} cells; at most {MAX_CELLS}")
+    try:
+        axes = _axes(base, body)
+        cells = make_cells(base, axes)
+    except SweepError as exc:
+        errors = exc.as_errors(["body"])
+        raise api_error(422, "validation", errors[0]["msg"], errors) from None
+    if body.target not in available_targets(Preset.model_validate(cells[0].preset)):
+        raise field_error(422, ["body", "target"], f"unknown target {body.target!r}")
+    results = []
+    for cell in cells:
+        job = Job(cell.index, " ".join(cell.labels), {})
+        try:
+            reply = await service.render(Preset.model_validate(cell.preset), body.target, body.time)
+        except WorkerError as exc:  # the cell shows its status; the sheet goes on
+            results.append(failed(job, exc))
+            continue
+        results.append(
+            Result(job.index, job.label, 200, reply["png"], render_ms=reply["render_ms"])
+        )
+    image = compose(axes, cells, results, (w, h))
+    buf = io.BytesIO()
+    image.save(buf, format="PNG")
+    if body.format == "png":
+        return Response(
+            buf.getvalue(), media_type="image/png", headers={"Cache-Control": "no-store"}
+        )
+    sheet_id = uuid.uuid4().hex
+    store = _store(request)
+    store[sheet_id] = {"sheet": buf.getvalue(), "cells": {r.index: r.png for r in results}}
+    while len(store) > KEEP_SHEETS:
+        store.popitem(last=False)
+    files = {r.index: f"/api/sheet/{sheet_id}/{r.index}.png" for r in results if r.png}
+    record = index(base["name"], axes, cells, results, files, (w, h))
+    record["id"] = sheet_id
+    record["sheet"] = f"/api/sheet/{sheet_id}.png"
+    return Response(
+        json.dumps(record), media_type="application/json", headers={"Cache-Control": "no-store"}
+    )
+
+
+def _png(data: bytes | None) -> Response:
+    if data is None:
+        raise api_error(404, "not_found", "no such sheet or cell (only the last few are kept)")
+    return Response(data, media_type="image/png", headers={"Cache-Control": "no-store"})
+
+
+@router.get("/sheet/{sheet_id}.png", response_class=Response, responses=error_responses(404))
+async def sheet_png(sheet_id: str, request: Request) -> Response:
+    """A sheet made with format=json."""
+    return _png(_store(request).get(sheet_id, {}).get("sheet"))
+
+
+@router.get("/sheet/{sheet_id}/{cell}.png", response_class=Response, responses=error_responses(404))
+async def cell_png(sheet_id: str, cell: int, request: Request) -> Response:
+    """One cell of a sheet made with format=json."""
+    return _png(_store(request).get(sheet_id, {}).get("cells", {}).get(cell))
