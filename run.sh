@@ -84,7 +84,7 @@ ensure_venv() {
     say "installing Python dependencies into $VENV"
     "$VENV/bin/python" -m pip install -q --upgrade pip
     if [ "$extras" = test ]; then
-      "$VENV/bin/python" -m pip install -q -e ".[test]"
+      "$VENV/bin/python" -m pip install -q -e ".[test,ray]"
     else
       "$VENV/bin/python" -m pip install -q -e .
     fi
