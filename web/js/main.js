@@ -17,6 +17,7 @@ import { PresetBrowser } from "./presets.js";
 import { Preview } from "./preview.js";
 import { ShaderCatalogue } from "./shader-files.js";
 import { ShaderTabs } from "./shader-tabs.js";
+import { SheetView } from "./sheet.js";
 import { presetTargets } from "./targets.js";
 import { FrameStream, streamUrl } from "./stream.js";
 import { installSplitter } from "./splitter.js";
@@ -234,6 +235,7 @@ async function boot() {
       filename: `${doc.name || "frame"}-${target}.png`,
     });
   });
+  new SheetView({ button: $("btn-sheet"), preview: $("preview"), doc, target: () => targetSelect.value, time: () => timeline.time });
   $("btn-copy-curl").addEventListener("click", async () => {
     const text = curlCommand({ preset: doc.preset, target: targetSelect.value, time: timeline.time });
     toast((await copyText(text)) ? "curl command copied" : "Could not copy to the clipboard", "ok");
