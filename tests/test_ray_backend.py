@@ -137,3 +137,16 @@ def test_a_job_whose_actor_dies_is_retried_elsewhere_and_the_result_says_so(ray_
     assert [r.status for r in results] == [200, 200]
     assert results[0].retried_on == [lost_node] and results[1].retried_on == []
     assert backend.lost == [lost_node]
+
+
+def test_animation_frames_on_ray_match_the_local_backend(ray_cluster, tmp_path):
+    from server.cli import main
+
+    ripple = str(PRESETS / "post-ripple-artefact.json")
+    args = ["render", ripple, "--size", "32x32", "--frames", "3", "--fps", "10"]
+    assert main([*args, "--backend", "ray", "-o", f"{tmp_path / 'ray'}/"]) == 0
+    assert main([*args, "-o", f"{tmp_path / 'local'}/"]) == 0
+    names = sorted(p.name for p in (tmp_path / "ray").iterdir())
+    assert len(names) == 3
+    for name in names:
+        assert (tmp_path / "ray" / name).read_bytes() == (tmp_path / "local" / name).read_bytes()

@@ -12,9 +12,10 @@ import io
 import json
 import uuid
 from collections import OrderedDict
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 from fastapi import APIRouter, Request, Response
+from fastapi import Path as PathParam
 from pydantic import BaseModel, Field, ValidationError
 
 from ...batch.jobs import Job, Result, failed
@@ -37,6 +38,8 @@ router = APIRouter(prefix="/api", tags=["sheet"])
 MAX_CELLS = 81  # a 9 x 9 sweep
 MAX_CELL_SIDE = 512
 KEEP_SHEETS = 4  # sheets whose cells stay fetchable
+SheetId = Annotated[str, PathParam(pattern=r"^[0-9a-f]{32}$", description="From format=json")]
+CellIndex = Annotated[int, PathParam(ge=0, le=MAX_CELLS - 1)]
 
 
 class SheetAxis(BaseModel):
@@ -157,13 +160,15 @@ def _png(data: bytes | None) -> Response:
     return Response(data, media_type="image/png", headers={"Cache-Control": "no-store"})
 
 
-@router.get("/sheet/{sheet_id}.png", response_class=Response, responses=error_responses(404))
-async def sheet_png(sheet_id: str, request: Request) -> Response:
+@router.get("/sheet/{sheet_id}.png", response_class=Response, responses=error_responses(404, 422))
+async def sheet_png(sheet_id: SheetId, request: Request) -> Response:
     """A sheet made with format=json."""
     return _png(_store(request).get(sheet_id, {}).get("sheet"))
 
 
-@router.get("/sheet/{sheet_id}/{cell}.png", response_class=Response, responses=error_responses(404))
-async def cell_png(sheet_id: str, cell: int, request: Request) -> Response:
+@router.get(
+    "/sheet/{sheet_id}/{cell}.png", response_class=Response, responses=error_responses(404, 422)
+)
+async def cell_png(sheet_id: SheetId, cell: CellIndex, request: Request) -> Response:
     """One cell of a sheet made with format=json."""
     return _png(_store(request).get(sheet_id, {}).get("cells", {}).get(cell))
