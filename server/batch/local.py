@@ -42,7 +42,12 @@ class LocalBackend:
             result = failed(job, exc, **where)
         else:
             result = Result(
-                job.index, job.label, 200, reply["png"], render_ms=reply["render_ms"], **where
+                job.index,
+                job.label,
+                200,
+                reply.get("png"),
+                render_ms=reply.get("render_ms", 0.0),
+                **where,
             )
         result.seconds = time.perf_counter() - start
         return result

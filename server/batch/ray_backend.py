@@ -27,6 +27,7 @@ from .jobs import Job, Result, failed, reply_error
 from .progress import Progress
 
 MAX_ATTEMPTS = 3
+FREE_WAIT_S = 5.0
 # Not shipped to a remote cluster with the code: large, or not needed to render.
 UPLOAD_EXCLUDES = [".git", ".venv", "tests", "web", "web-vendor", "bench", "regress-report"]
 
@@ -112,9 +113,23 @@ class RayBackend:
             else:  # a Ray of our own on this machine: its workers import this checkout
                 env = {"env_vars": {"PYTHONPATH": str(REPO_ROOT)}}
             ray.init(address=address, include_dashboard=False, runtime_env=env, log_to_driver=False)
-        resources = ray.cluster_resources()
-        self.gpus = int(resources.get("GPU", 0))
-        count = actors or self.gpus or max(int(resources.get("CPU", 1)), 1)
+        total = ray.cluster_resources()
+        self.gpus = int(total.get("GPU", 0))
+        unit = "GPU" if self.gpus else "CPU"
+        # What is free (another batch may hold actors; a killed actor's share comes back a
+        # moment later): an actor that cannot be placed would wait for its start timeout.
+        want, until = actors or int(total.get(unit, 1)), time.monotonic() + FREE_WAIT_S
+        free = int(ray.available_resources().get(unit, 0))
+        while free < want and time.monotonic() < until:
+            time.sleep(0.1)
+            free = int(ray.available_resources().get(unit, 0))
+        if actors is not None and actors > free:
+            raise WorkerError(
+                "startup", f"--workers {actors}: the Ray cluster has {free} {unit}s free"
+            )
+        count = actors or free
+        if count < 1:
+            raise WorkerError("startup", "the Ray cluster has no free CPU or GPU for an actor")
         self.actor_class = ray.remote(max_restarts=0, max_task_retries=0)(RenderActor)
         self.slots: list[_Slot] = []
         for _ in range(count):
