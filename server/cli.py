@@ -317,6 +317,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     ]
     backend = _backend(args, settings)
     try:
+        made_by = backend.describe()
         results = backend.run(jobs, Progress(len(jobs), "sweep "))
     finally:
         backend.close()
@@ -331,7 +332,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     compose(axes, cells, results, size).save(out / "sheet.png")
     record = index(base["name"], axes, cells, results, files, size)
     record["sheet"] = "sheet.png"
-    record["backend"] = backend.describe()
+    record["backend"] = made_by
     (out / "index.json").write_text(json.dumps(record, indent=2))
     bad = [r for r in results if not r.ok]
     for r in bad:
