@@ -83,7 +83,7 @@ def main() -> None:
     t0 = time.perf_counter()
     # One logical CPU more than the cores: the 1-actor backend and the one-per-core backend are
     # both kept warm, to alternate them (an idle actor uses no CPU).
-    ray.init(num_cpus=cpus + 1, include_dashboard=False, log_to_driver=False)
+    ray.init(address="local", num_cpus=cpus + 1, include_dashboard=False, log_to_driver=False)
     print(f"ray.init: {time.perf_counter() - t0:.1f} s ({cpus} CPUs)")
     workloads = {
         "regression (every preset)": regression_jobs(settings),

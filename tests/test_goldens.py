@@ -141,7 +141,7 @@ def test_regress_command_end_to_end(tmp_path):
     again = run()
     assert again.returncode == 0, again.stdout + again.stderr
     assert "1 passed, 0 failed" in again.stdout
-    assert f"] 0/1 {small.name}" in again.stderr  # the progress bar, one line per step
+    assert "] 1/1 done, 0 failed" in again.stderr  # the progress bar: done, failed, rate
     moved = small.model_copy(deep=True)
     moved.material.params.threshold = 0.55
     store.save(moved)

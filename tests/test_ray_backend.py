@@ -25,6 +25,7 @@ ray = pytest.importorskip("ray")
 def ray_cluster():
     # The workers import this checkout (the venv may have another one installed).
     ray.init(
+        address="local",  # a Ray of its own, whatever else runs here
         num_cpus=2,
         include_dashboard=False,
         runtime_env={"env_vars": {"PYTHONPATH": str(REPO_ROOT)}},

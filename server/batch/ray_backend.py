@@ -112,7 +112,14 @@ class RayBackend:
                 env = {"working_dir": str(REPO_ROOT), "excludes": UPLOAD_EXCLUDES}
             else:  # a Ray of our own on this machine: its workers import this checkout
                 env = {"env_vars": {"PYTHONPATH": str(REPO_ROOT)}}
-            ray.init(address=address, include_dashboard=False, runtime_env=env, log_to_driver=False)
+            # "local": a new Ray of our own even where `ray start` left one (that is --address
+            # auto), as the option's help says.
+            ray.init(
+                address=address or "local",
+                include_dashboard=False,
+                runtime_env=env,
+                log_to_driver=False,
+            )
         total = ray.cluster_resources()
         self.gpus = int(total.get("GPU", 0))
         unit = "GPU" if self.gpus else "CPU"
