@@ -110,7 +110,7 @@ def test_api_sheet_png_and_json_with_cell_urls(client):
     assert cell.status_code == 200 and decode_png(cell.content).shape == (32, 32, 3)
     assert client.get(record["sheet"]).content == png.content  # the same sheet, by content
     assert client.get(f"/api/sheet/{record['id']}/80.png").status_code == 404
-    assert client.get(f"/api/sheet/{record['id']}/99.png").status_code == 422
+    assert client.get(f"/api/sheet/{record['id']}/x.png").status_code == 422
     assert client.get("/api/sheet/not-an-id.png").status_code == 422
 
 

@@ -39,7 +39,7 @@ MAX_CELLS = 81  # a 9 x 9 sweep
 MAX_CELL_SIDE = 512
 KEEP_SHEETS = 4  # sheets whose cells stay fetchable
 SheetId = Annotated[str, PathParam(pattern=r"^[0-9a-f]{32}$", description="From format=json")]
-CellIndex = Annotated[int, PathParam(ge=0, le=MAX_CELLS - 1)]
+CellIndex = Annotated[str, PathParam(pattern=r"^[0-9]{1,3}$", description="The cell's index")]
 
 
 class SheetAxis(BaseModel):
@@ -171,4 +171,4 @@ async def sheet_png(sheet_id: SheetId, request: Request) -> Response:
 )
 async def cell_png(sheet_id: SheetId, cell: CellIndex, request: Request) -> Response:
     """One cell of a sheet made with format=json."""
-    return _png(_store(request).get(sheet_id, {}).get("cells", {}).get(cell))
+    return _png(_store(request).get(sheet_id, {}).get("cells", {}).get(int(cell)))
