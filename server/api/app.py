@@ -20,7 +20,7 @@ from ..worker.protocol import WorkerConfig
 from .body_limit import BodyLimit
 from .errors import install_error_handlers
 from .render_service import RenderService
-from .routes import images, meshes, presets, render, shaders, system
+from .routes import images, meshes, presets, render, shaders, sheet, system
 from .security import HostAllowList, new_token, origin_allowed, tokens_match
 from .stream import StreamHub, StreamSession
 from .watch import watch_folders
@@ -75,7 +75,7 @@ def create_app(settings: Settings | None = None, pool: WorkerPool | None = None)
     remove_stale_temps(settings.uploads_dir)  # an upload killed mid-write leaves a hidden temp
     app.state.hub = StreamHub()
 
-    routers = (render, presets, meshes, images, shaders, system)
+    routers = (render, presets, meshes, images, shaders, system, sheet)
     for module in routers:
         app.include_router(module.router)
 
