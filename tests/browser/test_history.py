@@ -57,7 +57,7 @@ def test_ctrl_z_after_a_slider_drag_restores_the_value_not_a_fields_text(page, s
     open_app(page, server)
     before = canvas_pixels(page)
     threshold = doc_get(page, "material.params.threshold")
-    ramp = doc_get(page, "material.params.ramp_texels")
+    lit = doc_get(page, "material.params.lit_color")
     drag_slider(page, "material.params.threshold", 0.15)
     dragged = doc_get(page, "material.params.threshold")
     assert dragged != threshold
@@ -68,13 +68,15 @@ def test_ctrl_z_after_a_slider_drag_restores_the_value_not_a_fields_text(page, s
     assert steps(page)[0].startswith(f"threshold {threshold} → ")
 
     # The focus in another number field (the reported case: the browser's field undo changed
-    # ramp_texels): Ctrl+Z is the page's, and undoes the drag.
-    number_box(page, "material.params.ramp_texels").click()
+    # ramp_texels, inert in this mode now, so a text field stands in): Ctrl+Z is the page's,
+    # and undoes the drag.
+    hex_box = field(page, "material.params.lit_color").locator("input.hex")
+    hex_box.click()
     page.keyboard.press("Control+z")
     page.wait_for_function(
         "(v) => window.toonlab.doc.preset.material.params.threshold === v", arg=threshold
     )
-    assert doc_get(page, "material.params.ramp_texels") == ramp
+    assert doc_get(page, "material.params.lit_color") == lit
     assert number_box(page, "material.params.threshold").input_value() == str(threshold)
     slider = field(page, "material.params.threshold").locator('input[type="range"]')
     assert float(slider.input_value()) == threshold
@@ -97,15 +99,25 @@ def test_ctrl_z_after_a_slider_drag_restores_the_value_not_a_fields_text(page, s
 
 
 def test_returning_to_a_rejected_value_shows_its_error_again(page, server) -> None:
-    open_app(page, server)
-    box = number_box(page, "material.params.highlight_texels")
-    box.click()
-    box.fill("20")  # at or above ramp_texels (16): the server refuses it
+    """The page's own field rules now keep such values from being sent from a control; a value
+    the server refuses can still enter the history (an edit another way, here a document edit
+    as a control makes it), and undoing back to it renders it again and shows its error."""
+    open_app(page, server, "cel-lake-ramp-teapot")
+
+    def edit(value: int) -> None:
+        page.evaluate(
+            "(v) => window.toonlab.doc.set(['material', 'params', 'highlight_texels'], v,"
+            " { origin: 'controls' })",
+            value,
+        )
+
+    saved = doc_get(page, "material.params.highlight_texels")
+    edit(20)  # at or above ramp_texels: the server refuses it
     page.wait_for_function("() => document.querySelector('#preview').dataset.state === 'stale'")
     status = page.locator("#preview-status")
     assert "highlight_texels" in status.text_content()
-    box.click()
-    box.fill("2")
+    page.wait_for_timeout(900)  # past the history's merge window: a step of its own
+    edit(2)
     page.wait_for_function("() => document.querySelector('#preview').dataset.state === 'live'")
     assert len(steps(page)) == 2
 
@@ -116,8 +128,8 @@ def test_returning_to_a_rejected_value_shows_its_error_again(page, server) -> No
     assert status.is_visible()
     assert "highlight_texels" in status.text_content()
 
-    page.keyboard.press("Control+z")  # back to the saved 1: live, the error gone
-    assert doc_get(page, "material.params.highlight_texels") == 1
+    page.keyboard.press("Control+z")  # back to the saved value: live, the error gone
+    assert doc_get(page, "material.params.highlight_texels") == saved
     assert_preview_is_rest_render(page, server)
     assert not status.is_visible()
 
@@ -232,7 +244,7 @@ def test_the_editor_keeps_its_own_undo_and_loading_starts_a_new_history(page, se
 
 
 def test_undone_state_is_what_save_writes(page, server) -> None:
-    name = "cel-single-tone-teapot"
+    name = "cel-two-tone-teapot"  # lit colour, threshold and method all act in two-tone
     target = server.presets_dir / f"{name}.json"
     original = target.read_text()
     try:
@@ -252,11 +264,11 @@ def test_undone_state_is_what_save_writes(page, server) -> None:
         assert written["threshold"] == json.loads(original)["material"]["params"]["threshold"]
 
         # A select: one step, undone to the saved option, the menu showing it.
-        select = field(page, "material.params.ramp_filter").locator("select")
+        select = field(page, "material.params.method").locator("select")
         before = select.input_value()
-        select.select_option(label="linear" if "nearest" in before else "nearest")
+        select.select_option(label="texture" if "conditional" in before else "conditional")
         page.wait_for_function(
-            "() => window.toonlab.history.steps.at(-1)?.label.startsWith('ramp filter')"
+            "() => window.toonlab.history.steps.at(-1)?.label.startsWith('method')"
         )
         page.keyboard.press("Control+z")
         page.wait_for_function("() => !window.toonlab.doc.dirty")
