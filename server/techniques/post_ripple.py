@@ -39,6 +39,7 @@ FILES = (
     "post/ripple_over.frag",
 )
 WATER_LIB = "post/water.glsl"
+WAVE_LIB = "post/ripple_wave.glsl"
 
 
 class RippleParams(BaseModel):
@@ -110,7 +111,7 @@ register(
         description=__doc__ or "",
         params=RippleParams,
         build=build,
-        shader_files=(SCREEN_QUAD, WATER_VERTEX, *FILES, WATER_LIB, SOURCE_LIB),
+        shader_files=(SCREEN_QUAD, WATER_VERTEX, *FILES, WATER_LIB, WAVE_LIB, SOURCE_LIB),
         targets=("ripple.scene", "ripple.water", "ripple.refract", "ripple"),
     )
 )

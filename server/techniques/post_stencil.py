@@ -5,9 +5,11 @@ image where the stencil is 0, then one pass per value applies that value's effec
 the stencil equals it, so several effects share one frame and each costs only its area.
 
 Targets: ``stencil.mask`` the stencil buffer shown as colours (each area painted in its own
-colour), ``stencil`` the result. Effects: blur (single-pass Gaussian, ``blur_radius``), sepia,
-black & white (Rec. 601), contrast (``contrast`` about mid grey), identity (a plain copy: the
-stencil path with nothing to do).
+colour, its value in alpha), ``stencil`` the result. Effects: blur (single-pass Gaussian,
+``blur_radius``), sepia, black & white (Rec. 601), contrast (``contrast`` about mid grey),
+ripple (the heat ripple's travelling waves over pixel coordinates, ``ripple_*``; with
+``ripple_area_aware`` a perturbed sample outside the area is not taken, the stencil form of
+the ripple's depth-aware fix), identity (a plain copy: the stencil path with nothing to do).
 """
 
 from __future__ import annotations
@@ -31,8 +33,11 @@ from .post_sepia import FRAGMENT as SEPIA
 MARK_VERTEX = "post/ripple_water.vert"
 MARK = "post/stencil_mark.frag"
 COPY = "post/copy.frag"
+RIPPLE = "post/stencil_ripple.frag"
+WAVE_LIB = "post/ripple_wave.glsl"
+MASK = "stencil.mask"
 GROUP = "stencil"
-Effect = Literal["blur", "sepia", "grayscale", "contrast", "identity"]
+Effect = Literal["blur", "sepia", "grayscale", "contrast", "ripple", "identity"]
 SHAPES = {"rect": 0, "circle": 1, "object": 2, "water": 3}
 # The mask view's colour per value: a few distinct hues, repeating.
 PALETTE = [(1.0, 0.2, 0.2), (0.2, 0.8, 0.2), (0.25, 0.4, 1.0), (1.0, 0.85, 0.1), (0.9, 0.3, 0.9)]
@@ -78,6 +83,20 @@ class StencilParams(BaseModel):
     )
     blur_radius: int = Field(3, ge=1, le=8, description="Radius of the blur effect")
     contrast: float = Field(1.6, ge=0.0, le=10.0, description="Slope of the contrast effect")
+    ripple_amplitude: float = Field(
+        3.0, ge=0.0, le=64.0, description="Ripple effect: largest perturbation, in pixels"
+    )
+    ripple_wavelength: float = Field(
+        24.0, ge=1.0, le=4096.0, description="Ripple effect: wavelength in pixels"
+    )
+    ripple_speed: float = Field(
+        1.0, ge=-20.0, le=20.0, description="Ripple effect: wave cycles per second (0: still)"
+    )
+    ripple_area_aware: bool = Field(
+        True,
+        description="Ripple effect: never sample outside the area (off shows the artefact: "
+        "what borders the area bleeds into the ripples)",
+    )
     addressing: Addressing = addressing_field()
 
     @field_validator("areas")
@@ -93,8 +112,17 @@ class StencilParams(BaseModel):
         return areas
 
 
-def _effect_pass(effect: str, params: StencilParams) -> ScreenPass:
+def _effect_pass(effect: str, value: int, params: StencilParams) -> ScreenPass:
     a = params.addressing
+    if effect == "ripple":
+        uniforms = {
+            "u_value": float(value),
+            "u_amplitude": params.ripple_amplitude,
+            "u_wavelength": params.ripple_wavelength,
+            "u_speed": params.ripple_speed,
+            "u_area_aware": params.ripple_area_aware,
+        }
+        return image_pass("x", RIPPLE, a, uniforms=uniforms, inputs={"u_mask": MASK})
     if effect == "blur":
         blur = BlurParams(form="single_pass", radius=params.blur_radius, addressing=a)
         return build_blur(blur, SceneInfo(1, 1, 1))[0]
@@ -118,10 +146,11 @@ def build(params: StencilParams, scene: SceneInfo) -> list[ScreenPass]:
             "u_water_level": area.level,
             "u_water_extent": 1.0e6,
             "u_mark_color": PALETTE[(area.value - 1) % len(PALETTE)],
+            "u_value": float(area.value),
         }
         passes.append(
             ScreenPass(
-                "stencil.mask",
+                MASK,
                 ProgramSpec(MARK_VERTEX, MARK),
                 inputs={"u_gbuffer": GBUFFER},
                 uniforms=uniforms,
@@ -134,7 +163,7 @@ def build(params: StencilParams, scene: SceneInfo) -> list[ScreenPass]:
     for area in params.areas:
         effects.setdefault(area.value, area.effect)
     for value, effect in effects.items():
-        step = _effect_pass(effect, params)
+        step = _effect_pass(effect, value, params)
         passes.append(
             replace(step, name="stencil", advances=False, stencil=StencilUse(GROUP, value, "equal"))
         )
@@ -150,7 +179,7 @@ register(
         description=__doc__ or "",
         params=StencilParams,
         build=build,
-        shader_files=(SCREEN_QUAD, MARK_VERTEX, MARK, COPY, SOURCE_LIB),
-        targets=("stencil.mask", "stencil"),
+        shader_files=(SCREEN_QUAD, MARK_VERTEX, MARK, COPY, RIPPLE, WAVE_LIB, SOURCE_LIB),
+        targets=(MASK, "stencil"),
     )
 )

@@ -4,10 +4,10 @@
 // pixels at which pass 3 samples the scene; B: 1 where the water is seen (its mask); A: the
 // water's linear depth (G-buffer units). Water behind scene geometry (G-buffer depth nearer)
 // is hidden: the depth test, done by hand against the G-buffer.
-// The perturbation: two travelling sine waves over the surface,
-//     q = 2 pi hit.xz / wavelength,  ph = 2 pi speed time
-//     offset = amplitude * (sin(q.x + 0.5 q.y + ph), cos(q.y - 0.3 q.x + 1.3 ph))
+// The perturbation: two travelling sine waves over the surface at the hit point's world xz
+// (post/ripple_wave.glsl).
 #include "post/water.glsl"
+#include "post/ripple_wave.glsl"
 in vec2 v_pixel;
 in vec4 v_near_h;
 in vec4 v_far_h;
@@ -26,8 +26,6 @@ void main() {
         frag_color = vec4(0.0);
         return;
     }
-    vec2 q = 6.28318531 * hit.xz / u_wavelength;
-    float ph = 6.28318531 * u_speed * u_time;
-    vec2 offset = u_amplitude * vec2(sin(q.x + 0.5 * q.y + ph), cos(q.y - 0.3 * q.x + 1.3 * ph));
+    vec2 offset = ripple_offset(hit.xz, u_wavelength, u_amplitude, u_speed, u_time);
     frag_color = vec4(offset, 1.0, depth);
 }

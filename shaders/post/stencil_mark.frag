@@ -1,7 +1,9 @@
 #version 330 core
 // Stencil-selected effects, the marking pass: fragments survive only inside the area (the
 // pipeline's stencil op writes the area's value wherever one does) and paint the area's
-// colour, so the colour target is the stencil buffer shown as colours. Areas:
+// colour, so the colour target is the stencil buffer shown as colours; its alpha holds the
+// value itself, u_value / 255 (0 where unmarked: the clear), which an effect that samples
+// away from its pixel reads to stay inside its area (post/stencil_ripple.frag). Areas:
 //   0 a rectangle u_rect = (x0, y0, x1, y1) and 1 a disc u_circle = (cx, cy, r), in image
 //     coordinates 0..1 with the origin top-left (r in units of the image height);
 //   2 the object: wherever the G-buffer has geometry (depth < 1);
@@ -16,6 +18,7 @@ uniform vec4 u_rect;
 uniform vec3 u_circle;
 uniform sampler2D u_gbuffer;
 uniform vec3 u_mark_color;
+uniform float u_value;
 out vec4 frag_color;
 
 bool inside() {
@@ -34,5 +37,5 @@ bool inside() {
 
 void main() {
     if (!inside()) discard;
-    frag_color = vec4(u_mark_color, 1.0);
+    frag_color = vec4(u_mark_color, u_value / 255.0);
 }

@@ -121,7 +121,8 @@ def _run_stenciled(frame: FrameState, step: ScreenPass, program: moderngl.Progra
     target = stencil_target(frame, step)
     target.fbo.use()
     if use.clear:
-        target.fbo.clear(0.0, 0.0, 0.0, 1.0)
+        # A mark target's alpha holds the stencil value (post/stencil_mark.frag): 0 unmarked.
+        target.fbo.clear(0.0, 0.0, 0.0, 0.0 if use.op == "mark" else 1.0)
         if use.op == "mark":
             raw_gl.clear_stencil()
     if use.op == "mark":
