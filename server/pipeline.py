@@ -71,10 +71,16 @@ def _renamed(passes: list[Pass], suffix: str, own: set[str]) -> list[Pass]:
     return out
 
 
+# The scene target's format per the preset's ``hdr`` (moderngl dtypes: f2 RGBA16F, f4 RGBA32F).
+SCENE_DTYPES = {"off": "f1", "rgba16f": "f2", "rgba32f": "f4"}
+
+
 def plan_frame(preset: Preset, info: SceneInfo) -> FramePlan:
+    info = replace(info, hdr=preset.hdr != "off")
     material: MaterialPlan = techniques.get(preset.material.technique).build(
         preset.material.params, info
     )
+    material.dtype = SCENE_DTYPES[preset.hdr]  # type: ignore[assignment]
     passes: list[Pass] = []
     for entry, suffix in zip(_entries(preset), _suffixes(preset), strict=True):
         tech = techniques.get(entry.technique)

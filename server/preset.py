@@ -170,6 +170,13 @@ class Light(Strict):
         (0.4, 0.7, 0.6), description="World-space direction from the surface toward the light (l)"
     )
     color: Color = "#ffffff"
+    intensity: Float = Field(
+        1.0,
+        ge=0.0,
+        le=1000.0,
+        description="Multiplies the colour (u_light_color): above 1 the lit colours pass 1, "
+        "which an 8-bit scene target clips and an HDR one (the preset's hdr) keeps",
+    )
 
 
 class Scene(Strict):
@@ -249,6 +256,11 @@ class Preset(Strict):
     size: tuple[Int, Int] = Field((512, 512), description="Output [width, height] in pixels")
     samples: Annotated[Literal[1, 2, 4, 8], BeforeValidator(json_integer)] = Field(
         1, description="MSAA samples (capped at the GL limit)"
+    )
+    hdr: Literal["off", "rgba16f", "rgba32f"] = Field(
+        "off",
+        description="The scene target's format: off (RGBA8, clipped at 1) or a float target "
+        "(RGBA16F, RGBA32F) keeping values above 1 for tone mapping and bloom",
     )
     scene: Scene = Scene()
     material: MaterialEntry = Field(  # type: ignore[valid-type]

@@ -65,6 +65,9 @@ class MaterialPlan:
     program: ProgramSpec
     uniforms: dict[str, UniformValue] = field(default_factory=dict)
     textures: dict[str, TextureSpec] = field(default_factory=dict)
+    # The scene target's format: f1 RGBA8, or a float one (f2 RGBA16F, f4 RGBA32F) for HDR,
+    # set by the pipeline from the preset's ``hdr``, never by a material.
+    dtype: Literal["f1", "f2", "f4"] = "f1"
 
 
 def ramp_texture(colors: np.ndarray, filter: Filter = "nearest") -> TextureSpec:
@@ -78,8 +81,9 @@ def ramp_texture(colors: np.ndarray, filter: Filter = "nearest") -> TextureSpec:
 
 @dataclass(frozen=True)
 class SceneInfo:
-    """What a builder may know of the scene without GL: lights, output size, time, and where
-    user-supplied images live (tone maps, ramps: named from textures_dir or uploaded)."""
+    """What a builder may know of the scene without GL: lights, output size, time, where
+    user-supplied images live (tone maps, ramps: named from textures_dir or uploaded), and
+    whether the scene target is float (``hdr``: a pass may then keep values above 1)."""
 
     light_count: int
     width: int
@@ -88,6 +92,7 @@ class SceneInfo:
     textures_dir: Path | None = None
     uploads_dir: Path | None = None
     samples: int = 1
+    hdr: bool = False
 
 
 # -- passes after the scene pass ---------------------------------------------------------------

@@ -62,8 +62,8 @@ def rect_texture(width: int, height: int, dtype: str) -> RectTexture:
     for pname in (GL.GL_TEXTURE_WRAP_S, GL.GL_TEXTURE_WRAP_T):
         GL.glTexParameteri(GL.GL_TEXTURE_RECTANGLE, pname, GL.GL_CLAMP_TO_EDGE)
     internal, kind = (GL.GL_RGBA8, GL.GL_UNSIGNED_BYTE)
-    if dtype == "f4":
-        internal, kind = (GL.GL_RGBA32F, GL.GL_FLOAT)
+    if dtype in ("f2", "f4"):  # uploaded as floats either way; nothing is uploaded here
+        internal, kind = (GL.GL_RGBA16F if dtype == "f2" else GL.GL_RGBA32F, GL.GL_FLOAT)
     GL.glTexImage2D(GL.GL_TEXTURE_RECTANGLE, 0, internal, width, height, 0, GL.GL_RGBA, kind, None)
     GL.glBindTexture(GL.GL_TEXTURE_RECTANGLE, 0)
     return RectTexture(glo, (width, height), dtype)

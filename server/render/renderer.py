@@ -191,7 +191,7 @@ class Renderer:
         for unit, (name, spec) in enumerate(plan.textures.items()):
             self.cache.texture(spec).use(location=unit)
             set_uniforms(program, {name: unit})
-        target = frame.color_target("color")
+        target = frame.color_target("color", dtype=plan.dtype)  # f2/f4: the preset's hdr
         self._draw_mesh(frame, target, program, (*rgb(preset.scene.background), 1.0))
         return target
 
@@ -240,10 +240,11 @@ class Renderer:
         tex = target.textures[0]
         w, h = tex.size
         raw = tex.read(alignment=1)
-        dtype = np.uint8 if tex.dtype == "f1" else np.float32
+        dtype = {"f1": np.uint8, "f2": np.float16}.get(tex.dtype, np.float32)
         values = np.frombuffer(raw, dtype=dtype).reshape(h, w, tex.components)
         if dtype == np.uint8:
             values = values.astype(np.float32) / 255.0
+        values = values.astype(np.float32, copy=False)
         return np.ascontiguousarray(values[::-1])
 
     def _read(self, target: Target, over_white: bool = False) -> np.ndarray:

@@ -65,7 +65,8 @@ def scene_uniforms(preset: Preset, cam: CameraMatrices, time: float) -> dict[str
         "u_view_dir": tuple(cam.forward.tolist()),
         "u_light_count": len(lights),
         "u_light_dir": dirs or [(0.0, 0.0, 1.0)],
-        "u_light_color": [rgb(light.color) for light in lights] or [(0.0, 0.0, 0.0)],
+        "u_light_color": [tuple(c * light.intensity for c in rgb(light.color)) for light in lights]
+        or [(0.0, 0.0, 0.0)],
         "u_resolution": (float(preset.width), float(preset.height)),
         "u_time": float(time),
         "u_near": float(cam.near),
