@@ -39,7 +39,7 @@ from . import surface_angle, backface, edge_expansion, shell  # noqa: E402, F401
 from . import sobel, explicit_edges  # noqa: E402, F401
 from . import post_blur, post_contrast, post_grayscale, post_sepia  # noqa: E402, F401
 from . import post_ripple, post_stencil  # noqa: E402, F401
-from . import post_convolution, post_dof  # noqa: E402, F401
+from . import post_convolution, post_dof, post_tone_mapping, post_bloom  # noqa: E402, F401
 # ruff: isort: on
 
 __all__ = ["REGISTRY", "SceneInfo", "Technique", "by_kind", "get", "register"]
