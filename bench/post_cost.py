@@ -1,0 +1,138 @@
+"""What each post effect costs: the reference scene (bench/reference.py: two-tone cel, 512x512,
+4x MSAA, teapot at detail 32) with one post entry, against the same frame with no post; the
+stencil path against the same effect over the whole screen for an area of about 10% of the
+frame; and the blur's neighbour coordinates computed, in varyings, or by textureOffset.
+
+In one process (render + readback, no PNG, no server), after a warm-up that builds every
+program and target. Rounds alternate between the cases so that a noisy machine slows all of
+them alike; the figure is the median frame time of each, and the effect's cost is that median
+minus the no-post median (for the HDR effects, minus the HDR no-post frame's).
+Run: .venv/bin/python bench/post_cost.py [--rounds N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from bench.reference import reference_preset  # noqa: E402
+from server.pipeline import plan_frame  # noqa: E402
+from server.preset import Preset  # noqa: E402
+
+# An area of 10% of the frame: a square of side sqrt(0.1) = 0.316 of the image.
+SIDE = 0.1**0.5
+AREA = [0.3, 0.3, 0.3 + SIDE, 0.3 + SIDE]
+GOAL = 0.40  # the stencil path under 40% of the full-screen effect's cost
+
+
+def blur(radius: int, form: str = "separable", neighbours: str = "fragment") -> list[dict]:
+    params = {"radius": radius, "form": form, "neighbours": neighbours}
+    return [{"technique": "blur", "params": params}]
+
+
+def stencil(effect: str, **params: object) -> list[dict]:
+    area = {"shape": "rect", "rect": AREA, "effect": effect}
+    return [{"technique": "stencil", "params": {"areas": [area], **params}}]
+
+
+# name: (post list, hdr)
+EFFECTS: dict[str, tuple[list[dict], str]] = {
+    "none": ([], "off"),
+    "blur separable r3": (blur(3), "off"),
+    "blur single pass r3": (blur(3, "single_pass"), "off"),
+    "blur separable r8": (blur(8), "off"),
+    "contrast": ([{"technique": "contrast"}], "off"),
+    "grayscale": ([{"technique": "grayscale"}], "off"),
+    "sepia": ([{"technique": "sepia"}], "off"),
+    "ripple (4 passes)": ([{"technique": "ripple"}], "off"),
+    "convolution 3x3": ([{"technique": "convolution"}], "off"),
+    "convolution 7x7": (
+        [{"technique": "convolution", "params": {"kernel": [[1.0] * 7] * 7, "normalise": True}}],
+        "off",
+    ),
+    "dof (max radius 6)": ([{"technique": "dof"}], "off"),
+    "none, HDR rgba16f": ([], "rgba16f"),
+    "tone_mapping (aces)": ([{"technique": "tone_mapping"}], "rgba16f"),
+    "bloom r8 (4 passes)": ([{"technique": "bloom"}], "rgba16f"),
+}
+# The stencil path against the same effect over the whole screen.
+STENCIL: dict[str, tuple[list[dict], list[dict]]] = {
+    "blur single pass r3": (stencil("blur", blur_radius=3), blur(3, "single_pass")),
+    "blur single pass r8": (stencil("blur", blur_radius=8), blur(8, "single_pass")),
+    "sepia": (stencil("sepia"), [{"technique": "sepia"}]),
+}
+NEIGHBOURS = {
+    f"{form} r{r} {n}": blur(r, form, n)
+    for form, r in (("separable", 3), ("single_pass", 3), ("single_pass", 7))
+    for n in ("fragment", "varyings", "texture_offset")
+}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--rounds", type=int, default=9)
+    args = parser.parse_args()
+
+    from server.render.gl_context import create_context, describe
+    from server.render.renderer import Renderer
+
+    ctx = create_context()
+    renderer = Renderer(
+        ctx, ROOT / "shaders", ROOT / "meshes", ROOT / "var" / "uploads", planner=plan_frame
+    )
+
+    def make(post: list[dict], hdr: str = "off") -> Preset:
+        data = reference_preset()
+        data["post"] = post
+        data["hdr"] = hdr
+        return Preset.model_validate(data)
+
+    cases: dict[str, Preset] = {name: make(post, hdr) for name, (post, hdr) in EFFECTS.items()}
+    for name, (masked, full) in STENCIL.items():
+        cases[f"stencil: {name}"] = make(masked)
+        cases[f"full: {name}"] = make(full)
+    for name, post in NEIGHBOURS.items():
+        cases[f"neighbours: {name}"] = make(post)
+    for preset in cases.values():  # warm-up: compile, upload, build targets
+        renderer.render(preset)
+    times: dict[str, list[float]] = {name: [] for name in cases}
+    for _ in range(args.rounds):
+        for name, preset in cases.items():
+            start = time.perf_counter()
+            renderer.render(preset)
+            times[name].append((time.perf_counter() - start) * 1000.0)
+    med = {name: statistics.median(values) for name, values in times.items()}
+    info = describe(ctx)
+    print(f"renderer: {info.get('renderer')} | {info.get('version')} | rounds {args.rounds}")
+
+    print(f"\n{'effect':24} {'median ms':>10} {'cost ms':>8} {'x frame':>8}")
+    for name, (_, hdr) in EFFECTS.items():
+        base = med["none" if hdr == "off" else "none, HDR rgba16f"]
+        print(f"{name:24} {med[name]:10.1f} {med[name] - base:8.1f} {med[name] / base:8.2f}")
+
+    base = med["none"]
+    print(f"\nstencil path, area {SIDE * SIDE:.0%} of the frame, against the whole screen")
+    print(f"{'effect':22} {'stencil ms':>10} {'full ms':>8} {'ratio':>6}  goal {GOAL:.0%}")
+    for name in STENCIL:
+        s = med[f"stencil: {name}"] - base
+        f = med[f"full: {name}"] - base
+        verdict = "met" if s / f < GOAL else "NOT met"
+        print(f"{name:22} {s:10.1f} {f:8.1f} {s / f:6.0%}  {verdict}")
+
+    print("\nblur neighbours: cost over the no-post frame, ms")
+    print(f"{'kernel':18} {'fragment':>9} {'varyings':>9} {'texOffset':>10}")
+    for form, r in (("separable", 3), ("single_pass", 3), ("single_pass", 7)):
+        row = [med[f"neighbours: {form} r{r} {n}"] - base for n in NEIGHBOURS_KINDS]
+        print(f"{form + ' r' + str(r):18} {row[0]:9.1f} {row[1]:9.1f} {row[2]:10.1f}")
+
+
+NEIGHBOURS_KINDS = ("fragment", "varyings", "texture_offset")
+
+if __name__ == "__main__":
+    main()
