@@ -6,7 +6,9 @@ frame; and the blur's neighbour coordinates computed, in varyings, or by texture
 In one process (render + readback, no PNG, no server), after a warm-up that builds every
 program and target. Rounds alternate between the cases so that a noisy machine slows all of
 them alike; the figure is the median frame time of each, and the effect's cost is that median
-minus the no-post median (for the HDR effects, minus the HDR no-post frame's).
+minus the no-post median (for the HDR effects, minus the HDR no-post frame's). Each frame is
+measured twice: wall time, and the CPU time of the whole process (llvmpipe's rasteriser
+threads included), which other processes on a shared machine disturb far less.
 Run: .venv/bin/python bench/post_cost.py [--rounds N]
 """
 
@@ -76,7 +78,7 @@ NEIGHBOURS = {
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--rounds", type=int, default=9)
+    parser.add_argument("--rounds", type=int, default=15)
     args = parser.parse_args()
 
     from server.render.gl_context import create_context, describe
@@ -101,16 +103,22 @@ def main() -> None:
         cases[f"neighbours: {name}"] = make(post)
     for preset in cases.values():  # warm-up: compile, upload, build targets
         renderer.render(preset)
-    times: dict[str, list[float]] = {name: [] for name in cases}
+    wall: dict[str, list[float]] = {name: [] for name in cases}
+    cpu: dict[str, list[float]] = {name: [] for name in cases}
     for _ in range(args.rounds):
         for name, preset in cases.items():
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.process_time()
             renderer.render(preset)
-            times[name].append((time.perf_counter() - start) * 1000.0)
-    med = {name: statistics.median(values) for name, values in times.items()}
+            wall[name].append((time.perf_counter() - start) * 1000.0)
+            cpu[name].append((time.process_time() - start_cpu) * 1000.0)
     info = describe(ctx)
     print(f"renderer: {info.get('renderer')} | {info.get('version')} | rounds {args.rounds}")
+    for label, times in (("wall time", wall), ("process CPU time", cpu)):
+        print(f"\n=== {label} ===")
+        report({name: statistics.median(values) for name, values in times.items()})
 
+
+def report(med: dict[str, float]) -> None:
     print(f"\n{'effect':24} {'median ms':>10} {'cost ms':>8} {'x frame':>8}")
     for name, (_, hdr) in EFFECTS.items():
         base = med["none" if hdr == "off" else "none, HDR rgba16f"]

@@ -10,6 +10,7 @@ gets its names suffixed ``-2``, ``-3``, … so every intermediate stays addressa
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import Literal
 
 from . import techniques
 from .preset import Preset
@@ -72,7 +73,7 @@ def _renamed(passes: list[Pass], suffix: str, own: set[str]) -> list[Pass]:
 
 
 # The scene target's format per the preset's ``hdr`` (moderngl dtypes: f2 RGBA16F, f4 RGBA32F).
-SCENE_DTYPES = {"off": "f1", "rgba16f": "f2", "rgba32f": "f4"}
+SCENE_DTYPES: dict[str, Literal["f1", "f2", "f4"]] = {"off": "f1", "rgba16f": "f2", "rgba32f": "f4"}
 
 
 def plan_frame(preset: Preset, info: SceneInfo) -> FramePlan:
@@ -80,7 +81,7 @@ def plan_frame(preset: Preset, info: SceneInfo) -> FramePlan:
     material: MaterialPlan = techniques.get(preset.material.technique).build(
         preset.material.params, info
     )
-    material.dtype = SCENE_DTYPES[preset.hdr]  # type: ignore[assignment]
+    material = replace(material, dtype=SCENE_DTYPES[preset.hdr])
     passes: list[Pass] = []
     for entry, suffix in zip(_entries(preset), _suffixes(preset), strict=True):
         tech = techniques.get(entry.technique)

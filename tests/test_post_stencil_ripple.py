@@ -69,3 +69,17 @@ def test_area_aware_fix_keeps_the_surroundings_out(renderer):
     assert area > 500
     assert artefact > 10  # the background bleeds into the ripples at the silhouette
     assert fixed == 0
+
+
+def test_rectangles_and_discs_need_no_gbuffer():
+    """The G-buffer pass is a whole mesh draw: the stencil path asks for it only where an area
+    reads depth (the object, the water), or a 10% area would cost more than the full screen."""
+    from server.pipeline import plan_frame
+    from server.render.plan import SceneInfo
+
+    flat = [{"shape": "rect", "effect": "sepia"}, {"shape": "circle", "value": 2}]
+    info = SceneInfo(1, SIZE, SIZE)
+    assert not plan_frame(scene(*flat[:1]), info).needs_gbuffer()
+    p = preset(post=[{"technique": "stencil", "params": {"areas": flat}}])
+    assert not plan_frame(p, info).needs_gbuffer()
+    assert plan_frame(ripple_on(OBJECT), info).needs_gbuffer()

@@ -39,6 +39,7 @@ MASK = "stencil.mask"
 GROUP = "stencil"
 Effect = Literal["blur", "sepia", "grayscale", "contrast", "ripple", "identity"]
 SHAPES = {"rect": 0, "circle": 1, "object": 2, "water": 3}
+DEPTH_SHAPES = ("object", "water")
 # The mask view's colour per value: a few distinct hues, repeating.
 PALETTE = [(1.0, 0.2, 0.2), (0.2, 0.8, 0.2), (0.25, 0.4, 1.0), (1.0, 0.85, 0.1), (0.9, 0.3, 0.9)]
 
@@ -152,7 +153,9 @@ def build(params: StencilParams, scene: SceneInfo) -> list[ScreenPass]:
             ScreenPass(
                 MASK,
                 ProgramSpec(MARK_VERTEX, MARK),
-                inputs={"u_gbuffer": GBUFFER},
+                # Only the object and the water read depth: a frame of rectangles and discs
+                # needs no G-buffer pass (a whole mesh draw, most of the stencil path's cost).
+                inputs={"u_gbuffer": GBUFFER} if area.shape in DEPTH_SHAPES else {},
                 uniforms=uniforms,
                 stencil=StencilUse(GROUP, area.value, "mark", clear=i == 0),
             )
