@@ -54,10 +54,10 @@ def test_bad_post_parameters_name_the_field(client, technique, params, field):
 
 
 def test_an_unknown_effect_lists_the_known(client):
-    r = render(client, [{"technique": "bloom"}])
+    r = render(client, [{"technique": "lens_flare"}])  # (bloom was unknown until it existed)
     assert r.status_code == 422
     assert POST in locs(r) or ["body", "post", 0] in [loc[:3] for loc in locs(r)]
-    assert "sepia" in r.text and "bloom" in r.text
+    assert "sepia" in r.text and "bloom" in r.text and "lens_flare" in r.text
 
 
 def test_a_good_chain_renders(client):
