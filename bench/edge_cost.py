@@ -12,14 +12,16 @@ from __future__ import annotations
 import argparse
 import statistics
 import sys
-import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from bench.reference import reference_preset  # noqa: E402
-from server.pipeline import plan_frame  # noqa: E402
+from bench.reference import (  # noqa: E402
+    alternating_rounds,
+    in_process_renderer,
+    reference_preset,
+)
 from server.preset import Preset  # noqa: E402
 
 METHODS: dict[str, list[dict]] = {
@@ -40,27 +42,16 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=15)
     args = parser.parse_args()
 
-    from server.render.gl_context import create_context, describe
-    from server.render.renderer import Renderer
+    from server.render.gl_context import describe
 
-    ctx = create_context()
-    renderer = Renderer(
-        ctx, ROOT / "shaders", ROOT / "meshes", ROOT / "var" / "uploads", planner=plan_frame
-    )
+    renderer = in_process_renderer()
     presets = {}
     for name, edges in METHODS.items():
         data = reference_preset()
         data["edges"] = edges
         presets[name] = Preset.model_validate(data)
-    for preset in presets.values():  # warm-up: compile, upload, build edge buffers
-        renderer.render(preset)
-    times: dict[str, list[float]] = {name: [] for name in presets}
-    for _ in range(args.rounds):
-        for name, preset in presets.items():
-            start = time.perf_counter()
-            renderer.render(preset)
-            times[name].append((time.perf_counter() - start) * 1000.0)
-    info = describe(ctx)
+    times, _ = alternating_rounds(renderer, presets, args.rounds)
+    info = describe(renderer.ctx)
     print(f"renderer: {info.get('renderer')} | {info.get('version')}")
     base = statistics.median(times["none"])
     print(f"{'method':22} {'median ms':>10} {'x no edges':>11}  goal")

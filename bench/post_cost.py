@@ -17,14 +17,16 @@ from __future__ import annotations
 import argparse
 import statistics
 import sys
-import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from bench.reference import reference_preset  # noqa: E402
-from server.pipeline import plan_frame  # noqa: E402
+from bench.reference import (  # noqa: E402
+    alternating_rounds,
+    in_process_renderer,
+    reference_preset,
+)
 from server.preset import Preset  # noqa: E402
 
 # An area of 10% of the frame: a square of side sqrt(0.1) = 0.316 of the image.
@@ -81,13 +83,10 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=15)
     args = parser.parse_args()
 
-    from server.render.gl_context import create_context, describe
-    from server.render.renderer import Renderer
+    from server.render.gl_context import describe
 
-    ctx = create_context()
-    renderer = Renderer(
-        ctx, ROOT / "shaders", ROOT / "meshes", ROOT / "var" / "uploads", planner=plan_frame
-    )
+    renderer = in_process_renderer()
+    ctx = renderer.ctx
 
     def make(post: list[dict], hdr: str = "off") -> Preset:
         data = reference_preset()
@@ -101,16 +100,7 @@ def main() -> None:
         cases[f"full: {name}"] = make(full)
     for name, post in NEIGHBOURS.items():
         cases[f"neighbours: {name}"] = make(post)
-    for preset in cases.values():  # warm-up: compile, upload, build targets
-        renderer.render(preset)
-    wall: dict[str, list[float]] = {name: [] for name in cases}
-    cpu: dict[str, list[float]] = {name: [] for name in cases}
-    for _ in range(args.rounds):
-        for name, preset in cases.items():
-            start, start_cpu = time.perf_counter(), time.process_time()
-            renderer.render(preset)
-            wall[name].append((time.perf_counter() - start) * 1000.0)
-            cpu[name].append((time.process_time() - start_cpu) * 1000.0)
+    wall, cpu = alternating_rounds(renderer, cases, args.rounds)
     info = describe(ctx)
     print(f"renderer: {info.get('renderer')} | {info.get('version')} | rounds {args.rounds}")
     for label, times in (("wall time", wall), ("process CPU time", cpu)):

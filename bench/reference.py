@@ -19,3 +19,34 @@ def reference_preset(samples: int | None = None) -> dict:
     if samples is not None:
         data["samples"] = samples
     return data
+
+
+def in_process_renderer():  # noqa: ANN201  (a Renderer; GL is imported only when called)
+    """A render core on this process's own EGL context, as the worker builds it."""
+    from server.pipeline import plan_frame
+    from server.render.gl_context import create_context
+    from server.render.renderer import Renderer
+
+    ctx = create_context()
+    return Renderer(
+        ctx, REPO / "shaders", REPO / "meshes", REPO / "var" / "uploads", planner=plan_frame
+    )
+
+
+def alternating_rounds(renderer, cases: dict, rounds: int) -> tuple[dict, dict]:  # noqa: ANN001
+    """Warm every case up once (compile, upload, build targets), then render them in turn,
+    ``rounds`` times, so a noisy machine slows all alike. Returns (wall ms, process CPU ms)
+    lists per case name."""
+    import time
+
+    for preset in cases.values():
+        renderer.render(preset)
+    wall: dict[str, list[float]] = {name: [] for name in cases}
+    cpu: dict[str, list[float]] = {name: [] for name in cases}
+    for _ in range(rounds):
+        for name, preset in cases.items():
+            start, start_cpu = time.perf_counter(), time.process_time()
+            renderer.render(preset)
+            wall[name].append((time.perf_counter() - start) * 1000.0)
+            cpu[name].append((time.process_time() - start_cpu) * 1000.0)
+    return wall, cpu

@@ -76,3 +76,13 @@ def client(app_settings: Settings) -> Iterator[TestClient]:
     app = create_app(app_settings)
     with TestClient(app, base_url="http://127.0.0.1:8000") as c:
         yield c
+
+
+@pytest.fixture(scope="module")
+def fast_client(tmp_path_factory: pytest.TempPathFactory) -> Iterator[TestClient]:
+    """The app through a real worker with a 2 s render deadline: for runaway-shader tests."""
+    from server.api.app import create_app
+
+    settings = make_settings(tmp_path_factory.mktemp("fast"), job_deadline_s=2.0)
+    with TestClient(create_app(settings), base_url="http://127.0.0.1:8000") as c:
+        yield c

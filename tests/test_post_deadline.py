@@ -4,14 +4,8 @@ worker pool, the worker is replaced, and the next render works."""
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-
-import pytest
-from fastapi.testclient import TestClient
-
 from server.config import REPO_ROOT
 
-from .conftest import make_settings
 from .helpers import preset
 
 # Real work in nested loops; llvmpipe bounds loop time per frame (see tests/test_worker.py),
@@ -30,15 +24,6 @@ def slow_sepia() -> dict[str, str]:
     source = (REPO_ROOT / "shaders" / "post" / "sepia.frag").read_text()
     assert LINE in source
     return {"post/sepia.frag": source.replace(LINE, SLOW)}
-
-
-@pytest.fixture(scope="module")
-def fast_client(tmp_path_factory) -> Iterator[TestClient]:
-    from server.api.app import create_app
-
-    settings = make_settings(tmp_path_factory.mktemp("post-deadline"), job_deadline_s=2.0)
-    with TestClient(create_app(settings), base_url="http://127.0.0.1:8000") as c:
-        yield c
 
 
 def test_a_slow_post_pass_gets_504_and_the_next_render_works(fast_client):

@@ -5,10 +5,8 @@ from __future__ import annotations
 import os
 import signal
 import time
-from collections.abc import Iterator
 
 import pytest
-from fastapi.testclient import TestClient
 
 from server.config import REPO_ROOT
 from server.worker.pool import WorkerPool
@@ -32,15 +30,6 @@ def runaway_override() -> dict[str, str]:
     source = (REPO_ROOT / "shaders" / "cel" / "cel.frag").read_text()
     assert "    float t = key_ndotl();\n" in source
     return {"cel/cel.frag": source.replace("    float t = key_ndotl();\n", RUNAWAY)}
-
-
-@pytest.fixture(scope="module")
-def fast_client(tmp_path_factory) -> Iterator[TestClient]:
-    from server.api.app import create_app
-
-    settings = make_settings(tmp_path_factory.mktemp("worker"), job_deadline_s=2.0)
-    with TestClient(create_app(settings), base_url="http://127.0.0.1:8000") as c:
-        yield c
 
 
 def test_runaway_shader_gets_504_then_service_continues(fast_client):
