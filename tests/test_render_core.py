@@ -97,3 +97,20 @@ def test_gl_limits_reported(gl_ctx):
     assert limits["max_varying_components"] >= 60
     assert limits["max_texture_size"] >= 2048
     assert limits["max_samples"] >= 1
+
+
+def test_a_long_chain_keeps_its_targets_for_the_whole_frame(renderer):
+    """8 edge entries and 16 post entries (the schema's limits) make ~80 targets, more than the
+    target cache holds: none of the frame's own may be evicted before its last pass reads it
+    (dof reads the G-buffer made at the start), and the next frame rebuilds nothing."""
+    p = preset(
+        size=[32, 32],
+        edges=[{"technique": "surface_angle"}] * 8,
+        post=[{"technique": "bloom"}] * 15 + [{"technique": "dof"}],
+        hdr="rgba16f",
+    )
+    first = renderer.render(p)
+    assert first.built["framebuffers_created"] > 64
+    again = renderer.render(p)
+    assert again.built["framebuffers_created"] == 0
+    assert np.array_equal(first.pixels, again.pixels)

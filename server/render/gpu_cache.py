@@ -25,27 +25,53 @@ from .shader_source import AssembledSource, ShaderFiles, assemble
 
 
 class LRU:
-    """A small LRU of GL objects that releases what it evicts."""
+    """A small LRU of GL objects that releases what it evicts.
+
+    While a frame is pinned (``pin`` … ``unpin``), what the frame has got or put is never
+    evicted: a long pass chain holds its earlier targets (the scene, the G-buffer) until its last
+    pass, so the LRU may run over capacity during the frame. ``unpin`` trims it, and grows the
+    capacity to the frame's own count so the next frame of the same chain rebuilds nothing.
+    """
 
     def __init__(self, capacity: int, before_release: Callable[[], None] | None = None) -> None:
         self.capacity = capacity
         self.items: OrderedDict[Any, Any] = OrderedDict()
         self.before_release = before_release
+        self.pinned: set[Any] | None = None
 
     def get(self, key: Any) -> Any | None:
         value = self.items.get(key)
         if value is not None:
             self.items.move_to_end(key)
+            if self.pinned is not None:
+                self.pinned.add(key)
         return value
 
     def put(self, key: Any, value: Any) -> Any:
         self.items[key] = value
+        if self.pinned is not None:
+            self.pinned.add(key)
+        self._trim()
+        return value
+
+    def pin(self) -> None:
+        self.pinned = set()
+
+    def unpin(self) -> None:
+        if self.pinned is not None:
+            self.capacity = max(self.capacity, len(self.pinned))
+        self.pinned = None
+        self._trim()
+
+    def _trim(self) -> None:
         while len(self.items) > self.capacity:
-            _, old = self.items.popitem(last=False)
+            victim = next((k for k in self.items if not self.pinned or k not in self.pinned), None)
+            if victim is None:
+                return  # everything is in use by this frame: over capacity until unpin
+            old = self.items.pop(victim)
             if self.before_release:
                 self.before_release()
             _release(old)
-        return value
 
     def clear(self) -> None:
         if self.before_release and self.items:

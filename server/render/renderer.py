@@ -124,10 +124,14 @@ class Renderer:
             samples,
         )
         self.timer.start_frame()
-        out = self._run(preset, plan, frame, cam, target)
-        self.last_targets = frame.targets  # what this frame made, for tests and probes
-        self.last_output = out  # the target asked for
-        pixels = self._read(out, over_white=target in frame.layers)
+        self.cache.targets.pin()  # a long chain must not evict its own earlier targets
+        try:
+            out = self._run(preset, plan, frame, cam, target)
+            self.last_targets = frame.targets  # what this frame made, for tests and probes
+            self.last_output = out  # the target asked for
+            pixels = self._read(out, over_white=target in frame.layers)
+        finally:
+            self.cache.targets.unpin()
         elapsed = (clock.perf_counter() - start) * 1000.0
         after = self.cache.stats.snapshot()
         built = {k: after[k] - before[k] for k in after}
