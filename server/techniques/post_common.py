@@ -8,7 +8,7 @@ from typing import Literal
 
 from pydantic import Field
 
-from ..render.plan import IMAGE, ProgramSpec, ScreenPass, UniformValue
+from ..render.plan import IMAGE, ProgramSpec, SceneInfo, ScreenPass, UniformValue
 
 SCREEN_QUAD = "post/screen_quad.vert"
 SOURCE_LIB = "post/source.glsl"
@@ -28,6 +28,15 @@ def addressing_field() -> Addressing:
 
 def amount_field() -> float:
     return Field(1.0, ge=0.0, le=1.0, description="Mix from the input (0) to the full effect (1)")
+
+
+# The ceiling of an effect's clamp: 1 on an 8-bit frame; on an HDR frame none (a float's
+# largest finite value), so values over 1 survive until a tone mapper maps them.
+HDR_CEILING = 3.0e38
+
+
+def ceiling(scene: SceneInfo) -> float:
+    return HDR_CEILING if scene.hdr else 1.0
 
 
 def image_pass(

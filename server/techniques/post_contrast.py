@@ -9,7 +9,14 @@ from pydantic import BaseModel, ConfigDict, Field
 from ..render.plan import SceneInfo, ScreenPass
 from . import register
 from .base import Technique
-from .post_common import SCREEN_QUAD, SOURCE_LIB, Addressing, addressing_field, image_pass
+from .post_common import (
+    SCREEN_QUAD,
+    SOURCE_LIB,
+    Addressing,
+    addressing_field,
+    ceiling,
+    image_pass,
+)
 
 FRAGMENT = "post/contrast.frag"
 
@@ -30,6 +37,7 @@ def build(params: ContrastParams, scene: SceneInfo) -> list[ScreenPass]:
         "u_contrast": params.contrast,
         "u_pivot": params.pivot,
         "u_brightness": params.brightness,
+        "u_ceiling": ceiling(scene),
     }
     return [image_pass("contrast", FRAGMENT, params.addressing, uniforms=uniforms)]
 

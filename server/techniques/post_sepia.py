@@ -17,6 +17,7 @@ from .post_common import (
     Addressing,
     addressing_field,
     amount_field,
+    ceiling,
     image_pass,
 )
 
@@ -35,7 +36,14 @@ class SepiaParams(BaseModel):
 
 
 def build(params: SepiaParams, scene: SceneInfo) -> list[ScreenPass]:
-    return [image_pass("sepia", FRAGMENT, params.addressing, uniforms={"u_amount": params.amount})]
+    return [
+        image_pass(
+            "sepia",
+            FRAGMENT,
+            params.addressing,
+            uniforms={"u_amount": params.amount, "u_ceiling": ceiling(scene)},
+        )
+    ]
 
 
 register(

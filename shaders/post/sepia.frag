@@ -3,11 +3,12 @@
 //     R' = 0.393 R + 0.769 G + 0.189 B
 //     G' = 0.349 R + 0.686 G + 0.168 B
 //     B' = 0.272 R + 0.534 G + 0.131 B
-// clamped to 0..1 (its rows sum past 1: bright colours saturate to cream), then mixed from the
-// input by u_amount. GLSL's mat3 constructor takes columns, so the matrix is written transposed.
+// clamped to 0..ceiling (its rows sum past 1: bright colours saturate to cream; u_ceiling is 1 on
+// an 8-bit frame and unbounded on an HDR one), then mixed from the input by u_amount. GLSL's mat3 constructor takes columns, so the matrix is written transposed.
 #include "post/source.glsl"
 in vec2 v_pixel;
 uniform float u_amount;
+uniform float u_ceiling;
 out vec4 frag_color;
 
 const mat3 SEPIA = mat3(
@@ -18,5 +19,5 @@ const mat3 SEPIA = mat3(
 
 void main() {
     vec3 c = source_at(v_pixel).rgb;
-    frag_color = vec4(mix(c, clamp(SEPIA * c, 0.0, 1.0), u_amount), 1.0);
+    frag_color = vec4(mix(c, clamp(SEPIA * c, 0.0, u_ceiling), u_amount), 1.0);
 }

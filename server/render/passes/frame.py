@@ -58,6 +58,12 @@ class FrameState:
 
         return self.cache.target((key, w, h, samples, dtype, outputs, depth), make)
 
+    def image_dtype(self, wanted: str) -> str:
+        """The format of a pass that writes the image: what the pass asks for, but never less
+        than the scene's own (an HDR frame keeps values over 1 until a tone mapper maps them)."""
+        scene = self.targets["color"].textures[0].dtype
+        return scene if wanted == "f1" and scene != "f1" else wanted
+
     def scene_depth(self) -> object:
         """The depth buffer the scene pass drew into (the multisampled one under MSAA)."""
         scene = self.targets["color"]

@@ -88,7 +88,11 @@ def run_screen(frame: FrameState, step: ScreenPass, image: Target) -> Target:
     if step.stencil is not None:
         return _run_stenciled(frame, step, program)
     target = frame.color_target(
-        f"screen:{step.name}", samples=1, dtype=step.dtype, outputs=step.outputs, depth=False
+        f"screen:{step.name}",
+        samples=1,
+        dtype=frame.image_dtype(step.dtype) if step.advances else step.dtype,
+        outputs=step.outputs,
+        depth=False,
     )
     fullscreen(frame, target, program)
     return target
@@ -104,14 +108,16 @@ def stencil_target(frame: FrameState, step: ScreenPass) -> Target:
     if ds is None:
         ds = frame.cache.targets.put(ds_key, raw_gl.depth_stencil(w, h))
 
+    dtype = frame.image_dtype(step.dtype) if step.advances else step.dtype
+
     def make() -> Target:
-        tex = ctx.texture((w, h), 4, dtype=step.dtype)
+        tex = ctx.texture((w, h), 4, dtype=dtype)
         tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
         tex.repeat_x = tex.repeat_y = False
         fbo = ctx.detect_framebuffer(raw_gl.stencil_framebuffer(tex.glo, ds))
         return Target(fbo, [tex])
 
-    key = ("stencil", step.stencil.group, step.name, w, h, step.dtype, ds.glo)
+    key = ("stencil", step.stencil.group, step.name, w, h, dtype, ds.glo)
     return frame.cache.target(key, make)
 
 
@@ -160,6 +166,8 @@ def composite(frame: FrameState, image: Target, layer: Target, name: str) -> Tar
     image.textures[0].use(location=0)
     layer.textures[0].use(location=1)
     set_uniforms(program, {"u_image": 0, "u_layer": 1})
-    target = frame.color_target(f"composite:{name}", samples=1, depth=False)
+    target = frame.color_target(
+        f"composite:{name}", samples=1, dtype=frame.image_dtype("f1"), depth=False
+    )
     fullscreen(frame, target, program)
     return target
