@@ -43,7 +43,7 @@ def available_targets(preset: Preset) -> list[str]:
     """Every target the preset's passes produce, known without building them."""
     names = list(BASE_TARGETS)
     for entry, suffix in zip(_entries(preset), _suffixes(preset), strict=True):
-        for extra in techniques.get(entry.technique).targets:
+        for extra in techniques.get(entry.technique).target_names(entry.params):
             if extra + suffix not in names:
                 names.append(extra + suffix)
     return names
@@ -87,8 +87,8 @@ def plan_frame(preset: Preset, info: SceneInfo) -> FramePlan:
         tech = techniques.get(entry.technique)
         built: list[Pass] = list(tech.build(entry.params, info))
         names = {p.name for p in built}
-        if not names <= set(tech.targets):  # a technique bug, caught by the registry test too
-            raise RuntimeError(f"{tech.name} built passes {names} beyond its targets")
+        if names != set(tech.target_names(entry.params)):  # a technique bug (tested)
+            raise RuntimeError(f"{tech.name} built passes {names}, not its declared targets")
         passes.extend(_renamed(built, suffix, names))
     return FramePlan(material, passes)
 

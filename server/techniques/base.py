@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Literal
 
 from pydantic import BaseModel
@@ -26,8 +26,19 @@ class Technique:
     build: Callable[[Any, SceneInfo], Any]
     # Stage files under shaders/ that this technique's passes use (the editor's tabs).
     shader_files: tuple[str, ...]
-    # Intermediate render targets this technique adds (for the pass inspector).
+    # Intermediate render targets this technique can add (for the pass inspector).
     targets: tuple[str, ...] = ()
+    # A target made only in some modes: {target: {param: allowed values}}. Declarative, so the
+    # API (validating ?target= before the worker builds anything) and the page's inspector
+    # (web/js/targets.js) both know without building passes.
+    target_when: dict[str, dict[str, tuple[Any, ...]]] = field(default_factory=dict)
+
+    def target_names(self, params: Any) -> tuple[str, ...]:
+        def made(target: str) -> bool:
+            rule = self.target_when.get(target, {})
+            return all(getattr(params, key) in allowed for key, allowed in rule.items())
+
+        return tuple(t for t in self.targets if made(t))
 
     def describe(self) -> dict[str, Any]:
         return {
@@ -37,6 +48,9 @@ class Technique:
             "description": self.description,
             "shader_files": list(self.shader_files),
             "targets": list(self.targets),
+            "target_when": {
+                t: {k: list(v) for k, v in r.items()} for t, r in self.target_when.items()
+            },
             "params_schema": self.params.model_json_schema(),
             # The schema leaves default_factory fields (gradient stops) without defaults.
             "defaults": self.params().model_dump(mode="json"),

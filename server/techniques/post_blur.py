@@ -129,5 +129,6 @@ register(
         build=build,
         shader_files=(SCREEN_QUAD, TAPS_VERTEX, FRAGMENT, TAPS_LIB, SOURCE_LIB),
         targets=("blur.horizontal", "blur"),
+        target_when={"blur.horizontal": {"form": ("separable",)}},
     )
 )

@@ -202,3 +202,26 @@ def test_every_listed_preset_is_in_the_browser(page, server) -> None:
         assert sorted(shown) == sorted(p["name"] for p in listed)
     finally:
         path.unlink()
+
+
+def test_the_inspector_lists_only_the_targets_a_mode_makes(page, server) -> None:
+    """A single-pass blur has no horizontal pass: the menu drops `blur.horizontal` as the
+    server does (the technique's target_when), and offers it again for the separable form."""
+    open_app(page, server, PRESET)
+    post = '.tech-list[data-path="post"]'
+    page.locator(post).evaluate("(el) => { const d = el.closest('details'); if (d) d.open = true; }")
+    page.locator(f"{post} select.tech-pick").select_option("blur")
+    page.locator(f"{post} button.tech-add").click()
+    page.locator(f"{post} .tech-entry").first.wait_for()
+    page.wait_for_function(
+        "() => [...document.querySelectorAll('#target-select option')]"
+        ".some((o) => o.value === 'blur.horizontal')"
+    )
+    field(page, "post.0.params.form").locator("select").select_option('"single_pass"')
+    wait_doc(page, "d.post[0].params.form === 'single_pass'")
+    page.wait_for_function(
+        "() => ![...document.querySelectorAll('#target-select option')]"
+        ".some((o) => o.value === 'blur.horizontal')"
+    )
+    preset = Preset.model_validate(page.evaluate("window.toonlab.doc.preset"))
+    assert target_options(page) == available_targets(preset)

@@ -199,6 +199,8 @@ async function boot() {
     if (structural && ["material", "edges", "post"].includes(path[0])) {
       updateTargets();
       tabs.sync();
+    } else if (["edges", "post"].includes(path[0])) {
+      updateTargets(); // a mode may add or drop a pass (a technique's target_when)
     }
     if (origin !== "camera") camera.drawGizmo();
     live.changed();

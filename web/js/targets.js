@@ -6,6 +6,13 @@
 
 export const BASE_TARGETS = ["final", "color", "normal", "depth"];
 
+/** Whether a target made only in some modes ({param: [allowed values]}, the technique's
+ * `target_when`) is made with these params; a param the entry leaves out has its default. */
+function made(rule, params, defaults) {
+  const value = (key) => params?.[key] ?? defaults?.[key];
+  return !rule || Object.entries(rule).every(([key, allowed]) => allowed.includes(value(key)));
+}
+
 /** [{name, title}] for a preset; `techniques` maps name -> {title, targets}, `info` the base
  * targets' descriptions (GET /api/techniques' `targets`). */
 export function presetTargets(preset, techniques, info = {}) {
@@ -21,7 +28,9 @@ export function presetTargets(preset, techniques, info = {}) {
       const n = (seen.get(tech.name) || 0) + 1;
       seen.set(tech.name, n);
       const suffix = n === 1 ? "" : `-${n}`;
-      for (const t of tech.targets ?? []) add(t + suffix, `from ${noun} ${i + 1} (${tech.title})`);
+      for (const t of tech.targets ?? []) {
+        if (made(tech.target_when?.[t], entry.params, tech.defaults)) add(t + suffix, `from ${noun} ${i + 1} (${tech.title})`);
+      }
     });
   }
   return out;

@@ -1,0 +1,42 @@
+"""Every edge and post technique builds exactly the targets it says it adds for its params,
+over every combination of its enum and boolean parameters: the API validates ?target= and the
+page's inspector lists targets from those declarations alone, without building anything."""
+
+from __future__ import annotations
+
+import itertools
+
+import pytest
+
+from server import techniques
+from server.render.plan import SceneInfo
+
+PASS_TECHNIQUES = sorted(n for n, t in techniques.REGISTRY.items() if t.kind != "material")
+
+
+def switch_combinations(tech: techniques.Technique) -> list:
+    options = {}
+    for key, prop in tech.params.model_json_schema()["properties"].items():
+        if "enum" in prop:
+            options[key] = prop["enum"]
+        elif prop.get("type") == "boolean":
+            options[key] = [True, False]
+    out = []
+    for combo in itertools.product(*options.values()):
+        try:
+            out.append(tech.params.model_validate(dict(zip(options, combo, strict=True))))
+        except ValueError:  # a combination the model itself refuses
+            continue
+    return out
+
+
+@pytest.mark.parametrize("name", PASS_TECHNIQUES)
+def test_built_targets_are_the_declared_ones(name: str) -> None:
+    tech = techniques.get(name)
+    combos = switch_combinations(tech)
+    assert combos
+    for params in combos:
+        for hdr in (False, True):
+            built = {p.name for p in tech.build(params, SceneInfo(1, 64, 64, hdr=hdr))}
+            assert built == set(tech.target_names(params)), (name, params)
+            assert built <= set(tech.targets)
