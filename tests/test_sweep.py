@@ -134,3 +134,17 @@ def test_api_sheet_bad_input_names_the_field(client):
     assert problem(_body(target="nope"))["loc"] == ["body", "target"]
     bad = problem(_body(preset={"material": {"technique": "cel", "params": {"threshold": 3}}}))
     assert bad["loc"][:2] == ["body", "preset"] and "threshold" in bad["loc"]
+    # The cells' size comes from cell_size: sweeping size would get past both size limits.
+    for path in ("size", "size.0"):
+        bad = problem(_body(params=[{"path": path, "values": [1024, 1200]}]))
+        assert bad["loc"] == ["body", "params", 0, "path"] and "cell_size" in bad["msg"]
+    # A target that only some cells make (a single-pass blur has no horizontal pass).
+    blur = {"post": [{"technique": "blur"}]}
+    bad = problem(
+        _body(
+            preset=blur,
+            target="blur.horizontal",
+            params=[{"path": "post.0.params.form", "values": ["separable", "single_pass"]}],
+        )
+    )
+    assert bad["loc"] == ["body", "target"] and "single_pass" in bad["msg"]

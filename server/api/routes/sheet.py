@@ -14,17 +14,16 @@ import uuid
 from collections import OrderedDict
 from typing import Annotated, Any, Literal
 
-from fastapi import APIRouter, Request, Response
+from fastapi import APIRouter, HTTPException, Request, Response
 from fastapi import Path as PathParam
 from pydantic import BaseModel, Field, ValidationError
 
 from ...batch.jobs import Job, Result, failed
 from ...batch.sheet import compose, index
 from ...batch.sweep import SweepError, entries_axis, make_cells, range_axis, value_axis
-from ...pipeline import available_targets
 from ...preset import Preset, clean_errors
 from ...worker.protocol import WorkerError
-from ..deps import JsonDep, ServiceDep
+from ..deps import JsonDep, ServiceDep, SettingsDep
 from ..errors import (
     JSON_BODY_CODES,
     WORKER_CODES,
@@ -32,6 +31,7 @@ from ..errors import (
     error_responses,
     field_error,
 )
+from .render import check_renderable
 
 router = APIRouter(prefix="/api", tags=["sheet"])
 
@@ -99,9 +99,16 @@ def _axes(base: dict[str, Any], body: SheetRequest) -> list:
     },
     dependencies=[JsonDep],
 )
-async def sheet(body: SheetRequest, request: Request, service: ServiceDep) -> Response:
+async def sheet(
+    body: SheetRequest, request: Request, service: ServiceDep, settings: SettingsDep
+) -> Response:
     """Render every combination of one or two swept values and answer a labelled sheet."""
     w, h = body.cell_size
+    for i, a in enumerate(body.params):
+        if a.path == "size" or a.path.startswith("size."):  # the sheet sizes its cells itself
+            raise field_error(
+                422, ["body", "params", i, "path"], "size is set by cell_size; it cannot be swept"
+            )
     if not (16 <= w <= MAX_CELL_SIDE and 16 <= h <= MAX_CELL_SIDE):
         raise field_error(422, ["body", "cell_size"], f"each side within 16..{MAX_CELL_SIDE}")
     try:
@@ -120,8 +127,16 @@ async def sheet(body: SheetRequest, request: Request, service: ServiceDep) -> Re
     except SweepError as exc:
         errors = exc.as_errors(["body"])
         raise api_error(422, "validation", errors[0]["msg"], errors) from None
-    if body.target not in available_targets(Preset.model_validate(cells[0].preset)):
-        raise field_error(422, ["body", "target"], f"unknown target {body.target!r}")
+    for cell in cells:  # every cell within the server's limits, with the target, first
+        try:
+            check_renderable(Preset.model_validate(cell.preset), body.target, settings)
+        except HTTPException as exc:
+            problem = exc.detail[0] if isinstance(exc.detail, list) else {}
+            loc = (
+                ["body", "target"] if problem.get("loc", [""])[0] == "query" else ["body", "params"]
+            )
+            msg = f"cell {' '.join(cell.labels)}: {problem.get('msg', exc.detail)}"
+            raise field_error(422, loc, msg) from None
     results = []
     for cell in cells:
         job = Job(cell.index, " ".join(cell.labels), {})
