@@ -209,7 +209,7 @@ def test_the_inspector_lists_only_the_targets_a_mode_makes(page, server) -> None
     server does (the technique's target_when), and offers it again for the separable form."""
     open_app(page, server, PRESET)
     post = '.tech-list[data-path="post"]'
-    page.locator(post).evaluate("(el) => { const d = el.closest('details'); if (d) d.open = true; }")
+    page.locator(post).evaluate("(el) => { const d = el.closest('details'); if (d) d.open = 1; }")
     page.locator(f"{post} select.tech-pick").select_option("blur")
     page.locator(f"{post} button.tech-add").click()
     page.locator(f"{post} .tech-entry").first.wait_for()
