@@ -197,6 +197,10 @@ class RayBackend:
             now = time.perf_counter()
             soonest = min(s + (j.deadline or self.deadline) for _, j, s in inflight.values())
             ready, _ = ray.wait(list(inflight), num_returns=1, timeout=max(soonest - now, 0.005))
+            rest = [ref for ref in inflight if ref not in ready]
+            if ready and rest:  # everything else that is done too: a reply ready is never late
+                more, _ = ray.wait(rest, num_returns=len(rest), timeout=0)
+                ready = [*ready, *more]
             for ref in ready:
                 slot, job, started = inflight.pop(ref)
                 where = {"node": slot.info["node"], "renderer": slot.info["renderer"]}
@@ -233,6 +237,8 @@ class RayBackend:
                 limit = job.deadline or self.deadline
                 if now - started <= limit:
                     continue
+                if ray.wait([ref], num_returns=1, timeout=0)[0]:
+                    continue  # it finished while an actor was being replaced: collect it next
                 del inflight[ref]
                 where = {"node": slot.info["node"], "renderer": slot.info["renderer"]}
                 new = self._replace(slot)  # kill and replace, as the local pool does
