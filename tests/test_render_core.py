@@ -114,3 +114,16 @@ def test_a_long_chain_keeps_its_targets_for_the_whole_frame(renderer):
     again = renderer.render(p)
     assert again.built["framebuffers_created"] == 0
     assert np.array_equal(first.pixels, again.pixels)
+
+
+def test_objects_built_on_a_gl_object_are_keyed_by_a_serial_not_its_gl_name(renderer):
+    """GL reuses the names of released objects (NVIDIA's drivers often): a VAO or framebuffer
+    cached for a released program or depth buffer must never match its successor."""
+    cache = renderer.cache
+    a = renderer.ctx.depth_renderbuffer((4, 4))
+    first = cache.serial(a)
+    assert cache.serial(a) == first  # stable for one object
+    a.release()
+    b = renderer.ctx.depth_renderbuffer((4, 4))  # may well get a's GL name
+    assert cache.serial(b) != first
+    b.release()

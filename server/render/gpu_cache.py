@@ -8,6 +8,7 @@ object already built. Counters tell the caller what a render had to build (tests
 from __future__ import annotations
 
 import hashlib
+import itertools
 from collections import OrderedDict
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -142,6 +143,7 @@ STAGES = (
 class GpuCache:
     def __init__(self, ctx: moderngl.Context) -> None:
         self.ctx = ctx
+        self._serials = itertools.count(1)
         self.stats = CacheStats()
         self.programs = LRU(64)
         self.buffers = LRU(16)
@@ -153,6 +155,18 @@ class GpuCache:
         self.idle = ctx.simple_framebuffer((1, 1))
         # One target per named pass of a frame: room for a long edge + post chain.
         self.targets = LRU(64, before_release=self.idle.use)
+
+    def serial(self, obj: Any) -> int:
+        """A number for a GL object that no later object gets: keys of things built on it (a
+        VAO on a program, a framebuffer on a depth buffer) must not match a new object that the
+        driver gave a released one's name (GL names are reused; Mesa's seldom, NVIDIA's often).
+        moderngl objects keep it in ``extra``; ours in an attribute."""
+        slot = "extra" if hasattr(obj, "extra") else "serial"
+        value = getattr(obj, slot, None)
+        if value is None:
+            value = next(self._serials)
+            setattr(obj, slot, value)
+        return int(value)
 
     def program(self, spec: ProgramSpec, files: ShaderFiles) -> moderngl.Program:
         defines = dict(spec.defines)
@@ -198,7 +212,7 @@ class GpuCache:
         return self.buffers.put(key, buffer)
 
     def vao(self, program: moderngl.Program, buffer: MeshBuffer) -> moderngl.VertexArray:
-        key = (program.glo, buffer.key)
+        key = (self.serial(program), buffer.key)
         cached = self.vaos.get(key)
         if cached is not None:
             return cached

@@ -99,6 +99,7 @@ class DepthStencil:
 
     glo: int
     size: tuple[int, int]
+    serial: int | None = None  # GpuCache.serial's number for it (GL names are reused)
 
     def release(self) -> None:
         if self.glo:

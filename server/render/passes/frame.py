@@ -88,4 +88,4 @@ class FrameState:
                 )
             return Target(ctx.framebuffer([tex], depth), [tex])
 
-        return self.cache.target((key, w, h, samples, "shared", depth.glo), make)
+        return self.cache.target((key, w, h, samples, "shared", self.cache.serial(depth)), make)

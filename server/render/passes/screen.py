@@ -58,7 +58,7 @@ def fullscreen(frame: FrameState, target: Target, program: moderngl.Program) -> 
         quad = frame.cache.rows_buffer(f"screen_quad:{w}x{h}", lambda: quad_rows(w, h), fmt, names)
         frame.cache.vao(program, quad).render(moderngl.TRIANGLES, vertices=quad.index_count)
         return
-    key = ("fullscreen", program.glo)
+    key = ("fullscreen", frame.cache.serial(program))
     vao = frame.cache.vaos.get(key)
     if vao is None:
         vao = frame.cache.vaos.put(key, ctx.vertex_array(program, []))
@@ -117,7 +117,7 @@ def stencil_target(frame: FrameState, step: ScreenPass) -> Target:
         fbo = ctx.detect_framebuffer(raw_gl.stencil_framebuffer(tex.glo, ds))
         return Target(fbo, [tex])
 
-    key = ("stencil", step.stencil.group, step.name, w, h, dtype, ds.glo)
+    key = ("stencil", step.stencil.group, step.name, w, h, dtype, frame.cache.serial(ds))
     return frame.cache.target(key, make)
 
 
