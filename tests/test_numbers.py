@@ -26,7 +26,8 @@ def app_settings(tmp_path_factory: pytest.TempPathFactory):
 
 def documents() -> Iterator[tuple[str, dict]]:
     """A full preset (every field written out) per material technique and camera type, with
-    the optional numbers set: mesh detail and custom uniforms."""
+    the optional numbers set: mesh detail and custom uniforms; then one per edge and post
+    technique."""
     for name, tech in REGISTRY.items():
         if tech.kind != "material":
             continue
@@ -39,6 +40,18 @@ def documents() -> Iterator[tuple[str, dict]]:
                 }
             ).model_dump(mode="json")
             yield f"{name}-{camera['type']}", doc
+    for name, tech in REGISTRY.items():  # every edge and post technique, as the one entry
+        if tech.kind == "material":
+            continue
+        key = "edges" if tech.kind == "edge" else "post"
+        doc = Preset.model_validate(
+            {
+                key: [{"technique": name}],
+                "scene": {"mesh": {"source": "builtin:sphere", "detail": 8}},
+                "uniforms": {"u_list": [1.0, 2.0]},
+            }
+        ).model_dump(mode="json")
+        yield f"{key}-{name}", doc
 
 
 def number_paths(node: object, path: tuple = ()) -> Iterator[tuple]:

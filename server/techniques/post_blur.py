@@ -19,6 +19,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator
 
 from ..render.plan import IMAGE, SceneInfo, ScreenPass
+from ..schema_types import Float, Int
 from . import register
 from .base import Technique
 from .post_common import SCREEN_QUAD, SOURCE_LIB, Addressing, addressing_field, image_pass
@@ -47,8 +48,8 @@ class BlurParams(BaseModel):
         "compile-time offsets (radius at most 7)",
     )
     addressing: Addressing = addressing_field()
-    radius: int = Field(3, ge=1, le=MAX_RADIUS, description="Kernel radius r in texels (2r+1 wide)")
-    sigma: float | None = Field(
+    radius: Int = Field(3, ge=1, le=MAX_RADIUS, description="Kernel radius r in texels (2r+1 wide)")
+    sigma: Float | None = Field(
         None,
         gt=0.0,
         le=64.0,

@@ -7,6 +7,7 @@ from __future__ import annotations
 from pydantic import BaseModel, ConfigDict, Field
 
 from ..render.plan import SceneInfo, ScreenPass
+from ..schema_types import Float
 from . import register
 from .base import Technique
 from .post_common import (
@@ -24,11 +25,11 @@ FRAGMENT = "post/contrast.frag"
 class ContrastParams(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
-    contrast: float = Field(
+    contrast: Float = Field(
         1.5, ge=0.0, le=10.0, description="Slope of the curve: > 1 enhances, < 1 flattens"
     )
-    pivot: float = Field(0.5, ge=0.0, le=1.0, description="The value the curve turns about")
-    brightness: float = Field(0.0, ge=-1.0, le=1.0, description="Added after the curve")
+    pivot: Float = Field(0.5, ge=0.0, le=1.0, description="The value the curve turns about")
+    brightness: Float = Field(0.0, ge=-1.0, le=1.0, description="Added after the curve")
     addressing: Addressing = addressing_field()
 
 

@@ -10,6 +10,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 from ..render.plan import SceneInfo, ScreenPass
+from ..schema_types import Float
 from . import register
 from .base import Technique
 from .post_common import (
@@ -31,7 +32,7 @@ class GrayscaleParams(BaseModel):
     weights: Literal["rec601", "rec709"] = Field(
         "rec601", description="Luma weights: Rec. 601 (NTSC, JPEG) or Rec. 709 (sRGB, HDTV)"
     )
-    amount: float = amount_field()
+    amount: Float = amount_field()
     addressing: Addressing = addressing_field()
 
 

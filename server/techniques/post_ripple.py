@@ -20,7 +20,7 @@ from __future__ import annotations
 from pydantic import BaseModel, ConfigDict, Field
 
 from ..render.plan import GBUFFER, IMAGE, ProgramSpec, SceneInfo, ScreenPass
-from ..schema_types import Color, rgb
+from ..schema_types import Color, Float, rgb
 from . import register
 from .base import Technique
 from .post_common import (
@@ -45,15 +45,15 @@ WAVE_LIB = "post/ripple_wave.glsl"
 class RippleParams(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
-    level: float = Field(-0.6, ge=-10.0, le=10.0, description="Height of the water plane (world)")
-    extent: float = Field(3.0, gt=0.0, le=100.0, description="Half size of the square pool (world)")
-    amplitude: float = Field(
+    level: Float = Field(-0.6, ge=-10.0, le=10.0, description="Height of the water plane (world)")
+    extent: Float = Field(3.0, gt=0.0, le=100.0, description="Half size of the square pool (world)")
+    amplitude: Float = Field(
         4.0, ge=0.0, le=64.0, description="Largest perturbation of the sample, in pixels"
     )
-    wavelength: float = Field(
+    wavelength: Float = Field(
         0.35, gt=0.0, le=10.0, description="Wavelength of the ripples (world)"
     )
-    speed: float = Field(
+    speed: Float = Field(
         1.0, ge=-20.0, le=20.0, description="Wave cycles per second of render time (0: still)"
     )
     depth_aware: bool = Field(
@@ -62,7 +62,7 @@ class RippleParams(BaseModel):
         "lecture's artefact, objects out of the water bleeding into the ripples)",
     )
     color: Color = Field("#2a6f97", description="Colour of the water drawn over (pass 4)")
-    opacity: float = Field(0.35, ge=0.0, le=1.0, description="Opacity of the water drawn over")
+    opacity: Float = Field(0.35, ge=0.0, le=1.0, description="Opacity of the water drawn over")
     addressing: Addressing = addressing_field()
 
 

@@ -9,6 +9,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict
 
 from ..render.plan import SceneInfo, ScreenPass
+from ..schema_types import Float
 from . import register
 from .base import Technique
 from .post_common import (
@@ -31,7 +32,7 @@ SEPIA = np.array(
 class SepiaParams(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
-    amount: float = amount_field()
+    amount: Float = amount_field()
     addressing: Addressing = addressing_field()
 
 

@@ -20,6 +20,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from ..render.plan import GBUFFER, IMAGE, ProgramSpec, SceneInfo, ScreenPass, StencilUse
+from ..schema_types import Float, Int
 from . import register
 from .base import Technique
 from .post_blur import BlurParams
@@ -51,24 +52,24 @@ class Area(BaseModel):
     shape: Literal["rect", "circle", "object", "water"] = Field(
         "rect", description="What marks the area: a rectangle, a disc, the object, the water"
     )
-    rect: tuple[float, float, float, float] = Field(
+    rect: tuple[Float, Float, Float, Float] = Field(
         (0.25, 0.25, 0.75, 0.75),
         description="rect: x0, y0, x1, y1 in image coordinates 0..1, origin top-left",
         json_schema_extra=active_when({"shape": "rect"}),
     )
-    circle: tuple[float, float, float] = Field(
+    circle: tuple[Float, Float, Float] = Field(
         (0.5, 0.5, 0.25),
         description="circle: centre x, y (0..1, top-left) and radius (heights)",
         json_schema_extra=active_when({"shape": "circle"}),
     )
-    level: float = Field(
+    level: Float = Field(
         -0.6,
         ge=-10.0,
         le=10.0,
         description="water: height of the plane",
         json_schema_extra=active_when({"shape": "water"}),
     )
-    value: int = Field(1, ge=1, le=255, description="Stencil value written for this area")
+    value: Int = Field(1, ge=1, le=255, description="Stencil value written for this area")
     effect: Effect = Field("blur", description="The effect applied where the stencil is value")
 
     @field_validator("rect")
@@ -92,15 +93,15 @@ class StencilParams(BaseModel):
     areas: list[Area] = Field(
         default_factory=lambda: [Area()], max_length=8, description="The marked areas, in order"
     )
-    blur_radius: int = Field(3, ge=1, le=8, description="Radius of the blur effect")
-    contrast: float = Field(1.6, ge=0.0, le=10.0, description="Slope of the contrast effect")
-    ripple_amplitude: float = Field(
+    blur_radius: Int = Field(3, ge=1, le=8, description="Radius of the blur effect")
+    contrast: Float = Field(1.6, ge=0.0, le=10.0, description="Slope of the contrast effect")
+    ripple_amplitude: Float = Field(
         3.0, ge=0.0, le=64.0, description="Ripple effect: largest perturbation, in pixels"
     )
-    ripple_wavelength: float = Field(
+    ripple_wavelength: Float = Field(
         24.0, ge=1.0, le=4096.0, description="Ripple effect: wavelength in pixels"
     )
-    ripple_speed: float = Field(
+    ripple_speed: Float = Field(
         1.0, ge=-20.0, le=20.0, description="Ripple effect: wave cycles per second (0: still)"
     )
     ripple_area_aware: bool = Field(
