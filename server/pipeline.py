@@ -14,9 +14,8 @@ from typing import Literal
 
 from . import techniques
 from .preset import Preset
-from .render.plan import FramePlan, LayerPass, MaterialPlan, Pass, SceneInfo, ScreenPass
+from .render.plan import BASE_TARGETS, FramePlan, MaterialPlan, Pass, SceneInfo, ScreenPass
 
-BASE_TARGETS = ("final", "color", "normal", "depth")
 TARGET_DESCRIPTIONS = {
     "final": "the finished image, after edge and post passes",
     "color": "the scene pass alone (the material technique)",
@@ -47,16 +46,6 @@ def available_targets(preset: Preset) -> list[str]:
             if extra + suffix not in names:
                 names.append(extra + suffix)
     return names
-
-
-def target_description(name: str) -> str:
-    base, _, _ = name.partition("-")
-    if base in TARGET_DESCRIPTIONS:
-        return TARGET_DESCRIPTIONS[base]
-    for tech in techniques.REGISTRY.values():
-        if base in tech.targets:
-            return f"an intermediate of {tech.title}"
-    return ""
 
 
 def _renamed(passes: list[Pass], suffix: str, own: set[str]) -> list[Pass]:
@@ -96,9 +85,6 @@ def plan_frame(preset: Preset, info: SceneInfo) -> FramePlan:
 __all__ = [
     "BASE_TARGETS",
     "TARGET_DESCRIPTIONS",
-    "LayerPass",
-    "ScreenPass",
     "available_targets",
     "plan_frame",
-    "target_description",
 ]

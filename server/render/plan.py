@@ -97,6 +97,8 @@ class SceneInfo:
 
 # -- passes after the scene pass ---------------------------------------------------------------
 
+# Every frame's targets, before any pass's own: the result, the scene pass, the G-buffer's views.
+BASE_TARGETS = ("final", "color", "normal", "depth")
 IMAGE = "@image"  # as an input: the image so far
 GBUFFER = "gbuffer"  # normal (RGB, n * 0.5 + 0.5, view space) and linear depth (A), float
 Geometry = Literal["mesh", "smooth_mesh", "edge_lines", "expansion"]
@@ -192,7 +194,7 @@ class FramePlan:
     passes: list[Pass] = field(default_factory=list)
 
     def target_names(self) -> list[str]:
-        names = ["final", "color", "normal", "depth"]
+        names = list(BASE_TARGETS)
         for p in self.passes:
             if p.name not in names:
                 names.append(p.name)

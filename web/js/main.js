@@ -155,8 +155,13 @@ async function boot() {
     }
   }
 
+  let shownTargets = "";
   function updateTargets() {
     const targets = presetTargets(doc.preset, techniques, targetInfo);
+    // Called on every edge or post edit (a slider drag too): touch the menu only when it changes.
+    const names = JSON.stringify(targets);
+    if (names === shownTargets) return;
+    shownTargets = names;
     const keep = targets.some((t) => t.name === targetSelect.value) ? targetSelect.value : "final";
     targetSelect.replaceChildren(...targets.map((t) => h("option", { value: t.name, title: t.title }, t.name)));
     targetSelect.value = keep;
