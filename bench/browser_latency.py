@@ -47,7 +47,7 @@ def percentile(values: list[float], q: float) -> float:
 def measure_floor(frames: int) -> dict:
     """Render + encode in process, as the worker does it, changing a parameter every frame."""
     from server.config import get_settings
-    from server.pipeline import plan_frame
+    from server.pipeline import build_graph
     from server.preset import Preset
     from server.render.gl_context import create_context
     from server.render.png import encode_png
@@ -56,7 +56,7 @@ def measure_floor(frames: int) -> dict:
     settings = get_settings()
     ctx = create_context()
     with tempfile.TemporaryDirectory() as tmp:
-        renderer = Renderer(ctx, REPO / "shaders", Path(tmp), Path(tmp), planner=plan_frame)
+        renderer = Renderer(ctx, REPO / "shaders", Path(tmp), Path(tmp), planner=build_graph)
         base = reference_preset()
         times, render, encode = [], [], []
         for i in range(frames + 5):

@@ -23,13 +23,13 @@ def reference_preset(samples: int | None = None) -> dict:
 
 def in_process_renderer():  # noqa: ANN201  (a Renderer; GL is imported only when called)
     """A render core on this process's own EGL context, as the worker builds it."""
-    from server.pipeline import plan_frame
+    from server.pipeline import build_graph
     from server.render.gl_context import create_context
     from server.render.renderer import Renderer
 
     ctx = create_context()
     return Renderer(
-        ctx, REPO / "shaders", REPO / "meshes", REPO / "var" / "uploads", planner=plan_frame
+        ctx, REPO / "shaders", REPO / "meshes", REPO / "var" / "uploads", planner=build_graph
     )
 
 

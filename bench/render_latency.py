@@ -25,7 +25,7 @@ sys.path.insert(0, str(ROOT))
 
 from bench.reference import reference_preset  # noqa: E402
 from server.devserver import dev_server  # noqa: E402
-from server.pipeline import plan_frame  # noqa: E402
+from server.pipeline import build_graph  # noqa: E402
 from server.preset import Preset  # noqa: E402
 
 REFERENCE: dict = reference_preset()
@@ -38,7 +38,7 @@ def floor(runs: int) -> tuple[list[float], int, bytes]:
 
     ctx = create_context()
     renderer = Renderer(
-        ctx, ROOT / "shaders", ROOT / "meshes", ROOT / "var" / "uploads", planner=plan_frame
+        ctx, ROOT / "shaders", ROOT / "meshes", ROOT / "var" / "uploads", planner=build_graph
     )
     preset = Preset.model_validate(REFERENCE)
     mesh = renderer.mesh(preset.scene.mesh.source, preset.scene.mesh.detail)

@@ -58,6 +58,13 @@ class Settings(BaseSettings):
         None, description="Fixed API token for write requests; a new one each launch if unset"
     )
     png_compress_level: int = Field(1, ge=0, le=9)
+    target_cache_mb: int = Field(
+        512,
+        ge=0,
+        le=1 << 20,
+        description="Render targets a worker keeps between frames, in MiB (a frame always gets "
+        "what it needs; what is free beyond this after it is released)",
+    )
 
 
 @lru_cache

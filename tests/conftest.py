@@ -11,7 +11,7 @@ import pytest
 from fastapi.testclient import TestClient
 
 from server.config import REPO_ROOT, Settings
-from server.pipeline import plan_frame
+from server.pipeline import build_graph
 from server.render.gl_context import create_context
 from server.render.renderer import Renderer
 from server.worker.pool import WorkerPool
@@ -32,7 +32,7 @@ def gl_ctx():
 
 @pytest.fixture
 def renderer(gl_ctx, tmp_path: Path) -> Iterator[Renderer]:
-    r = Renderer(gl_ctx, SHADERS, tmp_path / "meshes", tmp_path / "uploads", planner=plan_frame)
+    r = Renderer(gl_ctx, SHADERS, tmp_path / "meshes", tmp_path / "uploads", planner=build_graph)
     yield r
     assert gl_ctx.error == "GL_NO_ERROR"
     r.cache.release()

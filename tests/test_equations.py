@@ -40,7 +40,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from server.pipeline import plan_frame
+from server.pipeline import build_graph
 from server.render.renderer import Renderer
 from server.schema_types import rgb
 
@@ -262,7 +262,7 @@ def textured(gl_ctx, tmp_path: Path):
         tmp_path / "meshes",
         tmp_path / "uploads",
         textures_dir=folder,
-        planner=plan_frame,
+        planner=build_graph,
     )
     yield r
     assert gl_ctx.error == "GL_NO_ERROR"

@@ -1,4 +1,5 @@
-"""GL objects cached by content: programs, mesh buffers, textures, framebuffers.
+"""GL objects cached by content: programs, mesh buffers, textures (render targets are pooled
+by description in target_pool.py).
 
 Keys are hashes of what the object is made from (assembled GLSL text, mesh digest and normal
 mode, texel bytes, size and format), so a changed parameter that is only a uniform finds every
@@ -11,12 +12,13 @@ import hashlib
 import itertools
 from collections import OrderedDict
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import moderngl
 import numpy as np
 
+from .binding import ProgramInfo
 from .meshes import disk_cache
 from .meshes.geometry import VERTEX_ATTRIBUTES, VERTEX_FORMAT, prepare
 from .meshes.mesh import MeshData
@@ -26,57 +28,25 @@ from .shader_source import AssembledSource, ShaderFiles, assemble
 
 
 class LRU:
-    """A small LRU of GL objects that releases what it evicts.
+    """A small LRU of GL objects that releases what it evicts."""
 
-    While a frame is pinned (``pin`` … ``unpin``), what the frame has got or put is never
-    evicted: a long pass chain holds its earlier targets (the scene, the G-buffer) until its last
-    pass, so the LRU may run over capacity during the frame. ``unpin`` trims it, and grows the
-    capacity to the frame's own count so the next frame of the same chain rebuilds nothing.
-    """
-
-    def __init__(self, capacity: int, before_release: Callable[[], None] | None = None) -> None:
+    def __init__(self, capacity: int) -> None:
         self.capacity = capacity
         self.items: OrderedDict[Any, Any] = OrderedDict()
-        self.before_release = before_release
-        self.pinned: set[Any] | None = None
 
     def get(self, key: Any) -> Any | None:
         value = self.items.get(key)
         if value is not None:
             self.items.move_to_end(key)
-            if self.pinned is not None:
-                self.pinned.add(key)
         return value
 
     def put(self, key: Any, value: Any) -> Any:
         self.items[key] = value
-        if self.pinned is not None:
-            self.pinned.add(key)
-        self._trim()
+        while len(self.items) > self.capacity:
+            _release(self.items.popitem(last=False)[1])
         return value
 
-    def pin(self) -> None:
-        self.pinned = set()
-
-    def unpin(self) -> None:
-        if self.pinned is not None:
-            self.capacity = max(self.capacity, len(self.pinned))
-        self.pinned = None
-        self._trim()
-
-    def _trim(self) -> None:
-        while len(self.items) > self.capacity:
-            victim = next((k for k in self.items if not self.pinned or k not in self.pinned), None)
-            if victim is None:
-                return  # everything is in use by this frame: over capacity until unpin
-            old = self.items.pop(victim)
-            if self.before_release:
-                self.before_release()
-            _release(old)
-
     def clear(self) -> None:
-        if self.before_release and self.items:
-            self.before_release()
         for value in self.items.values():
             _release(value)
         self.items.clear()
@@ -118,21 +88,6 @@ class MeshBuffer:
             self.ibo.release()
 
 
-@dataclass
-class Target:
-    """A render target: a sampled colour texture (or several) with an optional depth buffer."""
-
-    fbo: moderngl.Framebuffer
-    textures: list[moderngl.Texture]
-    depth: Any = None
-    extra: list[Any] = field(default_factory=list)
-
-    def release(self) -> None:
-        for obj in (self.fbo, *self.textures, self.depth, *self.extra):
-            if obj is not None:
-                obj.release()
-
-
 STAGES = (
     ("vertex", "vertex_shader"),
     ("geometry", "geometry_shader"),
@@ -149,12 +104,6 @@ class GpuCache:
         self.buffers = LRU(16)
         self.vaos = LRU(64)
         self.textures = LRU(64)
-        # moderngl re-binds the framebuffer it last saw bound after creating a new one; if that
-        # one was released, the re-bind of a deleted name is GL_INVALID_OPERATION. So bind a
-        # 1×1 framebuffer that is never released before releasing any target.
-        self.idle = ctx.simple_framebuffer((1, 1))
-        # One target per named pass of a frame: room for a long edge + post chain.
-        self.targets = LRU(64, before_release=self.idle.use)
 
     def serial(self, obj: Any) -> int:
         """A number for a GL object that no later object gets: keys of things built on it (a
@@ -169,6 +118,11 @@ class GpuCache:
         return int(value)
 
     def program(self, spec: ProgramSpec, files: ShaderFiles) -> moderngl.Program:
+        return self.program_info(spec, files).program
+
+    def program_info(self, spec: ProgramSpec, files: ShaderFiles) -> ProgramInfo:
+        """The linked program of ``spec`` (cached by its assembled text) and its uniforms'
+        initial values, read before anyone sets them."""
         defines = dict(spec.defines)
         sources: dict[str, AssembledSource] = {}
         for stage, _ in STAGES:
@@ -186,7 +140,8 @@ class GpuCache:
         except moderngl.Error as exc:
             raise ShaderBuildError(parse_log(str(exc), sources)) from None
         self.stats.programs_compiled += 1
-        return self.programs.put(key, program)
+        used = tuple(dict.fromkeys(f for src in sources.values() for f in src.files))
+        return self.programs.put(key, ProgramInfo.read(program, used))
 
     def mesh_buffer(self, mesh: MeshData, normals: str, crease_angle: float) -> MeshBuffer:
         key = f"{mesh.digest()}:{normals}:{crease_angle if normals == 'auto' else ''}"
@@ -268,14 +223,6 @@ class GpuCache:
         self.stats.textures_uploaded += 1
         return self.textures.put(key, tex)
 
-    def target(self, key: tuple[Any, ...], make: Callable[[], Target]) -> Target:
-        """A framebuffer by its description (size, formats, samples); ``make`` builds it once."""
-        cached = self.targets.get(key)
-        if cached is not None:
-            return cached
-        self.stats.framebuffers_created += 1
-        return self.targets.put(key, make())
-
     def release(self) -> None:
-        for lru in (self.vaos, self.programs, self.buffers, self.textures, self.targets):
+        for lru in (self.vaos, self.programs, self.buffers, self.textures):
             lru.clear()

@@ -1,10 +1,9 @@
 """What a technique asks the render core to draw, as plain data (no GL here).
 
-Techniques return these; the render core executes them, turning each into GL objects cached by
-content hash, so a parameter that is only a uniform never recompiles or re-uploads anything.
-The render core never imports the techniques: a preset becomes a ``FramePlan`` (the material's
-scene pass, then every edge and post pass in order) in ``server/pipeline.py``, and the renderer
-runs that list.
+Techniques return these; ``lowering.py`` turns them into frame graph nodes with their whole
+state (graph.py), which the executor runs, turning each into GL objects cached by content hash,
+so a parameter that is only a uniform never recompiles or re-uploads anything. The render core
+never imports the techniques: ``server/pipeline.py`` builds a preset's graph.
 
 Passes read and write render targets by name. ``IMAGE`` is the image so far (the scene pass's
 ``color`` at first); a pass that ``advances`` replaces it, so the last one is ``final``.
@@ -65,9 +64,6 @@ class MaterialPlan:
     program: ProgramSpec
     uniforms: dict[str, UniformValue] = field(default_factory=dict)
     textures: dict[str, TextureSpec] = field(default_factory=dict)
-    # The scene target's format: f1 RGBA8, or a float one (f2 RGBA16F, f4 RGBA32F) for HDR,
-    # set by the pipeline from the preset's ``hdr``, never by a material.
-    dtype: Literal["f1", "f2", "f4"] = "f1"
 
 
 def ramp_texture(colors: np.ndarray, filter: Filter = "nearest") -> TextureSpec:
@@ -184,21 +180,3 @@ class ScreenPass:
 
 
 Pass = LayerPass | ScreenPass
-
-
-@dataclass
-class FramePlan:
-    """Everything a frame runs after the mesh is known: the scene pass, then the passes."""
-
-    material: MaterialPlan
-    passes: list[Pass] = field(default_factory=list)
-
-    def target_names(self) -> list[str]:
-        names = list(BASE_TARGETS)
-        for p in self.passes:
-            if p.name not in names:
-                names.append(p.name)
-        return names
-
-    def needs_gbuffer(self) -> bool:
-        return any(GBUFFER in p.inputs.values() for p in self.passes if isinstance(p, ScreenPass))

@@ -46,6 +46,8 @@ class RectTexture:
     glo: int
     size: tuple[int, int]
     dtype: str
+    nbytes: int = 0  # for the target pool's budget
+    serial: int = 0
 
     def release(self) -> None:
         if self.glo:
@@ -66,7 +68,8 @@ def rect_texture(width: int, height: int, dtype: str) -> RectTexture:
         internal, kind = (GL.GL_RGBA16F if dtype == "f2" else GL.GL_RGBA32F, GL.GL_FLOAT)
     GL.glTexImage2D(GL.GL_TEXTURE_RECTANGLE, 0, internal, width, height, 0, GL.GL_RGBA, kind, None)
     GL.glBindTexture(GL.GL_TEXTURE_RECTANGLE, 0)
-    return RectTexture(glo, (width, height), dtype)
+    texel = {"f2": 8, "f4": 16}.get(dtype, 4)
+    return RectTexture(glo, (width, height), dtype, width * height * texel)
 
 
 def copy_to_rect(rect: RectTexture, source_fbo: int) -> None:
@@ -80,11 +83,16 @@ def copy_to_rect(rect: RectTexture, source_fbo: int) -> None:
     GL.glBindTexture(GL.GL_TEXTURE_RECTANGLE, 0)
 
 
-def bind_rect(rect: RectTexture, unit: int, program: int, sampler: str) -> None:
-    """Bind ``rect`` to texture unit ``unit`` and point the program's sampler at it."""
+def bind_rect(rect: RectTexture, unit: int) -> None:
+    """Bind ``rect`` to texture unit ``unit`` (binding.py points the sampler at it)."""
     GL = gl()
     GL.glActiveTexture(GL.GL_TEXTURE0 + unit)
     GL.glBindTexture(GL.GL_TEXTURE_RECTANGLE, rect.glo)
+
+
+def set_sampler(program: int, sampler: str, unit: int) -> None:
+    """Point a program's (rectangle) sampler at texture unit ``unit``."""
+    GL = gl()
     location = GL.glGetUniformLocation(program, sampler)
     if location >= 0:
         GL.glProgramUniform1i(program, location, unit)
@@ -136,11 +144,11 @@ def stencil_framebuffer(color_texture: int, stencil: DepthStencil) -> int:
     return fbo
 
 
-def clear_stencil() -> None:
-    """Clear the bound framebuffer's stencil to 0 (moderngl's clear leaves stencil alone)."""
+def clear_stencil(value: int = 0) -> None:
+    """Clear the bound framebuffer's stencil (moderngl's clear leaves stencil alone)."""
     GL = gl()
     GL.glStencilMask(0xFF)
-    GL.glClearStencil(0)
+    GL.glClearStencil(value)
     GL.glClear(GL.GL_STENCIL_BUFFER_BIT)
 
 
@@ -163,6 +171,11 @@ def stencil_equal(ref: int) -> None:
 
 
 def stencil_off() -> None:
+    """The stencil test off (and the write mask open, as GL starts). Until PyOpenGL is loaded
+    nothing can have turned the test on (moderngl has no stencil API): nothing to do, and the
+    worker does not load PyOpenGL for frames without stencil or rectangle textures."""
+    if _GL is None:
+        return
     GL = gl()
     GL.glDisable(GL.GL_STENCIL_TEST)
     GL.glStencilMask(0xFF)

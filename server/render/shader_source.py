@@ -86,6 +86,11 @@ class ShaderFiles:
         self.overrides = dict(overrides or {})
         self.stages = dict(stages or {})
 
+    def edited(self, files: tuple[str, ...], stages: list[str]) -> bool:
+        """Whether a program of these source ``files`` and stage paths holds edited GLSL (an
+        override, or a stage redirected to another file) rather than only the project's."""
+        return any(f in self.overrides for f in files) or any(s in self.stages for s in stages)
+
     def stage(self, path: str) -> str:
         """The file a program's stage ``path`` is built from: itself unless redirected."""
         return self.stages.get(path, path)

@@ -29,11 +29,17 @@ class Technique:
     # Intermediate render targets this technique can add (for the pass inspector).
     targets: tuple[str, ...] = ()
     # A target made only in some modes: {target: {param: allowed values}}. Declarative, so the
-    # API (validating ?target= before the worker builds anything) and the page's inspector
-    # (web/js/targets.js) both know without building passes.
+    # API (validating ?target=, listing a preset's targets for the page's inspector) knows
+    # without building passes.
     target_when: dict[str, dict[str, tuple[Any, ...]]] = field(default_factory=dict)
+    # Where neither says it (the stencil's targets follow its areas' effects): the targets
+    # made with these params, computed from the params alone (no passes are built).
+    target_list: Callable[[Any], tuple[str, ...]] | None = None
 
     def target_names(self, params: Any) -> tuple[str, ...]:
+        if self.target_list is not None:
+            return self.target_list(params)
+
         def made(target: str) -> bool:
             rule = self.target_when.get(target, {})
             return all(getattr(params, key) in allowed for key, allowed in rule.items())

@@ -4,32 +4,41 @@ object from the G-buffer, the water plane), each with its value 1..255; one pass
 image where the stencil is 0, then one pass per value applies that value's effect only where
 the stencil equals it, so several effects share one frame and each costs only its area.
 
+An area's effect is any post technique of the registry (not stencil itself), built by that
+technique from its own parameters (the area's ``params``, over the technique's defaults): its
+last pass, the one that writes the image, is drawn through the stencil; its earlier passes
+(a separable blur's horizontal pass, a bloom's bright pass) run over the whole image as
+``stencil.vVALUE.NAME``. Shorthands kept from before areas took parameters: ``blur`` starts
+single-pass at ``blur_radius``, ``contrast`` at slope ``contrast`` about mid grey, ``grayscale``
+with Rec. 601; ``ripple`` is the stencil's own effect (the heat ripple's travelling waves over
+pixel coordinates, ``ripple_*``; with ``ripple_area_aware`` a perturbed sample outside the area
+is not taken, the stencil form of the ripple's depth-aware fix), not the water ripple;
+``identity`` is a plain copy (the stencil path with nothing to do). ``addressing`` is every
+effect's unless its params say otherwise.
+
 Targets: ``stencil.mask`` the stencil buffer shown as colours (each area painted in its own
-colour, its value in alpha), ``stencil`` the result. Effects: blur (single-pass Gaussian,
-``blur_radius``), sepia, black & white (Rec. 601), contrast (``contrast`` about mid grey),
-ripple (the heat ripple's travelling waves over pixel coordinates, ``ripple_*``; with
-``ripple_area_aware`` a perturbed sample outside the area is not taken, the stencil form of
-the ripple's depth-aware fix), identity (a plain copy: the stencil path with nothing to do).
+colour, its value in alpha), ``stencil`` the result, and each effect's earlier passes.
 """
 
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Literal
+from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 from ..render.plan import GBUFFER, IMAGE, ProgramSpec, SceneInfo, ScreenPass, StencilUse
 from ..schema_types import Float, Int
-from . import register
+from . import REGISTRY, by_kind, register
 from .base import Technique
-from .post_blur import BlurParams
-from .post_blur import build as build_blur
 from .post_common import SCREEN_QUAD, SOURCE_LIB, Addressing, addressing_field, image_pass
-from .post_contrast import FRAGMENT as CONTRAST
-from .post_grayscale import FRAGMENT as GRAYSCALE
-from .post_grayscale import LUMA
-from .post_sepia import FRAGMENT as SEPIA
 from .schema_rules import active_when
 
 MARK_VERTEX = "post/ripple_water.vert"
@@ -39,7 +48,9 @@ RIPPLE = "post/stencil_ripple.frag"
 WAVE_LIB = "post/ripple_wave.glsl"
 MASK = "stencil.mask"
 GROUP = "stencil"
-Effect = Literal["blur", "sepia", "grayscale", "contrast", "ripple", "identity"]
+NAME = "stencil"
+OWN_EFFECTS = ("ripple", "identity")  # the stencil's own; every other name is a technique
+SHORTHANDS = ("blur", "contrast", "grayscale")  # techniques whose start differs from defaults
 SHAPES = {"rect": 0, "circle": 1, "object": 2, "water": 3}
 DEPTH_SHAPES = ("object", "water")
 # The mask view's colour per value: a few distinct hues, repeating.
@@ -70,7 +81,39 @@ class Area(BaseModel):
         json_schema_extra=active_when({"shape": "water"}),
     )
     value: Int = Field(1, ge=1, le=255, description="Stencil value written for this area")
-    effect: Effect = Field("blur", description="The effect applied where the stencil is value")
+    effect: str = Field(
+        "blur",
+        pattern=r"^[a-z][a-z0-9_]{0,63}$",
+        description="The effect applied where the stencil is value: a post technique "
+        "(its parameters in params), or the stencil's own ripple or identity",
+        json_schema_extra=lambda schema: schema.update(enum=list(effect_names())),
+    )
+    params: dict[str, Any] = Field(
+        default_factory=dict,
+        description="The effect technique's parameters (over its defaults); an area of the same "
+        "value shares its first area's effect",
+    )
+
+    @field_validator("effect")
+    @classmethod
+    def _known_effect(cls, v: str) -> str:
+        if v not in effect_names():
+            raise ValueError(f"unknown effect {v!r}; known: {', '.join(effect_names())}")
+        return v
+
+    @model_validator(mode="after")
+    def _effect_params(self) -> Area:
+        if self.effect in OWN_EFFECTS:
+            if self.params:
+                raise ValueError(f"the {self.effect} effect takes its parameters from the stencil")
+            return self
+        try:
+            REGISTRY[self.effect].params.model_validate(self.params)
+        except ValidationError as exc:
+            first = exc.errors()[0]
+            where = ".".join(str(p) for p in ("params", *first["loc"]))
+            raise ValueError(f"{where}: {first['msg']}") from None
+        return self
 
     @field_validator("rect")
     @classmethod
@@ -114,19 +157,66 @@ class StencilParams(BaseModel):
     @field_validator("areas")
     @classmethod
     def _one_effect_per_value(cls, areas: list[Area]) -> list[Area]:
-        chosen: dict[int, str] = {}
+        chosen: dict[int, tuple[str, dict[str, Any]]] = {}
         for i, area in enumerate(areas):
-            if chosen.setdefault(area.value, area.effect) != area.effect:
+            first = chosen.setdefault(area.value, (area.effect, area.params))
+            if first != (area.effect, area.params):
                 raise ValueError(
-                    f"areas[{i}].value {area.value} already selects {chosen[area.value]!r}: "
-                    "one effect per stencil value"
+                    f"areas[{i}].value {area.value} already selects {first[0]!r} with other "
+                    "parameters: one effect per stencil value"
                 )
         return areas
 
 
-def _effect_pass(effect: str, value: int, params: StencilParams) -> ScreenPass:
+def effect_names() -> tuple[str, ...]:
+    """What an area may apply: every post technique but the stencil, and its own effects."""
+    names = [t.name for t in by_kind("post") if t.name not in (NAME, *OWN_EFFECTS)]
+    return (*names, *OWN_EFFECTS)
+
+
+def effect_params(area: Area, params: StencilParams) -> BaseModel:
+    """The area's effect technique's parameters: its defaults, the stencil's shorthand for it,
+    the stencil's addressing, then the area's own."""
+    start: dict[str, Any] = {"addressing": params.addressing}
+    if area.effect == "blur":
+        start |= {"form": "single_pass", "radius": params.blur_radius}
+    elif area.effect == "contrast":
+        start |= {"contrast": params.contrast, "pivot": 0.5, "brightness": 0.0}
+    elif area.effect == "grayscale":
+        start |= {"weights": "rec601"}
+    model = REGISTRY[area.effect].params
+    if "addressing" not in model.model_fields:
+        del start["addressing"]
+    return model.model_validate({**start, **area.params})
+
+
+def effects(params: StencilParams) -> dict[int, Area]:
+    """The first area of each value: its effect is the value's."""
+    out: dict[int, Area] = {}
+    for area in params.areas:
+        out.setdefault(area.value, area)
+    return out
+
+
+def prefix(value: int) -> str:
+    return f"{NAME}.v{value}."
+
+
+def target_names(params: StencilParams) -> tuple[str, ...]:
+    names = [MASK]
+    for value, area in effects(params).items():
+        if area.effect not in OWN_EFFECTS:
+            made = REGISTRY[area.effect].target_names(effect_params(area, params))
+            # A post technique's last target is the one that writes the image (tested).
+            names += [prefix(value) + t for t in made[:-1]]
+    return (*names, NAME)
+
+
+def _effect_passes(value: int, area: Area, params: StencilParams, scene: SceneInfo) -> list:
+    """The area's effect as passes: earlier ones full-screen, the last through the stencil."""
     a = params.addressing
-    if effect == "ripple":
+    stencil = StencilUse(GROUP, value, "equal")
+    if area.effect == "ripple":
         uniforms = {
             "u_value": float(value),
             "u_amplitude": params.ripple_amplitude,
@@ -134,36 +224,41 @@ def _effect_pass(effect: str, value: int, params: StencilParams) -> ScreenPass:
             "u_speed": params.ripple_speed,
             "u_area_aware": params.ripple_area_aware,
         }
-        return image_pass("x", RIPPLE, a, uniforms=uniforms, inputs={"u_mask": MASK})
-    if effect == "blur":
-        blur = BlurParams(form="single_pass", radius=params.blur_radius, addressing=a)
-        return build_blur(blur, SceneInfo(1, 1, 1))[0]
-    if effect == "sepia":
-        return image_pass("x", SEPIA, a, uniforms={"u_amount": 1.0})
-    if effect == "grayscale":
-        return image_pass("x", GRAYSCALE, a, uniforms={"u_luma": LUMA["rec601"], "u_amount": 1.0})
-    if effect == "contrast":
-        uniforms = {"u_contrast": params.contrast, "u_pivot": 0.5, "u_brightness": 0.0}
-        return image_pass("x", CONTRAST, a, uniforms=uniforms)
-    return image_pass("x", COPY, a)
+        step = image_pass(NAME, RIPPLE, a, uniforms=uniforms, inputs={"u_mask": MASK})
+        return [replace(step, advances=False, stencil=stencil)]
+    if area.effect == "identity":
+        return [replace(image_pass(NAME, COPY, a), advances=False, stencil=stencil)]
+    built = list(REGISTRY[area.effect].build(effect_params(area, params), scene))
+    *earlier, last = built
+    own = {p.name for p in earlier}
+    out = []
+    for p in earlier:
+        inputs = {k: prefix(value) + v if v in own else v for k, v in p.inputs.items()}
+        out.append(replace(p, name=prefix(value) + p.name, inputs=inputs, advances=False))
+    inputs = {k: prefix(value) + v if v in own else v for k, v in last.inputs.items()}
+    out.append(replace(last, name=NAME, inputs=inputs, advances=False, stencil=stencil))
+    return out
+
+
+# No area: one mark of value 0 (unmarked) over the whole image, so the result is a copy.
+NO_AREA = Area.model_construct(shape="rect", rect=(0.0, 0.0, 1.0, 1.0), value=0, effect="identity")
 
 
 def build(params: StencilParams, scene: SceneInfo) -> list[ScreenPass]:
-    passes: list[ScreenPass] = []
-    for i, area in enumerate(params.areas):
+    marks: list[ScreenPass] = []
+    for i, area in enumerate(params.areas or [NO_AREA]):
         uniforms = {
-            "u_shape": SHAPES[area.shape],
             "u_rect": area.rect,
             "u_circle": area.circle,
             "u_water_level": area.level,
             "u_water_extent": 1.0e6,
-            "u_mark_color": PALETTE[(area.value - 1) % len(PALETTE)],
+            "u_mark_color": PALETTE[(area.value - 1) % len(PALETTE)] if area.value else (0, 0, 0),
             "u_value": float(area.value),
         }
-        passes.append(
+        marks.append(
             ScreenPass(
                 MASK,
-                ProgramSpec(MARK_VERTEX, MARK),
+                ProgramSpec(MARK_VERTEX, MARK, defines=(("SHAPE", str(SHAPES[area.shape])),)),
                 # Only the object and the water read depth: a frame of rectangles and discs
                 # needs no G-buffer pass (a whole mesh draw, most of the stencil path's cost).
                 inputs={"u_gbuffer": GBUFFER} if area.shape in DEPTH_SHAPES else {},
@@ -171,18 +266,15 @@ def build(params: StencilParams, scene: SceneInfo) -> list[ScreenPass]:
                 stencil=StencilUse(GROUP, area.value, "mark", clear=i == 0),
             )
         )
-    copy = image_pass("stencil", COPY, params.addressing, source=IMAGE, advances=False)
-    passes.append(replace(copy, stencil=StencilUse(GROUP, 0, "equal", clear=True)))
-    effects: dict[int, str] = {}
-    for area in params.areas:
-        effects.setdefault(area.value, area.effect)
-    for value, effect in effects.items():
-        step = _effect_pass(effect, value, params)
-        passes.append(
-            replace(step, name="stencil", advances=False, stencil=StencilUse(GROUP, value, "equal"))
-        )
-    passes[-1] = replace(passes[-1], advances=True)
-    return passes
+    copy = image_pass(NAME, COPY, params.addressing, source=IMAGE, advances=False)
+    earlier: list[ScreenPass] = []
+    finals = [replace(copy, stencil=StencilUse(GROUP, 0, "equal", clear=True))]
+    for value, area in effects(params).items():
+        *before, last = _effect_passes(value, area, params, scene)
+        earlier += before
+        finals.append(last)
+    finals[-1] = replace(finals[-1], advances=True)
+    return [*marks, *earlier, *finals]
 
 
 register(
@@ -194,6 +286,7 @@ register(
         params=StencilParams,
         build=build,
         shader_files=(SCREEN_QUAD, MARK_VERTEX, MARK, COPY, RIPPLE, WAVE_LIB, SOURCE_LIB),
-        targets=(MASK, "stencil"),
+        targets=(MASK, NAME),
+        target_list=target_names,
     )
 )

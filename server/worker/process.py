@@ -17,7 +17,7 @@ from typing import Any
 
 from pydantic import ValidationError
 
-from ..pipeline import plan_frame
+from ..pipeline import build_graph
 from ..preset import MeshSpec, Preset, clean_errors
 from ..render.camera import camera_matrices
 from ..render.gl_context import create_context, describe
@@ -58,7 +58,8 @@ def start_renderer(config: WorkerConfig) -> Renderer:
         Path(config.uploads_dir),
         config.max_triangles,
         Path(config.textures_dir),
-        planner=plan_frame,
+        planner=build_graph,
+        target_cache_bytes=config.target_cache_bytes,
     )
 
 
@@ -132,7 +133,9 @@ def handle(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dic
         }
 
 
-def _render(renderer: Renderer, job: dict[str, Any]) -> tuple[Preset, Frame]:
+def _render(
+    renderer: Renderer, job: dict[str, Any], keep: tuple[str, ...] = ()
+) -> tuple[Preset, Frame]:
     preset = Preset.model_validate(job["preset"])
     mouse = tuple(float(m) for m in job.get("mouse", (0.0, 0.0, 0.0, 0.0)))
     frame = renderer.render(
@@ -141,6 +144,7 @@ def _render(renderer: Renderer, job: dict[str, Any]) -> tuple[Preset, Frame]:
         float(job.get("time", 0.0)),
         (mouse[0], mouse[1], mouse[2], mouse[3]),
         int(job.get("frame", 0)),
+        keep=keep,
     )
     return preset, frame
 
@@ -168,11 +172,12 @@ def probe_job(renderer: Renderer, job: dict[str, Any]) -> dict[str, Any]:
     """The raw float values of the asked target at one pixel (x right, y down from the top):
     the target's RGBA as stored (8-bit targets in steps of 1/255), the normal as the vector,
     depth as the G-buffer's linear depth."""
-    preset, frame = _render(renderer, job)
+    target = job.get("target", "final")
+    # normal and depth are read from the G-buffer itself (depth's view is only a picture).
+    preset, frame = _render(renderer, job, keep=(GBUFFER,) if target in ("normal", "depth") else ())
     x, y = int(job["x"]), int(job["y"])
     if not (0 <= x < preset.width and 0 <= y < preset.height):
         raise ProbeError(f"x, y must be inside the {preset.width}x{preset.height} image")
-    target = job.get("target", "final")
     source = renderer.last_output
     if target in ("normal", "depth"):
         source = renderer.last_targets[GBUFFER]

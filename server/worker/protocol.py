@@ -21,6 +21,7 @@ class WorkerConfig:
     max_triangles: int
     png_compress_level: int
     cache_dir: str | None = None  # prepared meshes on disk (server/render/meshes/disk_cache.py)
+    target_cache_bytes: int = 512 * 1024 * 1024  # render targets kept between frames
 
     @classmethod
     def from_settings(cls, s: Settings) -> WorkerConfig:
@@ -34,6 +35,7 @@ class WorkerConfig:
             s.max_triangles,
             s.png_compress_level,
             str(s.cache_dir),
+            s.target_cache_mb * 1024 * 1024,
         )
 
 

@@ -1,11 +1,7 @@
-"""Pass runners: one small unit per kind of pass, each reading targets and writing one.
+"""Draw runners of the frame graph's executor: what one frame shares (``FrameState``), one
+draw with its whole state (``run_draw``), the geometry it draws (mesh buffers, the screen)."""
 
-``frame.FrameState`` carries what a frame shares (mesh, uniforms, targets so far); the
-renderer (the composer) calls ``run_layer`` and ``run_screen`` in plan order.
-"""
-
+from .draw import run_draw
 from .frame import FrameState
-from .layer import run_layer
-from .screen import composite, fullscreen, run_screen
 
-__all__ = ["FrameState", "composite", "fullscreen", "run_layer", "run_screen"]
+__all__ = ["FrameState", "run_draw"]

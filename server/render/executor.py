@@ -1,0 +1,116 @@
+"""Running a frame graph: only the nodes the asked target depends on, each into a pooled
+target that is handed back when its last reader has run.
+
+For each node: acquire a target by its description (sharing the depth buffer of the target
+it names), clear it, run its draws (each applying its whole state: passes/draw.py), resolve a
+multisampled twin. A target stays alive while a later node reads it, or when it was asked for
+(``want``, ``keep``); otherwise its framebuffer goes back to the pool at once, where the next
+node with the same description takes it. The asked targets stay valid until the next frame.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Collection
+
+import numpy as np
+
+from . import raw_gl
+from .binding import NULL_UNIT
+from .gl_state import bind_framebuffer
+from .graph import FrameGraph, GLState, Node
+from .passes.draw import run_draw
+from .passes.frame import FrameState
+from .plan import TextureSpec
+from .target_pool import Target, TargetPool, make_target
+from .timing import PassTimer
+
+NULL_TEXTURE = TextureSpec(np.zeros((1, 1, 4), dtype=np.uint8))
+CLEAR_STATE = GLState(depth_write=True)  # clears write every channel and depth, unscissored
+
+
+def needed(graph: FrameGraph, names: Collection[str]) -> list[Node]:
+    """The nodes that make ``names`` and what they read, in graph order (a node's target is
+    made by its last node of that name before the reader)."""
+    want = set(names)
+    keep: list[Node] = []
+    for node in reversed(graph.nodes):
+        if node.target in want:
+            keep.append(node)
+            want.discard(node.target)
+            want |= node.reads()
+    if want:
+        raise KeyError(f"no node makes {', '.join(sorted(want))}")
+    return keep[::-1]
+
+
+class Executor:
+    def __init__(self, pool: TargetPool, timer: PassTimer) -> None:
+        self.pool = pool
+        self.timer = timer
+        self.held: list[Target] = []  # the last frame's asked targets, until the next frame
+
+    def run(
+        self, graph: FrameGraph, frame: FrameState, want: str, keep: Collection[str] = ()
+    ) -> dict[str, Target]:
+        """Run what ``want`` (and ``keep``) need; return the live targets by name, those asked
+        for among them."""
+        for target in self.held:
+            self.pool.give_back(target)
+        self.held = []
+        self.pool.reset_peak()
+        asked = {graph.node_of(want), *(graph.node_of(k) for k in keep)}
+        nodes = needed(graph, asked)
+        last_read: dict[str, int] = {}
+        for i, node in enumerate(nodes):
+            for name in node.reads():
+                last_read[name] = i
+        frame.cache.texture(NULL_TEXTURE).use(location=NULL_UNIT)
+        live: dict[str, Target] = {}
+        try:
+            for i, node in enumerate(nodes):
+                with self.timer.measure(node.timing or node.target):
+                    target = self._acquire(frame, node, live)
+                    self._clear(target, node)
+                    for k, draw in enumerate(node.draws):
+                        run_draw(frame, target, draw, live, self.pool, f"{node.target}[{k}]")
+                    self._resolve(frame, target)
+                live[node.target] = target
+                for name in {*node.reads(), node.target}:
+                    if last_read.get(name, -1) <= i and name not in asked and name in live:
+                        self.pool.give_back(live.pop(name))
+        except BaseException:
+            for target in live.values():
+                self.pool.give_back(target)
+            raise
+        self.held = list(live.values())
+        return live
+
+    def end_frame(self) -> None:
+        self.pool.end_frame()
+
+    def _acquire(self, frame: FrameState, node: Node, live: dict[str, Target]) -> Target:
+        desc = node.desc
+        owner = live[desc.share_depth] if desc.share_depth else None
+        shared = owner.draw_depth if owner is not None else None
+        # A target built on another's depth buffer is keyed by that target's serial (never
+        # reused, unlike GL names), and released with it (TargetPool.depends_on).
+        key = (desc, owner.serial if owner is not None else None)
+        return self.pool.acquire(key, lambda: make_target(frame.ctx, desc, shared))
+
+    @staticmethod
+    def _clear(target: Target, node: Node) -> None:
+        clear = node.clear
+        fbo = target.draw_fbo
+        # glClear honours the write masks and the scissor: open them all, except depth when
+        # the node keeps a shared depth buffer (a layer tests ink against the scene's).
+        state = CLEAR_STATE if clear.depth is not None else GLState(depth_write=False)
+        bind_framebuffer(fbo, state)
+        fbo.clear(*clear.color, depth=1.0 if clear.depth is None else clear.depth)
+        if clear.stencil is not None:
+            raw_gl.clear_stencil(clear.stencil)
+
+    @staticmethod
+    def _resolve(frame: FrameState, target: Target) -> None:
+        if target.multisampled:
+            bind_framebuffer(target.draw_fbo, CLEAR_STATE)  # a blit honours the scissor
+            frame.ctx.copy_framebuffer(target.fbo, target.draw_fbo)

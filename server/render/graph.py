@@ -1,0 +1,167 @@
+"""A frame as a graph of nodes, each with its whole state: plain data, no GL here.
+
+``server/pipeline.py`` turns a preset into a ``FrameGraph`` (names resolved once, the image
+chain made explicit, techniques' plans lowered); ``executor.py`` runs it. A node makes one
+render target by clearing it and issuing draws; a draw carries everything GL needs for it: the
+program, every uniform the plan gives, the inputs bound to its samplers, and a complete
+``GLState``. The executor applies all of a draw's state before it draws and never restores
+anything afterwards, so no draw can depend on what ran before it (three.js's passes set their
+own state the same way; the stencil test is part of the state, as MaskPass makes it).
+
+Targets are named. A name is read by later draws (``inputs``) or shares an earlier target's
+depth buffer (``TargetDesc.share_depth``); the executor keeps a target alive until its last
+reader has run, then hands its framebuffer to the next node with the same description
+(Frostbite's transient aliasing), so a long chain needs memory for its widest step, not its
+length.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+from .plan import ProgramSpec, TextureSpec, UniformValue
+
+Dtype = Literal["f1", "f2", "f4"]
+DrawGeometry = Literal["mesh", "smooth_mesh", "edge_lines", "expansion", "screen"]
+DepthFunc = Literal["<", "<=", ">", ">=", "==", "!=", "always", "never"]
+DTYPE_BYTES = {"f1": 1, "f2": 2, "f4": 4}
+
+
+@dataclass(frozen=True)
+class StencilState:
+    """The stencil test of a draw (raw GL: moderngl has no stencil API).
+
+    ``mark``: always pass, write ``ref`` where a fragment survives; ``equal``: draw only where
+    the stencil equals ``ref``, keep it."""
+
+    op: Literal["mark", "equal"]
+    ref: int
+
+
+@dataclass(frozen=True)
+class GLState:
+    """Every bit of fixed-function state a draw depends on. Defaults are a plain full-screen
+    pass: nothing tested, nothing culled, nothing blended, every colour channel written."""
+
+    depth_test: bool = False
+    depth_func: DepthFunc = "<"
+    depth_write: bool = False
+    cull: Literal["none", "front", "back"] = "none"
+    front_face: Literal["ccw", "cw"] = "ccw"
+    polygon_offset: tuple[float, float] = (0.0, 0.0)
+    # (source factor, destination factor) as moderngl names them, or None: no blending.
+    blend: tuple[int, int] | None = None
+    color_mask: tuple[bool, bool, bool, bool] = (True, True, True, True)
+    stencil: StencilState | None = None
+    viewport: tuple[int, int, int, int] | None = None  # None: the whole target
+    scissor: tuple[int, int, int, int] | None = None  # None: no scissor test
+
+
+@dataclass(frozen=True)
+class TargetDesc:
+    """What a node's target is made of. Two targets with equal descriptions can be one
+    framebuffer at different times (the executor's pool keys by ``key()``).
+
+    depth: ``none``; ``own`` a depth buffer of its own; ``stencil`` a depth-stencil buffer of
+    its own (raw GL); ``share`` the depth (or depth-stencil) buffer of the target named
+    ``share_depth``, drawn into but never cleared or released by this one."""
+
+    width: int
+    height: int
+    dtype: Dtype = "f1"
+    outputs: int = 1
+    samples: int = 1
+    depth: Literal["none", "own", "stencil", "share"] = "none"
+    share_depth: str | None = None
+
+    def bytes(self) -> int:
+        """GPU memory this target takes (colour textures, depth, multisampled twin)."""
+        pixels = self.width * self.height
+        total = pixels * 4 * DTYPE_BYTES[self.dtype] * self.outputs
+        if self.depth in ("own", "stencil"):
+            total += pixels * 4 * (self.samples if self.samples > 1 else 1)
+        if self.samples > 1:
+            total += pixels * 4 * DTYPE_BYTES[self.dtype] * self.samples
+            if self.depth == "own":
+                total += pixels * 4  # the single-sampled depth beside the multisampled one
+        return total
+
+
+@dataclass
+class Draw:
+    """One draw call with its complete state.
+
+    geometry: ``screen`` covers the target (the program's vertex stage says how: the lecture's
+    two pixel-space triangles when it has ``in_position``, else one attribute-less triangle);
+    the others are geometry derived from the scene's mesh (server/render/passes/mesh_draw.py).
+    inputs map sampler uniforms to target names; a target with several colour outputs binds
+    them as SAMPLER, SAMPLER_1, … ``rect_inputs`` are read as GL_TEXTURE_RECTANGLE.
+    """
+
+    program: ProgramSpec
+    geometry: DrawGeometry = "screen"
+    uniforms: dict[str, UniformValue] = field(default_factory=dict)
+    inputs: dict[str, str] = field(default_factory=dict)
+    textures: dict[str, TextureSpec] = field(default_factory=dict)
+    rect_inputs: tuple[str, ...] = ()
+    state: GLState = field(default_factory=GLState)
+    crease_angle: float = 60.0  # edge_lines and expansion: the crease angle that classifies
+
+
+@dataclass(frozen=True)
+class Clear:
+    """What a node clears before its draws: colour always, depth and stencil when given."""
+
+    color: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
+    depth: float | None = None
+    stencil: int | None = None
+
+
+@dataclass
+class Node:
+    """One target made by a clear and draws (a multisampled one is resolved after them).
+    ``timing`` is the name its GPU time is reported under (X-Pass-Ms), the technique's target
+    it belongs to; ``over_white``: an ink layer, transparent where there is no ink, shown over
+    white when asked for."""
+
+    target: str
+    desc: TargetDesc
+    draws: list[Draw]
+    clear: Clear = Clear()
+    timing: str = ""
+    over_white: bool = False
+
+    def reads(self) -> set[str]:
+        names = {name for d in self.draws for name in d.inputs.values()}
+        if self.desc.share_depth:
+            names.add(self.desc.share_depth)
+        return names
+
+
+@dataclass(frozen=True)
+class TargetInfo:
+    """A name the inspector and ``?target=`` can ask for, and what it shows."""
+
+    name: str
+    title: str
+
+
+@dataclass
+class FrameGraph:
+    """The nodes of one frame, in order; the names that can be asked for; ``aliases`` maps an
+    asked name to the node target holding it ('final': the last image, 'normal': the
+    G-buffer)."""
+
+    nodes: list[Node]
+    targets: list[TargetInfo]
+    aliases: dict[str, str] = field(default_factory=dict)
+
+    def names(self) -> list[str]:
+        return [t.name for t in self.targets]
+
+    def node_of(self, name: str) -> str:
+        return self.aliases.get(name, name)
+
+    def node(self, target: str) -> Node:
+        return next(n for n in reversed(self.nodes) if n.target == target)

@@ -1,0 +1,196 @@
+"""Techniques' plans (plan.py) lowered into frame graph nodes (graph.py) with their whole state.
+
+A technique says what it draws in its own terms: a material's scene pass, layers of mesh draws,
+full-screen passes reading ``IMAGE`` (the image so far), stencil groups. ``GraphBuilder``
+makes each of them a node: ``IMAGE`` becomes the name of the target that holds the image at
+that point, every draw gets a complete ``GLState`` (its depth test, writes, culling, offset and
+stencil test, everything else off), every target a complete description (format, samples,
+depth). Nothing is left for the executor to infer from what ran before.
+
+The base nodes every frame may have come first: ``color`` (the scene pass), ``gbuffer`` (view
+normal and linear depth, float) and ``depth`` (the inspector's view of it); the executor runs
+only those that the asked target depends on.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .camera import CameraMatrices
+from .graph import (
+    Clear,
+    Draw,
+    Dtype,
+    FrameGraph,
+    GLState,
+    Node,
+    StencilState,
+    TargetDesc,
+    TargetInfo,
+)
+from .plan import GBUFFER, IMAGE, LayerPass, MaterialPlan, MeshDraw, Pass, ProgramSpec, ScreenPass
+
+GBUFFER_PROGRAM = ProgramSpec("scene/mesh.vert", "gbuffer/normal_depth.frag")
+SHOW_DEPTH_PROGRAM = ProgramSpec("post/fullscreen.vert", "post/show_depth.frag")
+COMPOSITE_PROGRAM = ProgramSpec("post/fullscreen.vert", "post/layer_over.frag")
+SCENE_STATE = GLState(depth_test=True, depth_func="<", depth_write=True)
+
+
+@dataclass
+class GraphBuilder:
+    width: int
+    height: int
+    samples: int
+    scene_dtype: Dtype = "f1"
+    nodes: list[Node] = field(default_factory=list)
+    image: str = "color"
+
+    def desc(self, **kw: object) -> TargetDesc:
+        return TargetDesc(self.width, self.height, **kw)  # type: ignore[arg-type]
+
+    def image_dtype(self, wanted: Dtype) -> Dtype:
+        """The format of a pass that writes the image: what the pass asks for, but never less
+        than the scene's own (an HDR frame keeps values over 1 until a tone mapper maps them)."""
+        return self.scene_dtype if wanted == "f1" and self.scene_dtype != "f1" else wanted
+
+    # -- the base nodes ---------------------------------------------------------------------
+
+    def scene(self, material: MaterialPlan, background: tuple[float, float, float]) -> None:
+        draw = Draw(
+            material.program,
+            "mesh",
+            uniforms=dict(material.uniforms),
+            textures=dict(material.textures),
+            state=SCENE_STATE,
+        )
+        desc = self.desc(dtype=self.scene_dtype, samples=self.samples, depth="own")
+        self.nodes.append(Node("color", desc, [draw], Clear((*background, 1.0), depth=1.0)))
+
+    def gbuffer(self) -> None:
+        """Normal (RGB) and linear depth (A) in one float target, the seed's layout."""
+        draw = Draw(GBUFFER_PROGRAM, "mesh", state=SCENE_STATE)
+        desc = self.desc(dtype="f4", depth="own")
+        self.nodes.append(Node(GBUFFER, desc, [draw], Clear((0.5, 0.5, 1.0, 1.0), depth=1.0)))
+
+    def show_depth(self, cam: CameraMatrices) -> None:
+        # Meshes are normalised to the unit sphere at the origin: stretch grey over its depths.
+        centre = float(np.dot(-cam.eye, cam.forward))
+        span = cam.far - cam.near
+        lo, hi = ((centre - 1.05 - cam.near) / span, (centre + 1.05 - cam.near) / span)
+        draw = Draw(
+            SHOW_DEPTH_PROGRAM,
+            inputs={"u_gbuffer": GBUFFER},
+            uniforms={"u_depth_range": (max(lo, 0.0), hi)},
+        )
+        self.nodes.append(Node("depth", self.desc(), [draw]))
+
+    # -- techniques' passes -----------------------------------------------------------------
+
+    def add(self, passes: list[Pass]) -> None:
+        """Lower one technique entry's passes, in order. Consecutive full-screen passes of one
+        name drawn through a stencil are one node: a stencil group's image, built by several
+        draws each with its own stencil test."""
+        groups: dict[str, str] = {}  # stencil group -> the target holding its stencil buffer
+        i = 0
+        while i < len(passes):
+            step = passes[i]
+            if isinstance(step, LayerPass):
+                self._layer(step)
+                i += 1
+                continue
+            run = [step]
+            if step.stencil is not None:
+                while (
+                    i + len(run) < len(passes)
+                    and isinstance(nxt := passes[i + len(run)], ScreenPass)
+                    and nxt.stencil is not None
+                    and nxt.name == step.name
+                ):
+                    run.append(nxt)
+            self._screen(run, groups)
+            i += len(run)
+
+    def _inputs(self, inputs: dict[str, str]) -> dict[str, str]:
+        return {k: self.image if v == IMAGE else v for k, v in inputs.items()}
+
+    def _layer(self, layer: LayerPass) -> None:
+        shared = layer.depth == "scene"
+        desc = self.desc(
+            samples=self.samples,
+            depth="share" if shared else "own",
+            share_depth="color" if shared else None,
+        )
+        draws = [self._mesh_draw(d, shared) for d in layer.draws]
+        clear = Clear(depth=None if shared else 1.0)
+        self.nodes.append(Node(layer.name, desc, draws, clear, over_white=True))
+        if layer.composite:
+            over = Draw(COMPOSITE_PROGRAM, inputs={"u_image": self.image, "u_layer": layer.name})
+            name = f"composite:{layer.name}"
+            desc = self.desc(dtype=self.image_dtype("f1"))
+            self.nodes.append(Node(name, desc, [over], timing=layer.name))
+            self.image = name
+
+    @staticmethod
+    def _mesh_draw(draw: MeshDraw, shared_depth: bool) -> Draw:
+        state = GLState(
+            depth_test=draw.depth_test,
+            depth_func="<=",
+            # A layer on the scene's depth buffer never writes it: a later layer still sees
+            # the surface, not earlier ink.
+            depth_write=draw.depth_write and not shared_depth,
+            cull=draw.cull,
+            polygon_offset=draw.polygon_offset,
+            color_mask=(draw.color_write,) * 4,
+        )
+        return Draw(
+            draw.program,
+            draw.geometry,
+            uniforms=dict(draw.uniforms),
+            textures=dict(draw.textures),
+            state=state,
+            crease_angle=draw.crease_angle,
+        )
+
+    def _screen(self, run: list[ScreenPass], groups: dict[str, str]) -> None:
+        first = run[0]
+        advances = any(p.advances for p in run)
+        dtype = self.image_dtype(first.dtype) if advances else first.dtype
+        draws = [
+            Draw(
+                p.program,
+                uniforms=dict(p.uniforms),
+                inputs=self._inputs(p.inputs),
+                textures=dict(p.textures),
+                rect_inputs=p.rect_inputs,
+                state=GLState(
+                    stencil=StencilState(p.stencil.op, p.stencil.ref) if p.stencil else None
+                ),
+            )
+            for p in run
+        ]
+        clear = Clear()
+        if first.stencil is None:
+            desc = self.desc(dtype=dtype, outputs=first.outputs)
+        elif any(p.stencil and p.stencil.op == "mark" for p in run):
+            groups[first.stencil.group] = first.name
+            desc = self.desc(dtype=dtype, depth="stencil")
+            clear = Clear(stencil=0)  # a mark target's alpha holds the value: 0 unmarked
+        else:
+            owner = groups.get(first.stencil.group)
+            if owner is None:
+                raise ValueError(f"{first.name}: stencil group {first.stencil.group!r} unmarked")
+            desc = self.desc(dtype=dtype, depth="share", share_depth=owner)
+            clear = Clear((0.0, 0.0, 0.0, 1.0))
+        self.nodes.append(Node(first.name, desc, draws, clear))
+        if advances:
+            self.image = first.name
+
+    def finish(self, targets: list[TargetInfo]) -> FrameGraph:
+        graph = FrameGraph(self.nodes, targets, {"final": self.image, "normal": GBUFFER})
+        made = {n.target for n in self.nodes}
+        missing = [t.name for t in targets if graph.node_of(t.name) not in made]
+        if missing:  # a technique bug (tested over every technique's switches)
+            raise RuntimeError(f"no pass makes the listed target(s) {', '.join(missing)}")
+        return graph
