@@ -29,7 +29,7 @@ def hdr(edges: list, before: list) -> Preset:
 
 @pytest.mark.parametrize("name", sorted(IDENTITIES))
 def test_identity_passes_before_tone_mapping_keep_hdr_values(renderer, name) -> None:
-    reference = renderer.render(hdr([], [])).pixels
+    reference = renderer.render(hdr([], []), keep=("color",)).pixels
     assert renderer.read_float(renderer.last_targets["color"])[..., :3].max() > 2.0
     edges, before = IDENTITIES[name]
     again = renderer.render(hdr(edges, before)).pixels

@@ -137,7 +137,7 @@ def test_sobel_passes_match_numpy_on_the_same_gbuffer(renderer) -> None:
             "edges": [{"technique": "sobel"}],
         }
     )
-    renderer.render(preset, "sobel.edges")
+    renderer.render(preset, "sobel.edges", keep=("normal",))
     gbuffer = renderer.read_float(renderer.last_targets["gbuffer"])
     edges = renderer.read_float(renderer.last_targets["sobel.edges"])
     near, far = preset.scene.camera.near, preset.scene.camera.far
@@ -260,13 +260,15 @@ def test_repeated_technique_gets_its_own_targets(renderer) -> None:
 
 
 def test_every_preset_plans_exactly_the_targets_it_declares(renderer) -> None:
-    from server.pipeline import plan_frame
+    from server.pipeline import build_graph
     from server.render.plan import SceneInfo
 
     for path in sorted((REPO_ROOT / "presets").glob("*.json")):
         preset = Preset.model_validate_json(path.read_text())
-        plan = plan_frame(preset, SceneInfo(1, preset.width, preset.height))
-        assert plan.target_names() == available_targets(preset), path.name
+        graph = build_graph(preset, SceneInfo(1, preset.width, preset.height))
+        assert graph.names() == available_targets(preset), path.name
+        made = {n.target for n in graph.nodes}
+        assert all(graph.node_of(name) in made for name in graph.names()), path.name
 
 
 def test_render_core_never_imports_the_techniques() -> None:

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 
-from server.pipeline import plan_frame
+from server.pipeline import build_graph
 from server.preset import Preset
 from server.render.plan import SceneInfo
 from server.render.png import decode_png
@@ -39,16 +39,18 @@ def inked_and_posted(size: int = 64) -> Preset:
 
 def test_every_pass_has_a_gpu_time_named_by_its_target(renderer):
     p = inked_and_posted()
-    plan = plan_frame(p, SceneInfo(1, p.width, p.height, samples=p.samples))
-    names = list(dict.fromkeys(step.name for step in plan.passes))
+    graph = build_graph(p, SceneInfo(1, p.width, p.height, samples=p.samples))
+    # After the base nodes (color, gbuffer, depth), a node per pass, reported under the
+    # technique's target it belongs to (a layer's composite under the layer's name).
+    names = list(dict.fromkeys(n.timing or n.target for n in graph.nodes[3:]))
     assert len(names) >= 4  # sobel's three and the two post passes at least
     frame = renderer.render(p)
     assert [entry["name"] for entry in frame.passes] == ["color", "gbuffer", *names]
     for entry in frame.passes:
         assert isinstance(entry["ms"], float) and entry["ms"] >= 0.0, entry
-    # An intermediate target stops the frame there: the passes after it are not timed.
+    # An intermediate target runs only what it needs: the G-buffer alone for the normals.
     frame = renderer.render(p, target="normal")
-    assert [entry["name"] for entry in frame.passes] == ["color", "gbuffer"]
+    assert [entry["name"] for entry in frame.passes] == ["gbuffer"]
 
 
 def test_u_mouse_and_u_frame_reach_the_pass(renderer):

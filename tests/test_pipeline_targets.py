@@ -39,4 +39,5 @@ def test_built_targets_are_the_declared_ones(name: str) -> None:
         for hdr in (False, True):
             built = {p.name for p in tech.build(params, SceneInfo(1, 64, 64, hdr=hdr))}
             assert built == set(tech.target_names(params)), (name, params)
-            assert built <= set(tech.targets)
+            if tech.target_list is None:  # else its targets follow its params (the stencil)
+                assert built <= set(tech.targets)

@@ -75,7 +75,8 @@ def test_rectangle_mode_reads_a_rectangle_texture(renderer):
     render(renderer, "sepia", {"addressing": "rectangle"})
     GL = raw_gl.gl()
     types = set()
-    for program in renderer.cache.programs.items.values():
-        for i in range(GL.glGetProgramiv(program.glo, GL.GL_ACTIVE_UNIFORMS)):
-            types.add(GL.glGetActiveUniform(program.glo, i)[2])
+    for info in renderer.cache.programs.items.values():
+        glo = info.program.glo
+        for i in range(GL.glGetProgramiv(glo, GL.GL_ACTIVE_UNIFORMS)):
+            types.add(GL.glGetActiveUniform(glo, i)[2])
     assert GL.GL_SAMPLER_2D_RECT in types

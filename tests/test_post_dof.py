@@ -50,7 +50,7 @@ def gather(image: np.ndarray, radius: np.ndarray, reach: int) -> np.ndarray:
 def test_dof_matches_the_thin_lens_formula_and_the_gather(renderer, addressing):
     p = scene(focus_distance=2.0, aperture=12.0, max_radius=4, addressing=addressing)
     color = renderer.render(p, target="color").pixels.astype(np.float64) / 255.0
-    final = renderer.render(p).pixels.astype(np.int32)
+    final = renderer.render(p, keep=("normal", "dof.coc")).pixels.astype(np.int32)
     targets = renderer.last_targets
     depth = renderer.read_float(targets["gbuffer"])[..., 3]
     coc = renderer.read_float(targets["dof.coc"])
@@ -72,7 +72,7 @@ def test_zero_aperture_is_the_image(renderer):
 def test_what_is_in_focus_stays_sharp(renderer):
     p = scene(focus_distance=2.0, aperture=10.0, max_radius=4)
     color = renderer.render(p, target="color").pixels.astype(int)
-    final = renderer.render(p).pixels.astype(int)
+    final = renderer.render(p, keep=("dof.coc",)).pixels.astype(int)
     radius = renderer.read_float(renderer.last_targets["dof.coc"])[..., 3]
     sharp = radius < 1.0
     assert sharp.sum() > 20

@@ -86,7 +86,7 @@ def test_bloom_matches_numpy(renderer):
     params = {"threshold": 1.2, "radius": 4, "intensity": 0.7}
     p = scene([{"technique": "bloom", "params": params}])
     hdr = scene_values(renderer, p)
-    renderer.render(p)
+    renderer.render(p, keep=("bloom.bright", "bloom.blur", "bloom"))
     t = renderer.last_targets
     lum = hdr @ np.array(LUMINANCE)
     bright = np.where(

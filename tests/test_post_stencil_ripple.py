@@ -34,7 +34,7 @@ RECT = {"shape": "rect", "rect": [0.25, 0.25, 0.75, 0.75]}
 def test_ripple_changes_only_its_area(renderer):
     p = ripple_on(RECT)
     color = renderer.render(p, target="color").pixels
-    final = renderer.render(p).pixels
+    final = renderer.render(p, keep=("stencil.mask",)).pixels
     inside = np.zeros((SIZE, SIZE), bool)
     inside[16:48, 16:48] = True
     changed = (final != color).any(axis=2)
@@ -74,12 +74,15 @@ def test_area_aware_fix_keeps_the_surroundings_out(renderer):
 def test_rectangles_and_discs_need_no_gbuffer():
     """The G-buffer pass is a whole mesh draw: the stencil path asks for it only where an area
     reads depth (the object, the water), or a 10% area would cost more than the full screen."""
-    from server.pipeline import plan_frame
+    from server.pipeline import build_graph
+    from server.render.executor import needed
     from server.render.plan import SceneInfo
 
+    def runs_gbuffer(p: object) -> bool:
+        graph = build_graph(p, SceneInfo(1, SIZE, SIZE))  # type: ignore[arg-type]
+        return "gbuffer" in {n.target for n in needed(graph, ["final"])}
+
     flat = [{"shape": "rect", "effect": "sepia"}, {"shape": "circle", "value": 2}]
-    info = SceneInfo(1, SIZE, SIZE)
-    assert not plan_frame(scene(*flat[:1]), info).needs_gbuffer()
-    p = preset(post=[{"technique": "stencil", "params": {"areas": flat}}])
-    assert not plan_frame(p, info).needs_gbuffer()
-    assert plan_frame(ripple_on(OBJECT), info).needs_gbuffer()
+    assert not runs_gbuffer(scene(*flat[:1]))
+    assert not runs_gbuffer(preset(post=[{"technique": "stencil", "params": {"areas": flat}}]))
+    assert runs_gbuffer(ripple_on(OBJECT))

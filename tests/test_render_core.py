@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from server.pipeline import available_targets
 from server.render.gl_context import describe
 from server.render.renderer import TargetError
 from server.schema_types import rgb
@@ -99,21 +100,44 @@ def test_gl_limits_reported(gl_ctx):
     assert limits["max_samples"] >= 1
 
 
-def test_a_long_chain_keeps_its_targets_for_the_whole_frame(renderer):
-    """8 edge entries and 16 post entries (the schema's limits) make ~80 targets, more than the
-    target cache holds: none of the frame's own may be evicted before its last pass reads it
-    (dof reads the G-buffer made at the start), and the next frame rebuilds nothing."""
-    p = preset(
+def chain(edges: int, blooms: int) -> object:
+    return preset(
         size=[32, 32],
-        edges=[{"technique": "surface_angle"}] * 8,
-        post=[{"technique": "bloom"}] * 15 + [{"technique": "dof"}],
+        edges=[{"technique": "surface_angle"}] * edges,
+        post=[{"technique": "bloom"}] * blooms + [{"technique": "dof"}],
         hdr="rgba16f",
     )
-    first = renderer.render(p)
-    assert first.built["framebuffers_created"] > 64
-    again = renderer.render(p)
+
+
+def test_a_long_chain_needs_the_memory_of_its_widest_step(renderer):
+    """8 edge entries and 16 post entries (the schema's limits) are ~80 targets in name, but a
+    target nothing reads later is handed to the next node of its kind: the chain needs the
+    framebuffers and bytes of a short chain of the same steps, and dof still reads the G-buffer
+    made at the start; the next frame builds nothing."""
+    short = renderer.render(chain(2, 2))
+    short_peak = short.target_bytes
+    renderer.pool.clear()
+    first = renderer.render(chain(8, 15))
+    assert first.target_bytes == short_peak
+    assert first.built["framebuffers_created"] == short.built["framebuffers_created"] <= 10
+    again = renderer.render(chain(8, 15))
     assert again.built["framebuffers_created"] == 0
     assert np.array_equal(first.pixels, again.pixels)
+    # The same chain with nothing reused (every step kept) is what main rendered before.
+    kept = renderer.render(chain(8, 15), keep=available_targets(chain(8, 15)))
+    assert np.array_equal(kept.pixels, first.pixels)
+    assert kept.target_bytes > 8 * first.target_bytes
+
+
+def test_targets_kept_between_frames_are_bounded_in_bytes(renderer):
+    """Free targets beyond the budget are released after each frame (oldest first), whatever
+    their number: 14 sizes of a float frame leave at most the budget plus the last frame."""
+    renderer.pool.budget = 4 * 1024 * 1024
+    for height in range(200, 340, 10):
+        frame = renderer.render(preset(size=[256, height], samples=4, hdr="rgba32f"))
+        assert frame.target_bytes > renderer.pool.budget  # one frame alone needs more
+        assert renderer.pool.free_bytes() <= renderer.pool.budget
+        assert renderer.pool.held_bytes() <= renderer.pool.budget + frame.target_bytes
 
 
 def test_objects_built_on_a_gl_object_are_keyed_by_a_serial_not_its_gl_name(renderer):

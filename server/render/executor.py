@@ -29,9 +29,9 @@ CLEAR_STATE = GLState(depth_write=True)  # clears write every channel and depth,
 
 
 def needed(graph: FrameGraph, names: Collection[str]) -> list[Node]:
-    """The nodes that make ``names`` and what they read, in graph order (a node's target is
-    made by its last node of that name before the reader)."""
-    want = set(names)
+    """The nodes that make the targets ``names`` (aliases resolved) and what they read, in
+    graph order."""
+    want = {graph.node_of(n) for n in names}
     keep: list[Node] = []
     for node in reversed(graph.nodes):
         if node.target in want:
