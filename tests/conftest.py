@@ -65,6 +65,22 @@ def worker_pool(tmp_path_factory: pytest.TempPathFactory) -> Iterator[WorkerPool
 
 
 @pytest.fixture(scope="module")
+def ray_cluster():
+    """A local Ray of two CPUs for one test module."""
+    ray = pytest.importorskip("ray")
+    # The workers import this checkout (the venv may have another one installed).
+    ray.init(
+        address="local",  # a Ray of its own, whatever else runs here
+        num_cpus=2,
+        include_dashboard=False,
+        runtime_env={"env_vars": {"PYTHONPATH": str(REPO_ROOT)}},
+        log_to_driver=False,
+    )
+    yield
+    ray.shutdown()
+
+
+@pytest.fixture(scope="module")
 def app_settings(tmp_path_factory: pytest.TempPathFactory) -> Settings:
     return make_settings(tmp_path_factory.mktemp("app"))
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+import itertools
 import time
 from collections.abc import Callable, Coroutine
 from concurrent.futures import ThreadPoolExecutor
@@ -13,6 +14,24 @@ from server.preset import Preset
 T = TypeVar("T")
 
 TOKEN = {"X-Toonlab-Token": "test-token"}
+
+
+def switch_combinations(tech: Any) -> list:
+    """Every combination of a technique's enum and boolean parameters that its model takes
+    (the others at their defaults), as parameter models."""
+    options = {}
+    for key, prop in tech.params.model_json_schema()["properties"].items():
+        if "enum" in prop:
+            options[key] = prop["enum"]
+        elif prop.get("type") == "boolean":
+            options[key] = [True, False]
+    out = []
+    for combo in itertools.product(*options.values()):
+        try:
+            out.append(tech.params.model_validate(dict(zip(options, combo, strict=True))))
+        except ValueError:  # a combination the model itself refuses
+            continue
+    return out
 
 
 def preset(**changes: Any) -> Preset:

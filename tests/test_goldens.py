@@ -37,10 +37,27 @@ def test_there_are_presets_and_each_has_a_golden():
     assert set(PRESET_NAMES) <= set(renderers)
 
 
-@pytest.mark.parametrize("name", PRESET_NAMES)
-def test_preset_matches_its_golden(name, worker_pool):
+@pytest.fixture(scope="module")
+def golden_pool(tmp_path_factory):
+    """A worker of its own, fresh: a golden must hold whatever ran before it (and the presets
+    run here in reverse order, so none follows the presets it used to lean on; the shuffled and
+    fresh-worker orders are tests/test_order_independence.py's)."""
+    from server.worker.pool import WorkerPool
+    from server.worker.protocol import WorkerConfig
+
+    from .conftest import make_settings
+
+    settings = make_settings(tmp_path_factory.mktemp("golden"))
+    pool = WorkerPool(WorkerConfig.from_settings(settings), deadline=30.0)
+    pool.start()
+    yield pool
+    pool.close()
+
+
+@pytest.mark.parametrize("name", PRESET_NAMES[::-1])
+def test_preset_matches_its_golden(name, golden_pool):
     regression = Regression(GOLDEN, REPORT, renderer="test")
-    outcome = regression.check(PresetStore(PRESETS).load(name), render_with(worker_pool))
+    outcome = regression.check(PresetStore(PRESETS).load(name), render_with(golden_pool))
     assert outcome.status == "passed", outcome.message
 
 

@@ -34,3 +34,33 @@ def test_identity_passes_before_tone_mapping_keep_hdr_values(renderer, name) -> 
     edges, before = IDENTITIES[name]
     again = renderer.render(hdr(edges, before)).pixels
     assert np.array_equal(again, reference), name
+
+
+@pytest.mark.parametrize(
+    "entry",
+    [
+        {"technique": "sepia"},
+        {"technique": "contrast", "params": {"contrast": 1.2}},
+        {"technique": "grayscale"},
+        {"technique": "blur"},
+        {"technique": "shockwave"},
+        {"technique": "stencil", "params": {"areas": [{"effect": "sepia"}]}},
+    ],
+    ids=lambda e: e["technique"],
+)
+@pytest.mark.parametrize("frame", ["off", "rgba16f", "rgba32f"])
+def test_a_post_effect_writes_the_frames_format(renderer, entry, frame) -> None:
+    """As shaders/README.md says: on an HDR frame a post effect writes the scene's float format
+    and keeps values over 1; on an 8-bit frame it writes 8 bits, 0..1."""
+    p = Preset.model_validate(
+        {**BASE, "size": [64, 64], "samples": 1, "hdr": frame, "post": [entry]}
+    )
+    renderer.render(p)
+    out = renderer.last_output
+    values = renderer.read_float(out)[..., :3]
+    scene_format = {"off": "f1", "rgba16f": "f2", "rgba32f": "f4"}[frame]
+    assert out.textures[0].dtype == scene_format
+    if frame == "off":
+        assert values.max() <= 1.0
+    else:
+        assert values.max() > 1.5  # the lights' intensity 3 survives the effect

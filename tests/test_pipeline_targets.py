@@ -4,30 +4,14 @@ page's inspector lists targets from those declarations alone, without building a
 
 from __future__ import annotations
 
-import itertools
-
 import pytest
 
 from server import techniques
 from server.render.plan import SceneInfo
 
+from .helpers import switch_combinations
+
 PASS_TECHNIQUES = sorted(n for n, t in techniques.REGISTRY.items() if t.kind != "material")
-
-
-def switch_combinations(tech: techniques.Technique) -> list:
-    options = {}
-    for key, prop in tech.params.model_json_schema()["properties"].items():
-        if "enum" in prop:
-            options[key] = prop["enum"]
-        elif prop.get("type") == "boolean":
-            options[key] = [True, False]
-    out = []
-    for combo in itertools.product(*options.values()):
-        try:
-            out.append(tech.params.model_validate(dict(zip(options, combo, strict=True))))
-        except ValueError:  # a combination the model itself refuses
-            continue
-    return out
 
 
 @pytest.mark.parametrize("name", PASS_TECHNIQUES)

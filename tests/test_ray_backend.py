@@ -13,26 +13,11 @@ import pytest
 
 from server.batch.jobs import Job, render_request
 from server.batch.sweep import make_cells, parse_cli_axis
-from server.config import REPO_ROOT
 from server.preset import Preset
 
 from .conftest import PRESETS, make_settings
 
 ray = pytest.importorskip("ray")
-
-
-@pytest.fixture(scope="module")
-def ray_cluster():
-    # The workers import this checkout (the venv may have another one installed).
-    ray.init(
-        address="local",  # a Ray of its own, whatever else runs here
-        num_cpus=2,
-        include_dashboard=False,
-        runtime_env={"env_vars": {"PYTHONPATH": str(REPO_ROOT)}},
-        log_to_driver=False,
-    )
-    yield
-    ray.shutdown()
 
 
 @pytest.fixture(scope="module")

@@ -135,9 +135,7 @@ class Renderer:
         self.timer.start_frame()
         try:
             live = self.executor.run(graph, frame, target, keep)
-            self.last_targets = {
-                graph.node_of(k): live[graph.node_of(k)] for k in (target, *keep)
-            }
+            self.last_targets = {graph.node_of(k): live[graph.node_of(k)] for k in (target, *keep)}
             node = graph.node_of(target)
             self.last_output = out = live[node]
             pixels = self._read(out, over_white=graph.node(node).over_white)

@@ -32,7 +32,8 @@ def get(name: str) -> Technique:
 
 
 # Importing a technique module registers it, in this order: the materials (cel first, the
-# default), then the edge techniques in the lecture's order, then the post effects.
+# default), then the edge techniques in the lecture's order, then the post effects; modules
+# not named here are found by _discover below.
 # ruff: isort: off
 from . import cel, gooch, tf2, xtoon  # noqa: E402, F401
 from . import surface_angle, backface, edge_expansion, shell  # noqa: E402, F401
@@ -41,5 +42,18 @@ from . import post_blur, post_contrast, post_grayscale, post_sepia  # noqa: E402
 from . import post_ripple, post_stencil  # noqa: E402, F401
 from . import post_convolution, post_dof, post_tone_mapping, post_bloom  # noqa: E402, F401
 # ruff: isort: on
+
+
+def _discover() -> None:
+    """Every other module of this package, so a new technique is one module (and its shaders):
+    it registers itself on import, after the ones above, in name order."""
+    import importlib
+    import pkgutil
+
+    for module in sorted(m.name for m in pkgutil.iter_modules(__path__)):
+        importlib.import_module(f"{__name__}.{module}")
+
+
+_discover()
 
 __all__ = ["REGISTRY", "SceneInfo", "Technique", "by_kind", "get", "register"]

@@ -1,5 +1,6 @@
 """Contrast enhancement: a linear curve about a pivot per channel,
-c' = clamp((c - pivot)·contrast + pivot + brightness, 0, 1). One full-screen pass
+c' = clamp((c - pivot)·contrast + pivot + brightness, 0, ceiling), the ceiling 1 on an 8-bit
+frame and none on an HDR one (values over 1 survive to the tone mapper). One full-screen pass
 (shaders/post/contrast.frag)."""
 
 from __future__ import annotations

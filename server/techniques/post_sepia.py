@@ -1,6 +1,7 @@
 """Sepia: colour-space conversion by the customary sepia-tone matrix
 (R' = .393R + .769G + .189B, G' = .349R + .686G + .168B, B' = .272R + .534G + .131B),
-clamped to 0..1 and mixed from the input by ``amount``. One full-screen pass
+clamped to 0..1 on an 8-bit frame (on an HDR frame only below, at 0: values over 1 survive to
+the tone mapper) and mixed from the input by ``amount``. One full-screen pass
 (shaders/post/sepia.frag)."""
 
 from __future__ import annotations

@@ -174,7 +174,8 @@ def probe_job(renderer: Renderer, job: dict[str, Any]) -> dict[str, Any]:
     depth as the G-buffer's linear depth."""
     target = job.get("target", "final")
     # normal and depth are read from the G-buffer itself (depth's view is only a picture).
-    preset, frame = _render(renderer, job, keep=("normal",) if target in ("normal", "depth") else ())
+    keep = ("normal",) if target in ("normal", "depth") else ()
+    preset, frame = _render(renderer, job, keep)
     x, y = int(job["x"]), int(job["y"])
     if not (0 <= x < preset.width and 0 <= y < preset.height):
         raise ProbeError(f"x, y must be inside the {preset.width}x{preset.height} image")

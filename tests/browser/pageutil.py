@@ -24,11 +24,18 @@ def open_app(page, server, preset: str | None = None) -> int:  # noqa: ANN001
     page.wait_for_function(
         "() => { const p = document.querySelector('#preview');"
         " return p && p.dataset.state === 'live' && Number(p.dataset.seq) >= 0"
-        " && window.toonlab && window.toonlab.tabs.files.length > 0; }"
+        " && window.toonlab && window.toonlab.tabs.files.length > 0"
+        " && !window.toonlab.targetMenu.pending; }"
     )
     if preset:
         page.wait_for_function("(n) => window.toonlab.doc.name === n", arg=preset)
     return frame_seq(page)
+
+
+def target_options(page) -> list[str]:  # noqa: ANN001
+    """The pass inspector's menu, once the page has its list for the open preset."""
+    page.wait_for_function("() => !window.toonlab.targetMenu.pending")
+    return page.eval_on_selector_all("#target-select option", "os => os.map((o) => o.value)")
 
 
 def frame_seq(page) -> int:  # noqa: ANN001
@@ -53,7 +60,7 @@ def wait_settled(page, timeout: float = WAIT_MS) -> int:  # noqa: ANN001
         page,
         "() => { const t = window.toonlab; const p = document.querySelector('#preview');"
         " return p.dataset.state === 'live' && t.live.pendingSince === null"
-        " && Number(p.dataset.seq) === t.stream.seq; }",
+        " && Number(p.dataset.seq) === t.stream.seq && !t.targetMenu.pending; }",
         None,
         timeout,
     )

@@ -20,6 +20,7 @@ from .pageutil import (
     drag_slider,
     field,
     open_app,
+    target_options,
     wait_new_frame,
     wait_settled,
 )
@@ -43,10 +44,6 @@ def add_edge(page, name: str) -> None:  # noqa: ANN001
 def wait_doc(page, condition: str) -> None:  # noqa: ANN001
     """Wait until a JS condition on `d`, the open preset, holds."""
     page.wait_for_function(f"() => {{ const d = window.toonlab.doc.preset; return {condition}; }}")
-
-
-def target_options(page) -> list[str]:  # noqa: ANN001
-    return page.eval_on_selector_all("#target-select option", "os => os.map((o) => o.value)")
 
 
 def test_add_change_and_remove_an_explicit_edges_entry(page, server) -> None:

@@ -18,6 +18,7 @@ from .pageutil import (
     field,
     open_app,
     png_pixels,
+    target_options,
     wait_settled,
 )
 
@@ -191,8 +192,7 @@ def test_edge_list_add_and_reorder_undo_and_redo(page, server) -> None:
         "els => els.map((e) => e.dataset.technique)"
     )
     assert names == ["explicit_edges", "sobel"]
-    options = page.eval_on_selector_all("#target-select option", "os => os.map((o) => o.value)")
-    assert "sobel" in options
+    assert "sobel" in target_options(page)
     assert_preview_is_rest_render(page, server)
 
     # The History menu: every step, the current one marked; a click jumps there.

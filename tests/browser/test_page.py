@@ -14,6 +14,7 @@ from .pageutil import (
     frame_seq,
     open_app,
     png_pixels,
+    target_options,
     wait_new_frame,
     wait_settled,
 )
@@ -148,8 +149,7 @@ def test_alt_drag_moves_the_light(page, server) -> None:
 
 def test_pass_inspector_shows_other_targets(page, server) -> None:
     open_app(page, server)
-    options = page.locator("#target-select option").all_text_contents()
-    assert options[:4] == ["final", "color", "normal", "depth"]
+    assert target_options(page)[:4] == ["final", "color", "normal", "depth"]
     final = canvas_pixels(page)
     seq = frame_seq(page)
     page.select_option("#target-select", "normal")

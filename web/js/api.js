@@ -33,6 +33,15 @@ async function request(method, url, { body, headers = {}, write = false } = {}) 
 export const getJSON = async (url) => (await request("GET", url)).json();
 export const getText = async (url) => (await request("GET", url)).text();
 
+/** A read that takes a JSON body (a preset): no token, nothing changes. */
+export async function postJSON(url, body) {
+  const reply = await request("POST", url, {
+    body: JSON.stringify(body),
+    headers: { "Content-Type": "application/json" },
+  });
+  return reply.json();
+}
+
 export async function putPreset(name, preset) {
   const reply = await request("PUT", `/api/presets/${encodeURIComponent(name)}`, {
     body: JSON.stringify(preset),

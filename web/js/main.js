@@ -19,7 +19,7 @@ import { Preview } from "./preview.js";
 import { ShaderCatalogue } from "./shader-files.js";
 import { ShaderTabs } from "./shader-tabs.js";
 import { SheetView } from "./sheet.js";
-import { presetTargets } from "./targets.js";
+import { TargetMenu } from "./target-menu.js";
 import { FrameStream, streamUrl } from "./stream.js";
 import { EditHistory } from "./history.js";
 import { HistoryPanel } from "./history-panel.js";
@@ -43,7 +43,6 @@ async function boot() {
   let images = await getJSON("/api/images").catch(() => ({ files: [], uploads: [] }));
   await catalogue.loadList().catch((err) => toast(`Shader files unavailable: ${err.message}`, "error"));
   const techniques = new Map(techList.techniques.map((t) => [t.name, t]));
-  const targetInfo = techList.targets || {};
 
   const doc = new PresetDocument();
   const stream = new FrameStream(streamUrl(token));
@@ -155,17 +154,8 @@ async function boot() {
     }
   }
 
-  let shownTargets = "";
-  function updateTargets() {
-    const targets = presetTargets(doc.preset, techniques, targetInfo);
-    // Called on every edge or post edit (a slider drag too): touch the menu only when it changes.
-    const names = JSON.stringify(targets);
-    if (names === shownTargets) return;
-    shownTargets = names;
-    const keep = targets.some((t) => t.name === targetSelect.value) ? targetSelect.value : "final";
-    targetSelect.replaceChildren(...targets.map((t) => h("option", { value: t.name, title: t.title }, t.name)));
-    targetSelect.value = keep;
-  }
+  const targetMenu = new TargetMenu(targetSelect, { doc });
+  const updateTargets = () => targetMenu.update();
 
   function updateTitle() {
     $("doc-name").textContent = doc.name || "—";
@@ -332,6 +322,7 @@ async function boot() {
   // For the browser tests and the benchmark: the live objects, read-only by convention.
   window.toonlab = {
     doc, stream, preview, editor, controls, tabs, actions, camera, timeline, live, inspect, history, saver,
+    targetMenu,
   };
 
   // -- go -------------------------------------------------------------------------------------

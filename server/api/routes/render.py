@@ -9,7 +9,7 @@ from fastapi import APIRouter, HTTPException, Query, Response
 from fastapi.responses import JSONResponse
 
 from ...config import Settings
-from ...pipeline import TARGET_DESCRIPTIONS, available_targets
+from ...pipeline import TARGET_DESCRIPTIONS, available_targets, frame_targets
 from ...preset import Preset
 from ...worker.protocol import WorkerError
 from ..deps import JsonDep, ServiceDep, SettingsDep
@@ -49,6 +49,18 @@ def check_renderable(preset: Preset, target: str, settings: Settings) -> None:
     if target not in known:
         msg = f"unknown target {target!r}; this preset has: {', '.join(known)}"
         raise HTTPException(422, [_problem(["query", "target"], msg)])
+
+
+@router.post(
+    "/targets",
+    responses=error_responses(*JSON_BODY_CODES),
+    dependencies=[JsonDep],
+)
+async def targets(preset: Preset) -> dict[str, list[dict[str, str]]]:
+    """Every render target this preset produces, in pipeline order, each with what it shows:
+    the names ``?target=`` and the page's pass inspector take (server/pipeline.py names them;
+    nothing is rendered)."""
+    return {"targets": [{"name": t.name, "title": t.title} for t in frame_targets(preset)]}
 
 
 def png_response(reply: dict[str, Any]) -> Response:
