@@ -25,3 +25,45 @@ def test_built_targets_are_the_declared_ones(name: str) -> None:
             assert built == set(tech.target_names(params)), (name, params)
             if tech.target_list is None:  # else its targets follow its params (the stencil)
                 assert built <= set(tech.targets)
+
+
+def test_the_api_lists_the_targets_the_worker_renders(client) -> None:
+    """POST /api/targets is the page's inspector list: server/pipeline.py's names, titles that
+    say where each comes from, a repeated technique suffixed, a stencil area's effect's earlier
+    passes under stencil.vVALUE.; every name listed renders, any other is a 422."""
+    body = {
+        "size": [48, 40],
+        "edges": [{"technique": "sobel"}, {"technique": "sobel"}],
+        "post": [
+            {
+                "technique": "stencil",
+                "params": {
+                    "areas": [
+                        {"effect": "blur", "params": {"form": "separable"}},
+                        {"shape": "circle", "value": 2, "effect": "bloom"},
+                    ]
+                },
+            }
+        ],
+    }
+    r = client.post("/api/targets", json=body)
+    assert r.status_code == 200
+    targets = r.json()["targets"]
+    sobel = ["sobel.horizontal", "sobel.edges", "sobel"]
+    bloom = ["bright", "horizontal", "blur"]
+    assert [t["name"] for t in targets] == [
+        "final", "color", "normal", "depth",
+        *sobel, *(n + "-2" for n in sobel),
+        "stencil.mask", "stencil.v1.blur.horizontal", *(f"stencil.v2.bloom.{n}" for n in bloom),
+        "stencil",
+    ]  # fmt: skip
+    titles = {t["name"]: t["title"] for t in targets}
+    assert titles["sobel.edges-2"].startswith("from edge pass 2 (")
+    assert titles["stencil.v2.bloom.blur"].startswith("from post pass 1 (Stencil")
+    assert "finished image" in titles["final"]
+    for t in targets:
+        assert client.post(f"/api/render?target={t['name']}", json=body).status_code == 200, t
+    bad = client.post("/api/render?target=stencil.v3.blur.horizontal", json=body)
+    assert bad.status_code == 422 and "stencil.v1.blur.horizontal" in bad.text
+    refused = client.post("/api/targets", json={"post": [{"technique": "nope"}]})
+    assert refused.status_code == 422
