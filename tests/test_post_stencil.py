@@ -82,3 +82,32 @@ def test_water_marks_the_plane_in_front_of_the_scene(renderer):
     mask = mask_of(renderer, p, 1)
     assert 0 < mask.sum() < SIZE * SIZE
     assert mask[-1].all() and not mask[0].any()  # the plane fills the bottom, not the top
+
+
+def test_no_area_is_a_copy(renderer):
+    """An empty list marks nothing: the result is the image, the mask all unmarked (the
+    schema allows it, and a user who removes the last area expects no effect, not a 500)."""
+    p = scene(stencil([]))
+    assert np.array_equal(renderer.render(p).pixels, renderer.render(p, target="color").pixels)
+    assert not renderer.render(p, target="stencil.mask").pixels.any()
+
+
+def test_an_area_runs_any_post_technique_with_its_own_params(renderer):
+    """A separable blur (two passes: its horizontal pass over the whole image, its vertical one
+    through the stencil) and a tone mapper in two areas: inside each, exactly the technique's
+    full-screen pixels; its earlier pass is a target of its own."""
+    blur = {"kernel": "box", "form": "separable", "radius": 2}
+    areas = [
+        {"shape": "rect", "rect": [0.0, 0.0, 0.5, 1.0], "effect": "blur", "params": blur},
+        {"shape": "rect", "rect": [0.5, 0.0, 1.0, 1.0], "value": 2, "effect": "grayscale",
+         "params": {"weights": "rec709"}},
+    ]  # fmt: skip
+    p = scene(stencil(areas))
+    final = renderer.render(p).pixels
+    left = renderer.render(scene([{"technique": "blur", "params": blur}])).pixels
+    gray = renderer.render(scene([{"technique": "grayscale", "params": {"weights": "rec709"}}]))
+    half = SIZE // 2
+    assert np.array_equal(final[:, :half], left[:, :half])
+    assert np.array_equal(final[:, half:], gray.pixels[:, half:])
+    horizontal = renderer.render(p, target="stencil.v1.blur.horizontal").pixels
+    assert horizontal.shape == (SIZE, SIZE, 3) and horizontal.any()
