@@ -191,14 +191,18 @@ async function boot() {
         controls.refresh();
       });
     }
+    let targets = null;
     if (structural && ["material", "edges", "post"].includes(path[0])) {
-      updateTargets();
+      targets = updateTargets();
       tabs.sync();
     } else if (["edges", "post"].includes(path[0])) {
-      updateTargets(); // a mode may add or drop a pass (a technique's target_when)
+      targets = updateTargets(); // a mode may add or drop a pass (a technique's target_when)
     }
     if (origin !== "camera") camera.drawGizmo();
-    live.changed();
+    // Viewing another target than the final image: the edit may remove it, so the next frame
+    // waits for the new list (the menu falls back to final when its target is gone).
+    if (targets && targetSelect.value !== "final") targets.then(() => live.changed());
+    else live.changed();
   });
   doc.addEventListener("dirty", updateTitle);
 

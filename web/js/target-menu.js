@@ -16,13 +16,21 @@ export class TargetMenu {
     this.shown = "";
     this.timer = null;
     this.pending = false; // a list is being asked for (the browser tests wait on it)
+    this.settled = Promise.resolve();
+    this.resolve = null;
   }
 
-  /** Ask for the list soon; the menu keeps its choice when the new list still has it. */
+  /** Ask for the list soon; the menu keeps its choice when the new list still has it. The
+   * promise resolves once the menu shows the list for the preset as it is now. */
   update() {
+    if (!this.pending) this.settled = new Promise((resolve) => (this.resolve = resolve));
     this.pending = true;
     clearTimeout(this.timer);
-    this.timer = setTimeout(() => this.fetch(), DELAY_MS);
+    this.timer = setTimeout(() => {
+      this.timer = null;
+      this.fetch();
+    }, DELAY_MS);
+    return this.settled;
   }
 
   async fetch() {
@@ -34,9 +42,10 @@ export class TargetMenu {
     } catch {
       // A preset the server refuses keeps the menu as it was; the preview says what is wrong.
     }
-    if (ask !== this.asked) return; // a newer edit asked again
+    if (ask !== this.asked || this.timer !== null) return; // a newer edit asked again
     this.pending = false;
     if (targets) this.show(targets);
+    this.resolve?.();
   }
 
   show(targets) {
