@@ -1,7 +1,9 @@
 """What each post effect costs: the reference scene (bench/reference.py: two-tone cel, 512x512,
 4x MSAA, teapot at detail 32) with one post entry, against the same frame with no post; the
 stencil path against the same effect over the whole screen for an area of about 10% of the
-frame; and the blur's neighbour coordinates computed, in varyings, or by textureOffset.
+frame; the blur's neighbour coordinates computed, in varyings, or by textureOffset; and at
+CHAIN_SIZE² what contrast → grayscale → sepia adds over the plain frame against what sepia
+alone adds, fused into one pass (the default) and unfused (every step kept).
 
 In one process (render + readback, no PNG, no server), after a warm-up that builds every
 program and target. Rounds alternate between the cases so that a noisy machine slows all of
@@ -9,7 +11,7 @@ them alike; the figure is the median frame time of each, and the effect's cost i
 minus the no-post median (for the HDR effects, minus the HDR no-post frame's). Each frame is
 measured twice: wall time, and the CPU time of the whole process (llvmpipe's rasteriser
 threads included), which other processes on a shared machine disturb far less.
-Run: .venv/bin/python bench/post_cost.py [--rounds N]
+Run: .venv/bin/python bench/post_cost.py [--rounds N] [--chain-size 1536] [--only chain]
 """
 
 from __future__ import annotations
@@ -33,6 +35,8 @@ from server.preset import Preset  # noqa: E402
 SIDE = 0.1**0.5
 AREA = [0.3, 0.3, 0.3 + SIDE, 0.3 + SIDE]
 GOAL = 0.40  # the stencil path under 40% of the full-screen effect's cost
+CHAIN = ["contrast", "grayscale", "sepia"]
+CHAIN_GOAL = 1.5  # the chain adds at most 1.5x what sepia alone adds
 
 
 def blur(radius: int, form: str = "separable", neighbours: str = "fragment") -> list[dict]:
@@ -81,6 +85,8 @@ NEIGHBOURS = {
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--rounds", type=int, default=15)
+    parser.add_argument("--chain-size", type=int, default=1536)
+    parser.add_argument("--only", choices=["chain", "stencil"], help="one section only")
     args = parser.parse_args()
 
     from server.render.gl_context import describe
@@ -88,24 +94,53 @@ def main() -> None:
     renderer = in_process_renderer()
     ctx = renderer.ctx
 
-    def make(post: list[dict], hdr: str = "off") -> Preset:
+    def make(post: list[dict], hdr: str = "off", size: int = 512) -> Preset:
         data = reference_preset()
         data["post"] = post
         data["hdr"] = hdr
+        data["size"] = [size, size]
         return Preset.model_validate(data)
 
-    cases: dict[str, Preset] = {name: make(post, hdr) for name, (post, hdr) in EFFECTS.items()}
+    info = describe(ctx)
+    print(f"renderer: {info.get('renderer')} | {info.get('version')} | rounds {args.rounds}")
+    if args.only in (None, "chain"):
+        size = args.chain_size
+        chain = make([{"technique": n} for n in CHAIN], size=size)
+        cases: dict = {
+            "plain": make([], size=size),
+            "sepia": make([{"technique": "sepia"}], size=size),
+            "chain fused": chain,
+            "chain unfused": (chain, CHAIN),
+        }
+        wall, cpu = alternating_rounds(renderer, cases, args.rounds)
+        for label, times in (("wall time", wall), ("process CPU time", cpu)):
+            med = {name: statistics.median(values) for name, values in times.items()}
+            report_chain(label, size, med)
+    if args.only == "chain":
+        return
+
+    cases = {name: make(post, hdr) for name, (post, hdr) in EFFECTS.items()}
     for name, (masked, full) in STENCIL.items():
         cases[f"stencil: {name}"] = make(masked)
         cases[f"full: {name}"] = make(full)
-    for name, post in NEIGHBOURS.items():
-        cases[f"neighbours: {name}"] = make(post)
+    if args.only is None:
+        for name, post in NEIGHBOURS.items():
+            cases[f"neighbours: {name}"] = make(post)
     wall, cpu = alternating_rounds(renderer, cases, args.rounds)
-    info = describe(ctx)
-    print(f"renderer: {info.get('renderer')} | {info.get('version')} | rounds {args.rounds}")
     for label, times in (("wall time", wall), ("process CPU time", cpu)):
         print(f"\n=== {label} ===")
         report({name: statistics.median(values) for name, values in times.items()})
+
+
+def report_chain(label: str, size: int, med: dict[str, float]) -> None:
+    sepia = med["sepia"] - med["plain"]
+    print(f"\n=== {label}: {' -> '.join(CHAIN)} at {size}² (plain frame {med['plain']:.1f} ms) ===")
+    print(f"sepia alone adds {sepia:.1f} ms")
+    for name in ("chain fused", "chain unfused"):
+        adds = med[name] - med["plain"]
+        verdict = "met" if adds / sepia <= CHAIN_GOAL else "NOT met"
+        ratio = adds / sepia
+        print(f"{name:14} adds {adds:6.1f} ms = {ratio:4.2f}x sepia (goal {CHAIN_GOAL}x {verdict})")
 
 
 def report(med: dict[str, float]) -> None:
@@ -126,6 +161,8 @@ def report(med: dict[str, float]) -> None:
     print("\nblur neighbours: cost over the no-post frame, ms")
     print(f"{'kernel':18} {'fragment':>9} {'varyings':>9} {'texOffset':>10}")
     for form, r in (("separable", 3), ("single_pass", 3), ("single_pass", 7)):
+        if f"neighbours: {form} r{r} fragment" not in med:
+            return
         row = [med[f"neighbours: {form} r{r} {n}"] - base for n in NEIGHBOURS_KINDS]
         print(f"{form + ' r' + str(r):18} {row[0]:9.1f} {row[1]:9.1f} {row[2]:10.1f}")
 

@@ -35,18 +35,20 @@ def in_process_renderer():  # noqa: ANN201  (a Renderer; GL is imported only whe
 
 def alternating_rounds(renderer, cases: dict, rounds: int) -> tuple[dict, dict]:  # noqa: ANN001
     """Warm every case up once (compile, upload, build targets), then render them in turn,
-    ``rounds`` times, so a noisy machine slows all alike. Returns (wall ms, process CPU ms)
-    lists per case name."""
+    ``rounds`` times, so a noisy machine slows all alike. A case is a preset, or (preset,
+    targets to keep: e.g. every step of a post chain, which keeps it unfused). Returns (wall ms,
+    process CPU ms) lists per case name."""
     import time
 
-    for preset in cases.values():
-        renderer.render(preset)
+    cases = {k: v if isinstance(v, tuple) else (v, ()) for k, v in cases.items()}
+    for preset, keep in cases.values():
+        renderer.render(preset, keep=keep)
     wall: dict[str, list[float]] = {name: [] for name in cases}
     cpu: dict[str, list[float]] = {name: [] for name in cases}
     for _ in range(rounds):
-        for name, preset in cases.items():
+        for name, (preset, keep) in cases.items():
             start, start_cpu = time.perf_counter(), time.process_time()
-            renderer.render(preset)
+            renderer.render(preset, keep=keep)
             wall[name].append((time.perf_counter() - start) * 1000.0)
             cpu[name].append((time.process_time() - start_cpu) * 1000.0)
     return wall, cpu

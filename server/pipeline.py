@@ -11,15 +11,17 @@ not make exactly what it declared.
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from dataclasses import dataclass, replace
 from typing import Any, Literal
 
 from . import techniques
 from .preset import Preset
 from .render.camera import camera_matrices
+from .render.fusion import fuse
 from .render.graph import FrameGraph, TargetInfo
 from .render.lowering import GraphBuilder
-from .render.plan import BASE_TARGETS, Pass, SceneInfo, ScreenPass
+from .render.plan import BASE_TARGETS, IMAGE, Pass, SceneInfo, ScreenPass
 from .schema_types import rgb
 from .techniques.base import Technique
 
@@ -88,13 +90,29 @@ def _renamed(passes: list[Pass], suffix: str, own: set[str]) -> list[Pass]:
     return out
 
 
-def build_graph(preset: Preset, info: SceneInfo) -> FrameGraph:
+def build_graph(preset: Preset, info: SceneInfo, asked: Collection[str] = ()) -> FrameGraph:
+    """The preset's frame graph. Consecutive per-pixel post effects are fused into one pass
+    unless a target between them is ``asked`` for (then the run is split there, so the asked
+    target is made as it is unfused)."""
     info = replace(info, hdr=preset.hdr != "off")
     material = techniques.get(preset.material.technique).build(preset.material.params, info)
     builder = GraphBuilder(preset.width, preset.height, info.samples, SCENE_DTYPES[preset.hdr])
     builder.scene(material, rgb(preset.scene.background))
     builder.gbuffer()
     builder.show_depth(camera_matrices(preset.scene.camera, preset.width, preset.height))
+    run: list[tuple[Entry, ScreenPass]] = []
+    fused: set[str] = set()
+
+    def flush() -> None:
+        if len(run) > 1:
+            effects = [(e.technique.pixel_effect, p) for e, p in run]
+            dtype = SCENE_DTYPES[preset.hdr]
+            builder.add([fuse(effects, dtype, info.half_rounding)])  # type: ignore[arg-type]
+            fused.update(p.name for _, p in run[:-1])
+        elif run:
+            builder.add([run[0][1]])
+        run.clear()
+
     for entry in entries(preset):
         built: list[Pass] = list(entry.technique.build(entry.params, info))
         names = {p.name for p in built}
@@ -104,8 +122,33 @@ def build_graph(preset: Preset, info: SceneInfo) -> FrameGraph:
                 f"{entry.technique.name} built passes {sorted(names)}, not its declared "
                 f"targets {sorted(declared)}"
             )
-        builder.add(_renamed(built, entry.suffix, names))
-    return builder.finish(frame_targets(preset))
+        passes = _renamed(built, entry.suffix, names)
+        if _fusable(entry, passes, preset):
+            run.append((entry, passes[0]))  # type: ignore[arg-type]
+            if passes[0].name in asked:  # asked for: the run ends with it
+                flush()
+            continue
+        flush()
+        builder.add(passes)
+    flush()
+    return builder.finish(frame_targets(preset), fused)
+
+
+def _fusable(entry: Entry, passes: list[Pass], preset: Preset) -> bool:
+    """A per-pixel effect in one plain pass of the image, its shaders as the project has them
+    (an edited one runs as the user wrote it)."""
+    tech = entry.technique
+    if tech.pixel_effect is None or len(passes) != 1:
+        return False
+    step = passes[0]
+    files = {*tech.shader_files, tech.pixel_effect.library}
+    return (
+        isinstance(step, ScreenPass)
+        and step.advances
+        and step.stencil is None
+        and step.inputs == {"u_image": IMAGE}
+        and not files & ({*preset.shaders} | {*preset.stages})
+    )
 
 
 __all__ = [

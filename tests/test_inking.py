@@ -265,8 +265,10 @@ def test_every_preset_plans_exactly_the_targets_it_declares(renderer) -> None:
 
     for path in sorted((REPO_ROOT / "presets").glob("*.json")):
         preset = Preset.model_validate_json(path.read_text())
-        graph = build_graph(preset, SceneInfo(1, preset.width, preset.height))
-        assert graph.names() == available_targets(preset), path.name
+        names = available_targets(preset)
+        # Every target asked for: nothing fused away, each has its node.
+        graph = build_graph(preset, SceneInfo(1, preset.width, preset.height), names)
+        assert graph.names() == names, path.name
         made = {n.target for n in graph.nodes}
         assert all(graph.node_of(name) in made for name in graph.names()), path.name
 

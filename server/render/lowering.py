@@ -14,6 +14,7 @@ only those that the asked target depends on.
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -183,13 +184,15 @@ class GraphBuilder:
                 raise ValueError(f"{first.name}: stencil group {first.stencil.group!r} unmarked")
             desc = self.desc(dtype=dtype, depth="share", share_depth=owner)
             clear = Clear((0.0, 0.0, 0.0, 1.0))
-        self.nodes.append(Node(first.name, desc, draws, clear))
+        self.nodes.append(Node(first.name, desc, draws, clear, timing=first.timing))
         if advances:
             self.image = first.name
 
-    def finish(self, targets: list[TargetInfo]) -> FrameGraph:
+    def finish(self, targets: list[TargetInfo], fused: Collection[str] = ()) -> FrameGraph:
+        """The graph; ``fused`` are listed targets made inside a fused pass (not asked for:
+        server/render/fusion.py), which no node holds."""
         graph = FrameGraph(self.nodes, targets, {"final": self.image, "normal": GBUFFER})
-        made = {n.target for n in self.nodes}
+        made = {n.target for n in self.nodes} | set(fused)
         missing = [t.name for t in targets if graph.node_of(t.name) not in made]
         if missing:  # a technique bug (tested over every technique's switches)
             raise RuntimeError(f"no pass makes the listed target(s) {', '.join(missing)}")

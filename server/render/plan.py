@@ -89,6 +89,9 @@ class SceneInfo:
     uploads_dir: Path | None = None
     samples: int = 1
     hdr: bool = False
+    # How the driver stores a half float (render/store_rounding.py): what a fused post pass
+    # rounds like between its effects on an rgba16f frame.
+    half_rounding: Literal["nearest", "zero"] = "nearest"
 
 
 # -- passes after the scene pass ---------------------------------------------------------------
@@ -177,6 +180,7 @@ class ScreenPass:
     # input is copied into a rectangle texture by raw GL (render/raw_gl.py) and bound there.
     rect_inputs: tuple[str, ...] = ()
     stencil: StencilUse | None = None
+    timing: str = ""  # the name its GPU time is reported under; its own name if empty
 
 
 Pass = LayerPass | ScreenPass

@@ -28,6 +28,7 @@ from .meshes.mesh import MeshData
 from .passes import FrameState
 from .plan import SceneInfo
 from .shader_source import ShaderFiles
+from .store_rounding import half_float_rounding
 from .target_pool import DEFAULT_BUDGET, Target, TargetPool
 from .timing import PassTimer
 from .uniforms import scene_uniforms
@@ -35,7 +36,8 @@ from .uniforms import scene_uniforms
 if TYPE_CHECKING:  # the preset model imports the technique registry; only its type is used
     from ..preset import Preset
 
-GraphBuilder = Callable[["Preset", SceneInfo], FrameGraph]
+# (preset, scene, the targets asked for) -> the frame's graph
+GraphBuilder = Callable[["Preset", SceneInfo, Collection[str]], FrameGraph]
 
 __all__ = ["Frame", "Renderer", "TargetError", "UniformError", "UnsetUniformError"]
 
@@ -80,6 +82,7 @@ class Renderer:
         self.max_triangles = max_triangles
         self.planner = planner
         self.max_samples = int(ctx.info.get("GL_MAX_SAMPLES", 1) or 1)
+        self.half_rounding = half_float_rounding(ctx, self._idle)
         self._meshes: dict[tuple[object, ...], MeshData] = {}
         self.timer = PassTimer(ctx)
         self.executor = Executor(self.pool, self.timer)
@@ -111,8 +114,9 @@ class Renderer:
             self.textures_dir,
             self.uploads_dir,
             samples,
+            half_rounding=self.half_rounding,
         )
-        graph = self.planner(preset, info)
+        graph = self.planner(preset, info, (target, *keep))
         known = graph.names()
         for name in (target, *keep):
             if name not in known:

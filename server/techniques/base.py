@@ -8,6 +8,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel
 
+from ..render.fusion import PixelEffect
 from ..render.plan import SceneInfo
 
 TechniqueKind = Literal["material", "edge", "post"]
@@ -35,6 +36,9 @@ class Technique:
     # Where neither says it (the stencil's targets follow its areas' effects): the targets
     # made with these params, computed from the params alone (no passes are built).
     target_list: Callable[[Any], tuple[str, ...]] | None = None
+    # A post effect that reads only its own pixel, as a GLSL function: consecutive ones are
+    # fused into one pass (server/render/fusion.py) unless a target between them is asked for.
+    pixel_effect: PixelEffect | None = None
 
     def target_names(self, params: Any) -> tuple[str, ...]:
         if self.target_list is not None:

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from ..render.fusion import PixelEffect
 from ..render.plan import SceneInfo, ScreenPass
 from ..schema_types import Float
 from . import register
@@ -20,6 +21,7 @@ from .post_common import (
     image_pass,
 )
 
+LIBRARY = "post/contrast.glsl"
 FRAGMENT = "post/contrast.frag"
 
 
@@ -52,7 +54,17 @@ register(
         description=__doc__ or "",
         params=ContrastParams,
         build=build,
-        shader_files=(SCREEN_QUAD, FRAGMENT, SOURCE_LIB),
+        shader_files=(SCREEN_QUAD, FRAGMENT, LIBRARY, SOURCE_LIB),
+        pixel_effect=PixelEffect(
+            LIBRARY,
+            "contrast_effect",
+            (
+                ("u_contrast", "float"),
+                ("u_pivot", "float"),
+                ("u_brightness", "float"),
+                ("u_ceiling", "float"),
+            ),
+        ),
         targets=("contrast",),
     )
 )

@@ -9,6 +9,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from ..render.fusion import PixelEffect
 from ..render.plan import SceneInfo, ScreenPass
 from ..schema_types import Float
 from . import register
@@ -22,6 +23,7 @@ from .post_common import (
     image_pass,
 )
 
+LIBRARY = "post/grayscale.glsl"
 FRAGMENT = "post/grayscale.frag"
 LUMA = {"rec601": (0.299, 0.587, 0.114), "rec709": (0.2126, 0.7152, 0.0722)}
 
@@ -49,7 +51,10 @@ register(
         description=__doc__ or "",
         params=GrayscaleParams,
         build=build,
-        shader_files=(SCREEN_QUAD, FRAGMENT, SOURCE_LIB),
+        shader_files=(SCREEN_QUAD, FRAGMENT, LIBRARY, SOURCE_LIB),
+        pixel_effect=PixelEffect(
+            LIBRARY, "grayscale_effect", (("u_luma", "vec3"), ("u_amount", "float"))
+        ),
         targets=("grayscale",),
     )
 )

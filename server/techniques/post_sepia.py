@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 from pydantic import BaseModel, ConfigDict
 
+from ..render.fusion import PixelEffect
 from ..render.plan import SceneInfo, ScreenPass
 from ..schema_types import Float
 from . import register
@@ -23,6 +24,7 @@ from .post_common import (
     image_pass,
 )
 
+LIBRARY = "post/sepia.glsl"
 FRAGMENT = "post/sepia.frag"
 # Rows give R', G', B' (the shader's mat3 holds the transpose: GLSL constructs by columns).
 SEPIA = np.array(
@@ -56,7 +58,10 @@ register(
         description=__doc__ or "",
         params=SepiaParams,
         build=build,
-        shader_files=(SCREEN_QUAD, FRAGMENT, SOURCE_LIB),
+        shader_files=(SCREEN_QUAD, FRAGMENT, LIBRARY, SOURCE_LIB),
+        pixel_effect=PixelEffect(
+            LIBRARY, "sepia_effect", (("u_amount", "float"), ("u_ceiling", "float"))
+        ),
         targets=("sepia",),
     )
 )

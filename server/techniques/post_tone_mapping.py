@@ -20,12 +20,14 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from ..render.fusion import PixelEffect
 from ..render.plan import SceneInfo, ScreenPass
 from ..schema_types import Float
 from . import register
 from .base import Technique
 from .post_common import SCREEN_QUAD, SOURCE_LIB, Addressing, addressing_field, image_pass
 
+LIBRARY = "post/tone_mapping.glsl"
 FRAGMENT = "post/tone_mapping.frag"
 OPERATORS = {"clamp": 0, "reinhard": 1, "aces": 2}
 LUMINANCE = (0.2126, 0.7152, 0.0722)
@@ -62,7 +64,17 @@ register(
         description=__doc__ or "",
         params=ToneMappingParams,
         build=build,
-        shader_files=(SCREEN_QUAD, FRAGMENT, SOURCE_LIB),
+        shader_files=(SCREEN_QUAD, FRAGMENT, LIBRARY, SOURCE_LIB),
+        pixel_effect=PixelEffect(
+            LIBRARY,
+            "tone_mapping_effect",
+            (
+                ("u_operator", "int"),
+                ("u_exposure", "float"),
+                ("u_white", "float"),
+                ("u_luminance", "vec3"),
+            ),
+        ),
         targets=("tone_mapping",),
     )
 )

@@ -6,6 +6,7 @@
 // contrast > 1 stretches values away from the pivot (0.5, mid grey, by default) and clips at
 // the ends, < 1 flattens toward it; brightness shifts the result.
 #include "post/source.glsl"
+#include "post/contrast.glsl"
 in vec2 v_pixel;
 uniform float u_contrast;
 uniform float u_pivot;
@@ -14,6 +15,5 @@ uniform float u_ceiling;
 out vec4 frag_color;
 
 void main() {
-    vec3 c = source_at(v_pixel).rgb;
-    frag_color = vec4(clamp((c - u_pivot) * u_contrast + u_pivot + u_brightness, 0.0, u_ceiling), 1.0);
+    frag_color = contrast_effect(source_at(v_pixel), u_contrast, u_pivot, u_brightness, u_ceiling);
 }

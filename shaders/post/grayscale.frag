@@ -4,13 +4,12 @@
 // or Rec. 709 (0.2126, 0.7152, 0.0722), the sRGB/HDTV primaries. The weights apply to the
 // stored (gamma-encoded) values: luma, not linear luminance. u_amount mixes from the input.
 #include "post/source.glsl"
+#include "post/grayscale.glsl"
 in vec2 v_pixel;
 uniform vec3 u_luma;
 uniform float u_amount;
 out vec4 frag_color;
 
 void main() {
-    vec4 c = source_at(v_pixel);
-    float y = dot(c.rgb, u_luma);
-    frag_color = vec4(mix(c.rgb, vec3(y), u_amount), 1.0);
+    frag_color = grayscale_effect(source_at(v_pixel), u_luma, u_amount);
 }

@@ -8,6 +8,7 @@
 //               f(x) = x (2.51 x + 0.03) / (x (2.43 x + 0.59) + 0.14).
 // The result is clamped to 0..1.
 #include "post/source.glsl"
+#include "post/tone_mapping.glsl"
 in vec2 v_pixel;
 uniform int u_operator;
 uniform float u_exposure;
@@ -16,16 +17,5 @@ uniform vec3 u_luminance;
 out vec4 frag_color;
 
 void main() {
-    vec3 x = max(source_at(v_pixel).rgb, 0.0) * exp2(u_exposure);
-    vec3 y;
-    if (u_operator == 1) {
-        float l = dot(x, u_luminance);
-        float ld = l * (1.0 + l / (u_white * u_white)) / (1.0 + l);
-        y = l > 0.0 ? x * (ld / l) : vec3(0.0);
-    } else if (u_operator == 2) {
-        y = x * (2.51 * x + 0.03) / (x * (2.43 * x + 0.59) + 0.14);
-    } else {
-        y = x;
-    }
-    frag_color = vec4(clamp(y, 0.0, 1.0), 1.0);
+    frag_color = tone_mapping_effect(source_at(v_pixel), u_operator, u_exposure, u_white, u_luminance);
 }
