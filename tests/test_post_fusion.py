@@ -91,3 +91,11 @@ def test_an_edited_effect_runs_as_written(renderer):
     assert [t["name"] for t in frame.passes] == ["color", "contrast", "sepia"]
     plain = renderer.render(chain(("contrast", "sepia"))).pixels
     assert np.array_equal(frame.pixels, 255 - plain)
+
+
+def test_the_half_float_rounding_is_probed_from_the_driver(renderer):
+    """llvmpipe stores a float into RGBA16F truncated toward zero (GPUs usually round to
+    nearest): what the fused pass must imitate between effects on an rgba16f frame."""
+    assert renderer.half_rounding in ("nearest", "zero")
+    if "llvmpipe" in renderer.ctx.info["GL_RENDERER"]:
+        assert renderer.half_rounding == "zero"

@@ -100,6 +100,8 @@ class Executor:
     @staticmethod
     def _clear(target: Target, node: Node) -> None:
         clear = node.clear
+        if clear is None:
+            return
         fbo = target.draw_fbo
         # glClear honours the write masks and the scissor: open them all, except depth when
         # the node keeps a shared depth buffer (a layer tests ink against the scene's).

@@ -23,7 +23,7 @@ from typing import Literal
 from .plan import ProgramSpec, TextureSpec, UniformValue
 
 Dtype = Literal["f1", "f2", "f4"]
-DrawGeometry = Literal["mesh", "smooth_mesh", "edge_lines", "expansion", "screen"]
+DrawGeometry = Literal["mesh", "smooth_mesh", "edge_lines", "expansion", "screen", "blit"]
 DepthFunc = Literal["<", "<=", ">", ">=", "==", "!=", "always", "never"]
 DTYPE_BYTES = {"f1": 1, "f2": 2, "f4": 4}
 
@@ -94,7 +94,9 @@ class Draw:
 
     geometry: ``screen`` covers the target (the program's vertex stage says how: the lecture's
     two pixel-space triangles when it has ``in_position``, else one attribute-less triangle);
-    the others are geometry derived from the scene's mesh (server/render/passes/mesh_draw.py).
+    ``blit`` copies the ``u_image`` input's colour instead (glBlitFramebuffer: only the
+    viewport and scissor of the state apply, no program runs); the others are geometry
+    derived from the scene's mesh (server/render/passes/mesh_draw.py).
     inputs map sampler uniforms to target names; a target with several colour outputs binds
     them as SAMPLER, SAMPLER_1, … ``rect_inputs`` are read as GL_TEXTURE_RECTANGLE.
     """
@@ -120,7 +122,8 @@ class Clear:
 
 @dataclass
 class Node:
-    """One target made by a clear and draws (a multisampled one is resolved after them).
+    """One target made by a clear and draws (a multisampled one is resolved after them);
+    ``clear`` None: the first draw writes every pixel (a blit of the image).
     ``timing`` is the name its GPU time is reported under (X-Pass-Ms), the technique's target
     it belongs to; ``over_white``: an ink layer, transparent where there is no ink, shown over
     white when asked for."""
@@ -128,7 +131,7 @@ class Node:
     target: str
     desc: TargetDesc
     draws: list[Draw]
-    clear: Clear = Clear()
+    clear: Clear | None = Clear()
     timing: str = ""
     over_white: bool = False
 

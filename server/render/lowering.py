@@ -161,19 +161,22 @@ class GraphBuilder:
         draws = [
             Draw(
                 p.program,
+                "blit" if p.blit else "screen",
                 uniforms=dict(p.uniforms),
                 inputs=self._inputs(p.inputs),
                 textures=dict(p.textures),
                 rect_inputs=p.rect_inputs,
                 state=GLState(
-                    stencil=StencilState(p.stencil.op, p.stencil.ref) if p.stencil else None
+                    stencil=StencilState(p.stencil.op, p.stencil.ref) if p.stencil else None,
+                    scissor=p.scissor,
                 ),
             )
             for p in run
         ]
-        clear = Clear()
+        clear: Clear | None = Clear()
         if first.stencil is None:
             desc = self.desc(dtype=dtype, outputs=first.outputs)
+            clear = None if first.blit and first.scissor is None else clear
         elif any(p.stencil and p.stencil.op == "mark" for p in run):
             groups[first.stencil.group] = first.name
             desc = self.desc(dtype=dtype, depth="stencil")
@@ -183,7 +186,9 @@ class GraphBuilder:
             if owner is None:
                 raise ValueError(f"{first.name}: stencil group {first.stencil.group!r} unmarked")
             desc = self.desc(dtype=dtype, depth="share", share_depth=owner)
-            clear = Clear((0.0, 0.0, 0.0, 1.0))
+            # A blit of the whole image first leaves nothing to clear.
+            whole = first.blit and first.scissor is None
+            clear = None if whole else Clear((0.0, 0.0, 0.0, 1.0))
         self.nodes.append(Node(first.name, desc, draws, clear, timing=first.timing))
         if advances:
             self.image = first.name

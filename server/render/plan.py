@@ -181,6 +181,12 @@ class ScreenPass:
     rect_inputs: tuple[str, ...] = ()
     stencil: StencilUse | None = None
     timing: str = ""  # the name its GPU time is reported under; its own name if empty
+    # Draw only inside this box (x, y, width, height in pixels from the bottom-left): a
+    # stencil area's bounding box, so a small area costs its size, not the screen's.
+    scissor: tuple[int, int, int, int] | None = None
+    # Copy the ``u_image`` input's pixels (a blit: no program runs, ``program`` is unused);
+    # the stencil's copy of the image under its effects.
+    blit: bool = False
 
 
 Pass = LayerPass | ScreenPass

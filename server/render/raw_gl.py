@@ -83,6 +83,18 @@ def copy_to_rect(rect: RectTexture, source_fbo: int) -> None:
     GL.glBindTexture(GL.GL_TEXTURE_RECTANGLE, 0)
 
 
+def blit_color(source_fbo: int, target_fbo: int, size: tuple[int, int]) -> None:
+    """Copy colour attachment 0 of one framebuffer into another of the same size (the scissor
+    test applies, nothing else of the fragment pipeline)."""
+    GL = gl()
+    w, h = size
+    GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, source_fbo)
+    GL.glReadBuffer(GL.GL_COLOR_ATTACHMENT0)
+    GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, target_fbo)
+    GL.glBlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL.GL_COLOR_BUFFER_BIT, GL.GL_NEAREST)
+    GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, target_fbo)
+
+
 def bind_rect(rect: RectTexture, unit: int) -> None:
     """Bind ``rect`` to texture unit ``unit`` (binding.py points the sampler at it)."""
     GL = gl()

@@ -198,6 +198,34 @@ def effects(params: StencilParams) -> dict[int, Area]:
     return out
 
 
+def area_box(area: Area, width: int, height: int) -> tuple[int, int, int, int] | None:
+    """The pixels an area can mark, as a scissor box (x, y, w, h from the bottom-left), one
+    pixel of margin; None for the object and the water, which can be anywhere."""
+    if area.shape == "rect":
+        x0, y0, x1, y1 = area.rect
+    elif area.shape == "circle":
+        cx, cy, r = area.circle
+        rx = r * height / width  # the radius is in image heights
+        x0, y0, x1, y1 = cx - rx, cy - r, cx + rx, cy + r
+    else:
+        return None
+    left = max(0, int(x0 * width) - 1)
+    right = min(width, int(x1 * width) + 2)
+    bottom = max(0, int((1.0 - y1) * height) - 1)  # image y runs down, GL's up
+    top = min(height, int((1.0 - y0) * height) + 2)
+    return (left, bottom, max(0, right - left), max(0, top - bottom))
+
+
+def union_box(boxes: list[tuple[int, int, int, int] | None]) -> tuple[int, int, int, int] | None:
+    if not boxes or any(b is None for b in boxes):
+        return None
+    x0 = min(b[0] for b in boxes if b)
+    y0 = min(b[1] for b in boxes if b)
+    x1 = max(b[0] + b[2] for b in boxes if b)
+    y1 = max(b[1] + b[3] for b in boxes if b)
+    return (x0, y0, x1 - x0, y1 - y0)
+
+
 def prefix(value: int) -> str:
     return f"{NAME}.v{value}."
 
@@ -212,8 +240,11 @@ def target_names(params: StencilParams) -> tuple[str, ...]:
     return (*names, NAME)
 
 
-def _effect_passes(value: int, area: Area, params: StencilParams, scene: SceneInfo) -> list:
-    """The area's effect as passes: earlier ones full-screen, the last through the stencil."""
+def _effect_passes(
+    value: int, area: Area, params: StencilParams, scene: SceneInfo, box: object
+) -> list:
+    """The area's effect as passes: earlier ones full-screen, the last through the stencil,
+    scissored to ``box`` (its areas' bounding box) so it shades only what it may change."""
     a = params.addressing
     stencil = StencilUse(GROUP, value, "equal")
     if area.effect == "ripple":
@@ -225,9 +256,10 @@ def _effect_passes(value: int, area: Area, params: StencilParams, scene: SceneIn
             "u_area_aware": params.ripple_area_aware,
         }
         step = image_pass(NAME, RIPPLE, a, uniforms=uniforms, inputs={"u_mask": MASK})
-        return [replace(step, advances=False, stencil=stencil)]
+        return [replace(step, advances=False, stencil=stencil, scissor=box)]
     if area.effect == "identity":
-        return [replace(image_pass(NAME, COPY, a), advances=False, stencil=stencil)]
+        step = image_pass(NAME, COPY, a)
+        return [replace(step, advances=False, stencil=stencil, scissor=box)]
     built = list(REGISTRY[area.effect].build(effect_params(area, params), scene))
     *earlier, last = built
     own = {p.name for p in earlier}
@@ -236,7 +268,8 @@ def _effect_passes(value: int, area: Area, params: StencilParams, scene: SceneIn
         inputs = {k: prefix(value) + v if v in own else v for k, v in p.inputs.items()}
         out.append(replace(p, name=prefix(value) + p.name, inputs=inputs, advances=False))
     inputs = {k: prefix(value) + v if v in own else v for k, v in last.inputs.items()}
-    out.append(replace(last, name=NAME, inputs=inputs, advances=False, stencil=stencil))
+    step = replace(last, name=NAME, inputs=inputs, advances=False, stencil=stencil, scissor=box)
+    out.append(step)
     return out
 
 
@@ -264,13 +297,19 @@ def build(params: StencilParams, scene: SceneInfo) -> list[ScreenPass]:
                 inputs={"u_gbuffer": GBUFFER} if area.shape in DEPTH_SHAPES else {},
                 uniforms=uniforms,
                 stencil=StencilUse(GROUP, area.value, "mark", clear=i == 0),
+                scissor=area_box(area, scene.width, scene.height) if area.value else None,
             )
         )
+    # The image under the effects: a blit of all of it (cheaper than a copy pass where the
+    # stencil is 0; a blit ignores the stencil test), then each value's effect over its area.
     copy = image_pass(NAME, COPY, params.addressing, source=IMAGE, advances=False)
     earlier: list[ScreenPass] = []
-    finals = [replace(copy, stencil=StencilUse(GROUP, 0, "equal", clear=True))]
+    finals = [replace(copy, blit=True, stencil=StencilUse(GROUP, 0, "equal", clear=True))]
     for value, area in effects(params).items():
-        *before, last = _effect_passes(value, area, params, scene)
+        box = union_box(
+            [area_box(a, scene.width, scene.height) for a in params.areas if a.value == value]
+        )
+        *before, last = _effect_passes(value, area, params, scene, box)
         earlier += before
         finals.append(last)
     finals[-1] = replace(finals[-1], advances=True)

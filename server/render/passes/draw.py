@@ -26,6 +26,11 @@ def run_draw(
     pool: TargetPool,
     what: str,
 ) -> None:
+    if draw.geometry == "blit":
+        apply_state(frame.ctx, target.draw_fbo, draw.state)  # its scissor and viewport
+        source = live[draw.inputs["u_image"]]
+        raw_gl.blit_color(source.fbo.glo, target.draw_fbo.glo, target.fbo.size)
+        return
     info = frame.cache.program_info(draw.program, frame.files)
     program = info.program
     samplers: dict[str, int] = {}
