@@ -83,6 +83,10 @@ def _parse_size(text: str) -> tuple[int, int]:
     return w, h
 
 
+# Output suffixes drawn as vectors (the visible edges) instead of a PNG.
+VECTOR_SUFFIXES = {".svg": "svg", ".pdf": "pdf"}
+
+
 def _pool(settings: Settings):  # noqa: ANN202 - the pool type pulls in multiprocessing
     from .worker.pool import WorkerPool
     from .worker.protocol import WorkerConfig
@@ -116,21 +120,42 @@ def cmd_render(args: argparse.Namespace) -> int:
     settings = get_settings()
     if args.frames is not None:
         return _render_frames(args, preset, settings)
+    vector = VECTOR_SUFFIXES.get(Path(args.output).suffix.lower())
+    if (args.hidden or args.underlay) and vector is None:
+        print(
+            "--hidden and --underlay are for a vector drawing: -o FILE.svg or .pdf", file=sys.stderr
+        )
+        return 2
+    if vector is not None and args.target != "final":
+        print(
+            f"a .{vector} drawing is of the final frame's edges; --target is for PNG",
+            file=sys.stderr,
+        )
+        return 2
+    job = {
+        "op": "render" if vector is None else "vector",
+        "preset": preset.model_dump(mode="json"),
+        "target": args.target,
+        "time": args.time,
+    }
+    if vector is not None:
+        job.update(format=vector, hidden=args.hidden, underlay=args.underlay)
     pool = _pool(settings)
     try:
-        reply = pool.call(
-            {
-                "op": "render",
-                "preset": preset.model_dump(mode="json"),
-                "target": args.target,
-                "time": args.time,
-            }
-        )
+        reply = pool.call(job)
     except WorkerError as exc:
         print(f"render failed ({exc.kind}): {json.dumps(exc.detail, indent=2)}", file=sys.stderr)
         return 1
     finally:
         pool.close()
+    if vector is not None:
+        Path(args.output).write_bytes(reply["data"])
+        paths = ", ".join(f"{n} {k}" for k, n in reply["paths"].items())
+        print(
+            f"wrote {args.output} ({preset.width}x{preset.height}, {paths} paths, "
+            f"export {reply['export_ms']:.1f} ms)"
+        )
+        return 0
     Path(args.output).write_bytes(reply["png"])
     print(
         f"wrote {args.output} ({preset.width}x{preset.height}, render {reply['render_ms']:.1f} ms,"
@@ -382,10 +407,16 @@ def build_parser() -> argparse.ArgumentParser:
     )
     serve.set_defaults(func=cmd_serve)
 
-    render = sub.add_parser("render", help="render a preset file to PNG")
+    render = sub.add_parser(
+        "render", help="render a preset file to PNG, or its visible edges to SVG or PDF"
+    )
     render.add_argument("preset", help="preset JSON file")
     render.add_argument(
-        "-o", "--output", required=True, help="output PNG (with --frames: animation or DIR/)"
+        "-o",
+        "--output",
+        required=True,
+        help="output PNG, or .svg / .pdf for the visible edges as vectors "
+        "(with --frames: animation or DIR/)",
     )
     render.add_argument("--size", type=_parse_size, help="override the size, WIDTHxHEIGHT")
     render.add_argument("--target", default="final", help="render target (default final)")
@@ -396,6 +427,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="render N frames (frame k at time k/FPS) to -o .webp, .gif, .apng or DIR/",
     )
     render.add_argument("--fps", type=float, default=24.0, help="frames per second (default 24)")
+    render.add_argument(
+        "--hidden", action="store_true", help=".svg/.pdf: also hidden edges, thin and dashed"
+    )
+    render.add_argument(
+        "--underlay", action="store_true", help=".svg/.pdf: the shaded image under the strokes"
+    )
     _add_backend_options(render)
     render.set_defaults(func=cmd_render)
 

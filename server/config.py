@@ -9,6 +9,9 @@ from pydantic import Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
+# The largest mesh a vector export (SVG, PDF) takes, in edges: measured in bench/vector_export.py
+# to finish in well under the default 5 s render deadline on a loaded 2-core machine.
+DEFAULT_MAX_VECTOR_EDGES = 600_000
 
 
 class Settings(BaseSettings):
@@ -54,6 +57,11 @@ class Settings(BaseSettings):
         description="Largest JSON request body, refused with 413 before it is parsed",
     )
     max_triangles: int = Field(2_000_000, ge=1)
+    max_vector_edges: int = Field(
+        DEFAULT_MAX_VECTOR_EDGES,
+        ge=1,
+        description="Largest mesh, in edges, that a vector export (SVG, PDF) takes; more is a 422",
+    )
     token: str | None = Field(
         None, description="Fixed API token for write requests; a new one each launch if unset"
     )

@@ -110,6 +110,7 @@ STATUS_BY_KIND = {
     "uniform": 422,
     "probe": 422,
     "image": 422,
+    "limit": 422,
     "busy": 503,
     "closed": 503,
     "startup": 503,

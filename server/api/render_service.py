@@ -104,6 +104,16 @@ class RenderService:
         job = {**render_job(preset.model_dump(mode="json"), target, time), "op": "probe"}
         return await self.call({**job, "x": x, "y": y})
 
+    async def vector(
+        self, preset: Preset, fmt: str, time: float, hidden: bool = False, underlay: bool = False
+    ) -> dict[str, Any]:
+        """The visible edges as SVG or PDF bytes, made in the worker as a request."""
+        job = {**render_job(preset.model_dump(mode="json"), "final", time), "op": "vector"}
+        start = perf_counter()
+        reply = await self.call({**job, "format": fmt, "hidden": hidden, "underlay": underlay})
+        reply["roundtrip_ms"] = (perf_counter() - start) * 1000.0
+        return reply
+
     async def render_newest(
         self, take: Callable[[], Args | None]
     ) -> tuple[Args, dict[str, Any]] | None:

@@ -73,25 +73,34 @@ class ExplicitEdgesParams(BaseModel):
     )
 
 
-def build(params: ExplicitEdgesParams, scene: SceneInfo) -> list[LayerPass]:
-    p = params
+def class_styles(p: ExplicitEdgesParams) -> tuple[list[bool], list[str], list[float]]:
+    """Per class (silhouette, border, crease, material): drawn, colour, width in px; what the
+    GPU pass draws and the vector export (server/worker/vector_job.py) strokes."""
     colors = (
         CLASS_VIEW_COLORS
         if p.show_classes
         else (p.silhouette_color, p.border_color, p.crease_color, p.material_color)
     )
+    enabled = [
+        p.silhouettes or p.show_classes,
+        p.borders or p.show_classes,
+        p.creases or p.show_classes,
+        p.materials or p.show_classes,
+    ]
+    widths = [p.silhouette_width, p.border_width, p.crease_width, p.material_width]
+    return enabled, list(colors), widths
+
+
+def build(params: ExplicitEdgesParams, scene: SceneInfo) -> list[LayerPass]:
+    p = params
+    enabled, colors, widths = class_styles(p)
     lines = MeshDraw(
         ProgramSpec(FILES[0], FILES[2], geometry=FILES[1]),
         geometry="edge_lines",
         uniforms={
-            "u_enabled": [
-                int(p.silhouettes or p.show_classes),
-                int(p.borders or p.show_classes),
-                int(p.creases or p.show_classes),
-                int(p.materials or p.show_classes),
-            ],
+            "u_enabled": [int(e) for e in enabled],
             "u_colors": [rgb(c) for c in colors],
-            "u_widths": [p.silhouette_width, p.border_width, p.crease_width, p.material_width],
+            "u_widths": widths,
             "u_depth_offset": p.depth_offset,
         },
         crease_angle=p.crease_angle,

@@ -30,7 +30,9 @@ from ..render.png import encode_png
 from ..render.renderer import Frame, Renderer, TargetError, UniformError
 from ..render.shader_errors import ShaderBuildError
 from ..render.shader_source import SourceError
+from ..render.vector import VectorLimitError
 from .protocol import WorkerConfig
+from .vector_job import vector_job
 
 
 class ProbeError(ValueError):
@@ -43,6 +45,7 @@ USER_ERRORS: tuple[tuple[type[Exception], str], ...] = (
     (TargetError, "target"),
     (UniformError, "uniform"),
     (ProbeError, "probe"),
+    (VectorLimitError, "limit"),
 )
 
 
@@ -89,6 +92,8 @@ def handle(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dic
             return render_job(renderer, job, config)
         if op == "probe":
             return probe_job(renderer, job)
+        if op == "vector":  # the visible edges as SVG or PDF (vector_job.py)
+            return vector_job(renderer, job, config)
         if op == "inspect_mesh":  # parse an upload here, where a hostile file can be killed
             mesh = parse_mesh_bytes(job["data"], job["suffix"], "upload", config.max_triangles)
             return {

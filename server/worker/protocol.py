@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from ..config import Settings
+from ..config import DEFAULT_MAX_VECTOR_EDGES, Settings
 
 
 @dataclass(frozen=True)
@@ -21,6 +21,7 @@ class WorkerConfig:
     max_triangles: int
     png_compress_level: int
     cache_dir: str | None = None  # prepared meshes on disk (server/render/meshes/disk_cache.py)
+    max_vector_edges: int = DEFAULT_MAX_VECTOR_EDGES  # the vector export's mesh limit
 
     @classmethod
     def from_settings(cls, s: Settings) -> WorkerConfig:
@@ -34,6 +35,7 @@ class WorkerConfig:
             s.max_triangles,
             s.png_compress_level,
             str(s.cache_dir),
+            s.max_vector_edges,
         )
 
 

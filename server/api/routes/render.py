@@ -67,6 +67,20 @@ def png_response(reply: dict[str, Any]) -> Response:
     )
 
 
+def vector_response(reply: dict[str, Any]) -> Response:
+    return Response(
+        reply["data"],
+        media_type=reply["media_type"],
+        headers={
+            "X-Export-Ms": f"{reply['export_ms']:.2f}",
+            "X-Roundtrip-Ms": f"{reply.get('roundtrip_ms', 0.0):.2f}",
+            # Paths per group id: {"silhouette": 1, "crease": 2, "hidden-crease": 3, ...}.
+            "X-Paths": json.dumps(reply["paths"], separators=(",", ":")),
+            "Cache-Control": "no-store",
+        },
+    )
+
+
 @router.post(
     "/render",
     response_class=Response,
@@ -77,8 +91,11 @@ def png_response(reply: dict[str, Any]) -> Response:
             "content": {
                 **PNG_RESPONSES[200]["content"],
                 "application/json": {"schema": {"type": "object"}},
+                "image/svg+xml": {"schema": {"type": "string"}},
+                "application/pdf": {"schema": {"type": "string", "format": "binary"}},
             },
-            "description": "The rendered image, or (format=json-probe) one pixel's values",
+            "description": "The rendered image, (format=json-probe) one pixel's values, or "
+            "(format=svg, pdf) the visible edges as a vector drawing",
         },
     },
     dependencies=[JsonDep],
@@ -96,17 +113,37 @@ async def render(
     ] = "final",
     time: Annotated[float, Query(ge=0.0, le=1e6, description="Seconds, for animation")] = 0.0,
     format: Annotated[
-        Literal["png", "json-probe"],
-        Query(description="png: the image; json-probe: the raw values of the target at (x, y)"),
+        Literal["png", "json-probe", "svg", "pdf"],
+        Query(
+            description="png: the image; json-probe: the raw values of the target at (x, y); "
+            "svg, pdf: the visible edges (explicit-edges classes) as vector strokes"
+        ),
     ] = "png",
     x: Annotated[int | None, Query(ge=0, description="json-probe: column from the left")] = None,
     y: Annotated[int | None, Query(ge=0, description="json-probe: row from the top")] = None,
+    hidden: Annotated[
+        bool, Query(description="svg, pdf: also the hidden edges, as thin dashed strokes")
+    ] = False,
+    underlay: Annotated[
+        bool, Query(description="svg, pdf: the shaded image (the scene pass) under the strokes")
+    ] = False,
 ) -> Response:
     """Render an inline preset (the body) and answer the PNG, or with ``format=json-probe`` the
     target's stored values at one pixel: ``{rgba, precision}`` (``8-bit`` targets hold steps of
     1/255, ``float32`` ones the value), plus ``normal`` (the vector 2c-1), or ``depth`` (as the
-    G-buffer stores it, 0..1 from the near to the far plane) and ``view_depth`` (scene units)."""
+    G-buffer stores it, 0..1 from the near to the far plane) and ``view_depth`` (scene units).
+    ``format=svg`` or ``pdf`` answers the preset's explicit-edges drawing with hidden lines
+    removed: one group per edge class, each polyline one path, in output pixels."""
     check_renderable(preset, target, settings)
+    if format in ("svg", "pdf"):
+        if target != "final":
+            msg = f"format={format} draws the visible edges of the final frame; target is for png"
+            raise HTTPException(422, [_problem(["query", "target"], msg)])
+        try:
+            reply = await service.vector(preset, format, time, hidden=hidden, underlay=underlay)
+        except WorkerError as exc:
+            raise http_error(exc) from None
+        return vector_response(reply)
     if format == "json-probe":
         for name, value, size in (("x", x, preset.width), ("y", y, preset.height)):
             if value is None or value >= size:

@@ -1,0 +1,94 @@
+"""The vector export job (op ``vector``): a preset's explicit-edges drawing as SVG or PDF.
+
+Runs in the worker, which owns GL: the scene pass is rendered once without MSAA for its depth
+buffer (render/scene_depth.py), and the drawing is built from the mesh's edge table against it
+(render/vector/). The strokes are the preset's first ``explicit_edges`` entry's classes,
+colours and widths; a preset without one is drawn with that technique's defaults, its
+silhouettes in the colour and width of its first other edge technique that has them.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+from ..preset import Preset
+from ..render.camera import camera_matrices
+from ..render.meshes.edges import edge_table
+from ..render.renderer import Renderer
+from ..render.scene_depth import scene_depth, shaded_image
+from ..render.vector import (
+    StrokeStyle,
+    VectorLimitError,
+    VectorOptions,
+    build_drawing,
+    make_view,
+    write_pdf,
+    write_svg,
+)
+from ..schema_types import rgb
+from ..techniques.explicit_edges import ExplicitEdgesParams, class_styles
+from .protocol import WorkerConfig
+
+WRITERS = {"svg": write_svg, "pdf": write_pdf}
+MEDIA_TYPES = {"svg": "image/svg+xml", "pdf": "application/pdf"}
+
+
+def vector_options(preset: Preset, hidden: bool = False) -> VectorOptions:
+    """The stroke of each class as the preset's explicit-edges settings give it."""
+    entry = next((e for e in preset.edges if e.technique == "explicit_edges"), None)
+    params = entry.params if entry is not None else ExplicitEdgesParams()
+    enabled, colors, widths = class_styles(params)
+    if entry is None:  # silhouettes in the ink of the preset's own silhouette method, if any
+        ink = next((e.params for e in preset.edges if hasattr(e.params, "color")), None)
+        if ink is not None:
+            colors[0] = ink.color
+            widths[0] = float(getattr(ink, "width", widths[0]))
+    silhouette, border, crease, material = (
+        StrokeStyle(bool(on), rgb(color), float(width))
+        for on, color, width in zip(enabled, colors, widths, strict=True)
+    )
+    styles = (silhouette, border, crease, material)
+    return VectorOptions(styles, params.crease_angle, params.depth_offset, hidden)
+
+
+def vector_job(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dict[str, Any]:
+    start = time.perf_counter()
+    preset = Preset.model_validate(job["preset"])
+    fmt = job["format"]
+    if fmt not in WRITERS:
+        raise ValueError(f"unknown vector format {fmt!r}")  # the API checks; a bug otherwise
+    options = vector_options(preset, bool(job.get("hidden", False)))
+    spec = preset.scene.mesh
+    mesh = renderer.mesh(spec.source, spec.detail)
+    table = edge_table(mesh, options.crease_angle)
+    if table.edge_count > config.max_vector_edges:
+        raise VectorLimitError(
+            f"the mesh has {table.edge_count} edges; a vector export takes at most "
+            f"{config.max_vector_edges} (TOONLAB_MAX_VECTOR_EDGES), to finish within the "
+            "render deadline"
+        )
+    t = float(job.get("time", 0.0))
+    depth = scene_depth(renderer, preset, t)
+    rendered = time.perf_counter()
+    underlay = shaded_image(renderer, preset, t) if job.get("underlay") else None
+    cam = camera_matrices(preset.scene.camera, preset.width, preset.height)
+    view = make_view(cam, spec.rotation, preset.width, preset.height)
+    drawing = build_drawing(mesh, table, view, depth, options, preset.name, underlay)
+    built = time.perf_counter()
+    data = WRITERS[fmt](drawing)
+    done = time.perf_counter()
+    return {
+        "ok": True,
+        "data": data,
+        "format": fmt,
+        "media_type": MEDIA_TYPES[fmt],
+        "width": preset.width,
+        "height": preset.height,
+        "paths": drawing.counts(),
+        "stats": drawing.stats,
+        "depth_ms": (rendered - start) * 1000.0,
+        "build_ms": (built - rendered) * 1000.0,
+        "write_ms": (done - built) * 1000.0,
+        "export_ms": (done - start) * 1000.0,
+    }
