@@ -9,7 +9,7 @@ silhouettes in the colour and width of its first other edge technique that has t
 
 from __future__ import annotations
 
-import time
+from time import perf_counter
 from typing import Any
 
 from ..preset import Preset
@@ -18,6 +18,7 @@ from ..render.meshes.edges import edge_table
 from ..render.renderer import Renderer
 from ..render.scene_depth import scene_depth, shaded_image
 from ..render.vector import (
+    Drawing,
     StrokeStyle,
     VectorLimitError,
     VectorOptions,
@@ -52,32 +53,52 @@ def vector_options(preset: Preset, hidden: bool = False) -> VectorOptions:
     return VectorOptions(styles, params.crease_angle, params.depth_offset, hidden)
 
 
+def make_drawing(
+    renderer: Renderer,
+    preset: Preset,
+    time: float = 0.0,
+    hidden: bool = False,
+    underlay: bool = False,
+    max_edges: int | None = None,
+) -> Drawing:
+    """The preset's vector drawing: the mesh's edge table (VectorLimitError past ``max_edges``),
+    the scene pass's depth, and with ``underlay`` the shaded scene pass under the strokes.
+    ``drawing.stats`` has what it took, ``depth_ms`` (the scene pass) included."""
+    start = perf_counter()
+    options = vector_options(preset, hidden)
+    spec = preset.scene.mesh
+    mesh = renderer.mesh(spec.source, spec.detail)
+    table = edge_table(mesh, options.crease_angle)
+    if max_edges is not None and table.edge_count > max_edges:
+        raise VectorLimitError(
+            f"the mesh has {table.edge_count} edges; a vector export takes at most "
+            f"{max_edges} (TOONLAB_MAX_VECTOR_EDGES), to finish within the render deadline"
+        )
+    depth = scene_depth(renderer, preset, time)
+    shaded = shaded_image(renderer, preset, time) if underlay else None
+    rendered = perf_counter()
+    cam = camera_matrices(preset.scene.camera, preset.width, preset.height)
+    view = make_view(cam, spec.rotation, preset.width, preset.height)
+    drawing = build_drawing(mesh, table, view, depth, options, preset.name, shaded)
+    drawing.stats["depth_ms"] = (rendered - start) * 1000.0
+    return drawing
+
+
 def vector_job(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dict[str, Any]:
-    start = time.perf_counter()
+    start = perf_counter()
     preset = Preset.model_validate(job["preset"])
     fmt = job["format"]
     if fmt not in WRITERS:
         raise ValueError(f"unknown vector format {fmt!r}")  # the API checks; a bug otherwise
-    options = vector_options(preset, bool(job.get("hidden", False)))
-    spec = preset.scene.mesh
-    mesh = renderer.mesh(spec.source, spec.detail)
-    table = edge_table(mesh, options.crease_angle)
-    if table.edge_count > config.max_vector_edges:
-        raise VectorLimitError(
-            f"the mesh has {table.edge_count} edges; a vector export takes at most "
-            f"{config.max_vector_edges} (TOONLAB_MAX_VECTOR_EDGES), to finish within the "
-            "render deadline"
-        )
-    t = float(job.get("time", 0.0))
-    depth = scene_depth(renderer, preset, t)
-    rendered = time.perf_counter()
-    underlay = shaded_image(renderer, preset, t) if job.get("underlay") else None
-    cam = camera_matrices(preset.scene.camera, preset.width, preset.height)
-    view = make_view(cam, spec.rotation, preset.width, preset.height)
-    drawing = build_drawing(mesh, table, view, depth, options, preset.name, underlay)
-    built = time.perf_counter()
+    drawing = make_drawing(
+        renderer,
+        preset,
+        float(job.get("time", 0.0)),
+        bool(job.get("hidden", False)),
+        bool(job.get("underlay", False)),
+        config.max_vector_edges,
+    )
     data = WRITERS[fmt](drawing)
-    done = time.perf_counter()
     return {
         "ok": True,
         "data": data,
@@ -87,8 +108,5 @@ def vector_job(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) ->
         "height": preset.height,
         "paths": drawing.counts(),
         "stats": drawing.stats,
-        "depth_ms": (rendered - start) * 1000.0,
-        "build_ms": (built - rendered) * 1000.0,
-        "write_ms": (done - built) * 1000.0,
-        "export_ms": (done - start) * 1000.0,
+        "export_ms": (perf_counter() - start) * 1000.0,
     }

@@ -8,18 +8,20 @@ in screen space along a projected line, so a sample at screen parameter u has de
 (1 - u)·d_a + u·d_b. With D the scene pass's depth buffer read back (window depth, 0..1), a
 sample is visible when either test passes:
 
-1. at the centre c of the pixel holding it: ``d(c') - offset - slope <= D(c)``, where c' is
-   c's foot on the edge (so the edge's own slope along its length costs nothing), ``offset``
-   the explicit-edges technique's ``depth_offset`` halved into window depth (the GPU's own pull
-   toward the eye), and ``slope`` how far the edge's own face on c's side of it comes toward
-   the eye between the edge and c (exact, from the projected triangle, up to the face's far
-   corner): without it a valley crease, whose faces rise toward the eye on both sides, would
-   hide itself;
+1. at the centre c of the pixel holding it: ``d(c') - DEPTH_EPSILON - slope <= D(c)``, where
+   c' is c's foot on the edge (so the edge's own slope along its length costs nothing) and
+   ``slope`` how far the edge's own face on c's side of it comes toward the eye between the
+   edge and c (exact, from the projected triangle, out to the face's far corner): without it a
+   valley crease, whose faces rise toward the eye on both sides, would hide itself. The
+   epsilon only absorbs the depth buffer's rounding, so a hidden crease ending on the outline
+   shows no stub past the corner;
 2. for silhouettes and borders only: ``d - offset <= max D`` over the 3x3 pixels around the
-   sample. An outline has nothing of its own surface on its far side, so there the depth buffer
-   shows what lies behind it; this is how the GPU's outward silhouette quads pass their depth
-   test, and it keeps the contour of a curved surface, whose faces near the contour are seen
-   edge-on, visible.
+   sample, with ``offset`` the explicit-edges technique's ``depth_offset`` halved into window
+   depth (the GPU's own pull toward the eye). An outline has nothing of its own surface on
+   its far side, so there the depth buffer shows what lies behind it; this is how the GPU's
+   outward silhouette quads pass their depth test (so an outline just behind a surface shows
+   as it does on screen), and it keeps the contour of a curved surface, whose faces near the
+   contour are seen edge-on, visible.
 
 Occluders (other parts of the mesh, the mesh's own far side) are nearer than that and hide
 what lies behind them. A run of visible samples becomes a piece reaching halfway to the
@@ -40,6 +42,9 @@ from .drawing import BORDER, SILHOUETTE, View
 
 SAMPLE_SPACING_PX = 0.5
 MIN_PIECE_PX = 1.0
+# Test 1's allowance in window depth for the depth buffer's rounding (24 bits) and the float
+# error of rasterising it: its slope term already covers the edge's own faces.
+DEPTH_EPSILON = 2e-5
 # Samples one export may take (about 200 bytes each while it runs): 8 M is 4 million pixels of
 # drawn edges at 0.5 px, far beyond any drawing of a mesh under the edge limit at 2048².
 MAX_SAMPLES = 8_000_000
@@ -178,7 +183,7 @@ def split_edges(
         mine = side[owner, j] == np.sign(cross)
         toward = rise[owner, j] * np.minimum(out_to_c, reach[owner, j])
         slope = np.maximum(slope, np.where(mine, toward, 0.0))
-    visible = (1.0 - uc) * da[owner] + uc * db[owner] - offset - slope <= scene
+    visible = (1.0 - uc) * da[owner] + uc * db[owner] - DEPTH_EPSILON - slope <= scene
     # Test 2, outlines: the nearest of what lies behind within a pixel.
     if outline.any():
         at_outline = outline[owner]
