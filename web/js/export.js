@@ -1,8 +1,39 @@
 // Export: the frame on screen as the server's own PNG bytes (a draft frame is rendered in full
-// first), and a curl command that renders the same frame through the REST API
-// (POST /api/render needs no token: it changes nothing).
+// first), its visible edges as an SVG or PDF drawing, and a curl command that renders the same
+// frame through the REST API (POST /api/render needs no token: it changes nothing).
 
+import { describeError } from "./api.js";
 import { toast } from "./dialogs.js";
+
+function save(blob, filename) {
+  const url = URL.createObjectURL(blob);
+  const a = Object.assign(document.createElement("a"), { href: url, download: filename });
+  document.body.append(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(url), 10_000);
+}
+
+/** Download the preset's visible edges as vectors: POST /api/render?format=svg|pdf. */
+export async function downloadVector({ preset, time, format, filename }) {
+  const query = new URLSearchParams({ format, time: String(time) });
+  const r = await fetch(`/api/render?${query}`, {
+    method: "POST",
+    headers: { "Content-Type": "application/json" },
+    body: JSON.stringify(preset),
+  });
+  if (!r.ok) {
+    let detail = r.statusText;
+    try {
+      detail = (await r.json()).detail ?? detail;
+    } catch {
+      /* not JSON: keep the status text */
+    }
+    toast(`Could not export ${format.toUpperCase()}: ${describeError(r.status, detail)}`, "error");
+    return;
+  }
+  save(await r.blob(), filename);
+}
 
 /** Download the frame on screen; a draft (drawn while dragging) is rendered in full first. */
 export async function downloadPng({ blob, meta, preset, target, time, filename }) {
@@ -23,12 +54,7 @@ export async function downloadPng({ blob, meta, preset, target, time, filename }
     }
     blob = await r.blob();
   }
-  const url = URL.createObjectURL(blob);
-  const a = Object.assign(document.createElement("a"), { href: url, download: filename });
-  document.body.append(a);
-  a.click();
-  a.remove();
-  setTimeout(() => URL.revokeObjectURL(url), 10_000);
+  save(blob, filename);
 }
 
 /** A POSIX shell command: the preset JSON goes through a quoted here-document, so no quoting

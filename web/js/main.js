@@ -10,7 +10,7 @@ import { toast } from "./dialogs.js";
 import { $, canonical, h } from "./dom.js";
 import { ShaderEditor } from "./editor.js";
 import { DraftWhileDragging } from "./drafts.js";
-import { copyText, curlCommand, downloadPng } from "./export.js";
+import { copyText, curlCommand, downloadPng, downloadVector } from "./export.js";
 import { LiveSession } from "./live.js";
 import { PresetActions, hashName } from "./preset-actions.js";
 import { PresetDocument } from "./preset-document.js";
@@ -255,6 +255,11 @@ async function boot() {
       filename: `${doc.name || "frame"}-${target}.png`,
     });
   });
+  for (const format of ["svg", "pdf"]) {
+    $(`btn-export-${format}`).addEventListener("click", () =>
+      downloadVector({ preset: doc.preset, time: timeline.time, format, filename: `${doc.name || "frame"}.${format}` }),
+    );
+  }
   new SheetView({ button: $("btn-sheet"), preview: $("preview"), doc, target: () => targetSelect.value, time: () => timeline.time });
   $("btn-copy-curl").addEventListener("click", async () => {
     const text = curlCommand({ preset: doc.preset, target: targetSelect.value, time: timeline.time });
