@@ -19,10 +19,20 @@ from .drawing import StrokeStyle, View
 NOT_DRAWN = -1
 
 
+def transform(
+    points: np.ndarray, matrix: np.ndarray, offset: np.ndarray | None = None
+) -> np.ndarray:
+    """``points @ matrix.T + offset`` for (N, 3) points and an (R, 3) matrix, as R x 3 scaled
+    adds: BLAS's threads turn a long, thin product into a wait on a busy machine (seen: 100x
+    slower at 150 k rows under load), and the sums here are memory-bound anyway."""
+    p = np.asarray(points, dtype=np.float64)
+    out = p[:, :1] * matrix[:, 0] + p[:, 1:2] * matrix[:, 1] + p[:, 2:3] * matrix[:, 2]
+    return out if offset is None else out + offset
+
+
 def world_positions(positions: np.ndarray, view: View) -> np.ndarray:
     """(V, 3) float64 world positions of object-space ``positions``."""
-    p = np.asarray(positions, dtype=np.float64)
-    return p @ view.model[:3, :3].T + view.model[:3, 3]
+    return transform(positions, view.model[:3, :3], view.model[:3, 3])
 
 
 def classify(
@@ -85,5 +95,5 @@ def _facing(world: np.ndarray, edges: np.ndarray, normals: np.ndarray, view: Vie
             v = np.broadcast_to(-np.asarray(view.forward, dtype=np.float64), (len(edges), 3))
         else:
             v = view.eye - 0.5 * (world[edges[:, 0]] + world[edges[:, 1]])
-        v_object = (v @ normal_matrix).astype(np.float32)
+        v_object = transform(v, normal_matrix.T).astype(np.float32)
         return np.einsum("eij,ej->ei", normals, v_object) > 0.0

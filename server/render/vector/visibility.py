@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..meshes.edges import EdgeTable
-from .classify import NOT_DRAWN
+from .classify import NOT_DRAWN, transform
 from .drawing import BORDER, SILHOUETTE, View
 
 SAMPLE_SPACING_PX = 0.5
@@ -87,7 +87,7 @@ class Pieces:
 def clip_coordinates(world: np.ndarray, view: View) -> np.ndarray:
     """(V, 4) clip-space coordinates of world positions (proj · view · p)."""
     m = view.proj @ view.view
-    return world @ m[:, :3].T + m[:, 3]
+    return transform(world, m[:, :3], m[:, 3])
 
 
 def clip_segments(c0: np.ndarray, c1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
