@@ -10,7 +10,10 @@ noisy machine slows all alike. Each export is the worker's whole job: the scene 
 MSAA for the depth, classification, visibility, chaining, and writing the SVG (or PDF). The
 cold figure of each case is the first export of a fresh worker's mesh: loading it, its edge
 table and its GPU buffers included. Goals: the teapot preset's SVG under one 4x-MSAA render of
-it, and time growing linearly in edges.
+it, and time growing linearly in edges. Then, for every explicit-edges preset, its path counts
+and how well its SVG (rasterised by resvg) overlaps the GPU's explicit-edges layer: the
+intersection over union of the ink masks, as they are and dilated by one pixel (the test's
+figure, tests/test_vector_export.py).
 Run: .venv/bin/python bench/vector_export.py [--rounds N] [--large]
 """
 
@@ -130,6 +133,27 @@ def main() -> None:
     for name in ("teapot d24", "teapot d48", *(["icosphere 7"] if args.large else [])):
         extra = (med[name] - base_ms) / ((stats[name]["edges"] - base_edges) / 1000.0)
         print(f"  {name:14} {extra:6.2f} ms per 1k edges")
+    fidelity(renderer)
+
+
+def fidelity(renderer) -> None:  # noqa: ANN001
+    from tests.test_vector_export import EXPLICIT_PRESETS, dilate, ink_masks
+
+    print(f"\n{'preset':28} {'IoU':>6} {'dilated':>8}  paths per group")
+    for name in EXPLICIT_PRESETS:
+        preset = Preset.model_validate_json((ROOT / "presets" / f"{name}.json").read_text())
+        vector, gpu = ink_masks(renderer, preset)
+        plain = (vector & gpu).sum() / (vector | gpu).sum()
+        a, b = dilate(vector), dilate(gpu)
+        counts = make_drawing_counts(renderer, preset)
+        print(f"{name:28} {plain:6.3f} {(a & b).sum() / (a | b).sum():8.3f}  {counts}")
+
+
+def make_drawing_counts(renderer, preset: Preset) -> str:  # noqa: ANN001
+    from server.worker.vector_job import make_drawing
+
+    counts = make_drawing(renderer, preset).counts()
+    return ", ".join(f"{k} {n}" for k, n in counts.items() if n)
 
 
 if __name__ == "__main__":
