@@ -142,15 +142,18 @@ def same_segments(found: list, expected: list, tol: float = 0.02) -> bool:
 
 
 def mitred(polygon: np.ndarray, distance: float) -> np.ndarray:
-    """A convex polygon's corners moved out so each side lies ``distance`` further out."""
+    """A convex polygon's corners moved out so each side lies ``distance`` further out (where
+    the two neighbouring sides' offset lines meet)."""
     centre = polygon.mean(axis=0)
     out = []
     for i, p in enumerate(polygon):
-        a, b = polygon[i - 1], polygon[(i + 1) % len(polygon)]
-        u, v = (a - p) / np.linalg.norm(a - p), (b - p) / np.linalg.norm(b - p)
-        half = math.acos(float(np.clip(u @ v, -1, 1))) / 2
-        bisector = p - centre
-        out.append(p + bisector / np.linalg.norm(bisector) * distance / math.sin(half))
+        lines = []
+        for q in (polygon[i - 1], polygon[(i + 1) % len(polygon)]):
+            n = np.array([q[1] - p[1], p[0] - q[0]]) / np.linalg.norm(q - p)
+            n = n if n @ (p - centre) > 0 else -n
+            lines.append((n, n @ p + distance))
+        (n1, c1), (n2, c2) = lines
+        out.append(np.linalg.solve(np.array([n1, n2]), np.array([c1, c2])))
     return np.array(out)
 
 
@@ -177,6 +180,25 @@ def test_cube_outline_is_one_closed_hexagon_outside_the_edges(renderer) -> None:
     assert closed and len(points) == 6
     # Drawn outward by half its 3 px width, as the GPU widens it: the hexagon mitred out.
     expected = mitred(hull_order(project(RIM, CUBE_EYE, UP)), 1.5)
+    assert same_segments(segments([(hull_order(points), True)]), segments([(expected, True)]))
+
+
+def test_cube_outline_in_perspective(renderer) -> None:
+    eye, fov = [1.6, 1.6, 1.6], 50.0
+    preset = ortho("builtin:cube", eye, UP)
+    preset.scene.camera = Preset.model_validate(
+        {"scene": {"camera": {"type": "perspective", "eye": eye, "fov": fov}}}
+    ).scene.camera
+    [(points, closed)] = export(renderer, preset)["silhouette"]
+    assert closed and len(points) == 6
+    # A pinhole from the camera's own basis: the near rim corners spread wider than the far.
+    f = -np.asarray(eye) / np.linalg.norm(eye)
+    right = np.cross(f, UP) / np.linalg.norm(np.cross(f, UP))
+    up = np.cross(right, f)
+    rel = RIM - eye
+    scale = SIZE / 2 / math.tan(math.radians(fov) / 2) / (rel @ f)
+    rim = np.column_stack([SIZE / 2 + rel @ right * scale, SIZE / 2 - rel @ up * scale])
+    expected = mitred(hull_order(rim), 1.5)
     assert same_segments(segments([(hull_order(points), True)]), segments([(expected, True)]))
 
 
