@@ -33,6 +33,14 @@ async function request(method, url, { body, headers = {}, write = false } = {}) 
 export const getJSON = async (url) => (await request("GET", url)).json();
 export const getText = async (url) => (await request("GET", url)).text();
 
+/** POST /api/render?QUERY with the preset as the body; the reply (an ApiError if refused). */
+export async function renderPreset(preset, query) {
+  return request("POST", `/api/render?${new URLSearchParams(query)}`, {
+    body: JSON.stringify(preset),
+    headers: { "Content-Type": "application/json" },
+  });
+}
+
 export async function putPreset(name, preset) {
   const reply = await request("PUT", `/api/presets/${encodeURIComponent(name)}`, {
     body: JSON.stringify(preset),

@@ -2,7 +2,7 @@
 // first), its visible edges as an SVG or PDF drawing, and a curl command that renders the same
 // frame through the REST API (POST /api/render needs no token: it changes nothing).
 
-import { describeError } from "./api.js";
+import { renderPreset } from "./api.js";
 import { toast } from "./dialogs.js";
 
 function save(blob, filename) {
@@ -16,23 +16,14 @@ function save(blob, filename) {
 
 /** Download the preset's visible edges as vectors: POST /api/render?format=svg|pdf. */
 export async function downloadVector({ preset, time, format, filename }) {
-  const query = new URLSearchParams({ format, time: String(time) });
-  const r = await fetch(`/api/render?${query}`, {
-    method: "POST",
-    headers: { "Content-Type": "application/json" },
-    body: JSON.stringify(preset),
-  });
-  if (!r.ok) {
-    let detail = r.statusText;
-    try {
-      detail = (await r.json()).detail ?? detail;
-    } catch {
-      /* not JSON: keep the status text */
-    }
-    toast(`Could not export ${format.toUpperCase()}: ${describeError(r.status, detail)}`, "error");
+  let reply;
+  try {
+    reply = await renderPreset(preset, { format, time: String(time) });
+  } catch (e) {
+    toast(`Could not export ${format.toUpperCase()}: ${e.message}`, "error");
     return;
   }
-  save(await r.blob(), filename);
+  save(await reply.blob(), filename);
 }
 
 /** Download the frame on screen; a draft (drawn while dragging) is rendered in full first. */
@@ -42,17 +33,12 @@ export async function downloadPng({ blob, meta, preset, target, time, filename }
     return;
   }
   if (meta?.draft) {
-    const query = new URLSearchParams({ target, time: String(time) });
-    const r = await fetch(`/api/render?${query}`, {
-      method: "POST",
-      headers: { "Content-Type": "application/json" },
-      body: JSON.stringify(preset),
-    });
-    if (!r.ok) {
-      toast(`Could not render the full frame (${r.status})`, "error");
+    try {
+      blob = await (await renderPreset(preset, { target, time: String(time) })).blob();
+    } catch (e) {
+      toast(`Could not render the full frame (${e.status ?? e.message})`, "error");
       return;
     }
-    blob = await r.blob();
   }
   save(blob, filename);
 }
