@@ -362,7 +362,7 @@ def ink_masks(renderer, preset: Preset) -> tuple[np.ndarray, np.ndarray]:
     png = bytes(resvg_py.svg_to_bytes(svg_string=svg.decode()))
     vector = np.asarray(Image.open(io.BytesIO(png)).convert("RGBA"))[..., 3] > 127
     renderer.render(preset, target="edge_lines")
-    gpu = renderer.read_float(renderer.last_targets["edge_lines"])[..., 3] > 0.5
+    gpu = renderer.read_float(renderer.last_output)[..., 3] > 0.5
     return vector, gpu
 
 

@@ -3,8 +3,8 @@
 Renders the preset's scene pass alone (target ``color``) without MSAA, so the depth read back
 is the surface's at each pixel centre, exactly what a depth test there compares with, and reads
 the scene target's depth attachment as float window depth. Uses only ``Renderer.render`` and
-``Renderer.last_targets["color"]`` (the scene target, whose framebuffer carries the depth the
-scene pass drew), so it follows the renderer as it changes.
+``Renderer.last_output`` (the asked target, readable until the next render: here the scene
+target, whose single-sampled framebuffer carries the depth the scene pass drew).
 """
 
 from __future__ import annotations
@@ -22,7 +22,8 @@ def scene_depth(renderer: Renderer, preset: Preset, time: float = 0.0) -> np.nda
     """(H, W) float32 window depth in 0..1 (1 where nothing was drawn), row 0 at the BOTTOM
     of the image, as GL reads it."""
     renderer.render(preset.model_copy(update={"samples": 1}), target="color", time=time)
-    scene = renderer.last_targets["color"]
+    scene = renderer.last_output
+    assert scene is not None
     w, h = scene.fbo.size
     raw = scene.fbo.read(components=1, attachment=-1, dtype="f4", alignment=1)
     return np.frombuffer(raw, dtype=np.float32).reshape(h, w).copy()

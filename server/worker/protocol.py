@@ -21,6 +21,7 @@ class WorkerConfig:
     max_triangles: int
     png_compress_level: int
     cache_dir: str | None = None  # prepared meshes on disk (server/render/meshes/disk_cache.py)
+    target_cache_bytes: int = 512 * 1024 * 1024  # render targets kept between frames
     max_vector_edges: int = DEFAULT_MAX_VECTOR_EDGES  # the vector export's mesh limit
 
     @classmethod
@@ -35,6 +36,7 @@ class WorkerConfig:
             s.max_triangles,
             s.png_compress_level,
             str(s.cache_dir),
+            s.target_cache_mb * 1024 * 1024,
             s.max_vector_edges,
         )
 
