@@ -51,7 +51,7 @@ def main() -> None:
     parser.add_argument("--large", action="store_true", help="add a 491,520-edge icosphere")
     args = parser.parse_args()
 
-    from server.pipeline import plan_frame
+    from server.pipeline import build_graph
     from server.render.gl_context import create_context, describe
     from server.render.renderer import Renderer
     from server.render.vector import write_pdf, write_svg
@@ -72,7 +72,7 @@ def main() -> None:
         cases["icosphere 7"] = case("file:ico7.obj", None)
 
     ctx = create_context()
-    renderer = Renderer(ctx, ROOT / "shaders", meshes, meshes / "uploads", planner=plan_frame)
+    renderer = Renderer(ctx, ROOT / "shaders", meshes, meshes / "uploads", planner=build_graph)
     print(f"renderer: {describe(ctx).get('renderer')}")
 
     cold: dict[str, float] = {}
