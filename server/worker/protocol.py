@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from ..config import Settings
+from ..config import DEFAULT_MAX_VECTOR_EDGES, Settings
 
 
 @dataclass(frozen=True)
@@ -22,6 +22,7 @@ class WorkerConfig:
     png_compress_level: int
     cache_dir: str | None = None  # prepared meshes on disk (server/render/meshes/disk_cache.py)
     target_cache_bytes: int = 512 * 1024 * 1024  # render targets kept between frames
+    max_vector_edges: int = DEFAULT_MAX_VECTOR_EDGES  # the vector export's mesh limit
 
     @classmethod
     def from_settings(cls, s: Settings) -> WorkerConfig:
@@ -36,6 +37,7 @@ class WorkerConfig:
             s.png_compress_level,
             str(s.cache_dir),
             s.target_cache_mb * 1024 * 1024,
+            s.max_vector_edges,
         )
 
 
