@@ -7,6 +7,7 @@ from __future__ import annotations
 import pytest
 
 from server import techniques
+from server.preset import Preset
 from server.render.plan import SceneInfo
 
 from .helpers import switch_combinations
@@ -27,7 +28,7 @@ def test_built_targets_are_the_declared_ones(name: str) -> None:
                 assert built <= set(tech.targets)
 
 
-def test_the_api_lists_the_targets_the_worker_renders(client) -> None:
+def test_the_api_lists_the_targets_the_worker_renders(client, renderer) -> None:
     """POST /api/targets is the page's inspector list: server/pipeline.py's names, titles that
     say where each comes from, a repeated technique suffixed, a stencil area's effect's earlier
     passes under stencil.vVALUE.; every name listed renders, any other is a 422."""
@@ -61,8 +62,10 @@ def test_the_api_lists_the_targets_the_worker_renders(client) -> None:
     assert titles["sobel.edges-2"].startswith("from edge pass 2 (")
     assert titles["stencil.v2.bloom.blur"].startswith("from post pass 1 (Stencil")
     assert "finished image" in titles["final"]
-    for t in targets:
-        assert client.post(f"/api/render?target={t['name']}", json=body).status_code == 200, t
+    preset = Preset.model_validate(body)
+    for t in targets:  # each renders (in process: the worker runs the same render core)
+        assert renderer.render(preset, target=t["name"]).pixels.shape == (40, 48, 3), t
+    assert client.post("/api/render?target=stencil.v2.bloom.blur", json=body).status_code == 200
     bad = client.post("/api/render?target=stencil.v3.blur.horizontal", json=body)
     assert bad.status_code == 422 and "stencil.v1.blur.horizontal" in bad.text
     refused = client.post("/api/targets", json={"post": [{"technique": "nope"}]})

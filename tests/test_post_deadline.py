@@ -12,12 +12,13 @@ from .helpers import preset
 # so the frame is made large enough to need far longer than the deadline (measured here:
 # 15 s at 512², the deadline 2 s).
 SLOW = """
-    vec3 c = source_at(v_pixel).rgb;
+    vec4 c = source_at(v_pixel);
     for (int i = 0; i < 60000; ++i)
         for (int j = 0; j < 60000; ++j)
             c.r += sin(c.g * float(j)) * 1e-9;
+    frag_color = sepia_effect(c, u_amount, u_ceiling);
 """
-LINE = "    vec3 c = source_at(v_pixel).rgb;\n"
+LINE = "    frag_color = sepia_effect(source_at(v_pixel), u_amount, u_ceiling);\n"
 
 
 def slow_sepia() -> dict[str, str]:
