@@ -37,7 +37,10 @@ GL_SAMPLER_TYPES = frozenset(
         *range(0x9108, 0x910E),  # multisample
     )
 )
-NULL_UNIT = 31  # below GL_MAX_TEXTURE_IMAGE_UNITS (32 on llvmpipe; GL 3.3 promises 16 per stage)
+# Below GL_MAX_TEXTURE_IMAGE_UNITS (32 on llvmpipe; GL 3.3 promises 16 per stage), and not 31:
+# moderngl's ctx.default_texture_unit (GL_MAX_TEXTURE_IMAGE_UNITS - 1), where it binds every
+# texture it creates or configures, so a target made mid-frame would replace the null texture.
+NULL_UNIT = 30
 
 
 class UnsetUniformError(RuntimeError):

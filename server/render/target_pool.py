@@ -145,8 +145,8 @@ class TargetPool:
         total = self.free_bytes()
         while total > self.budget and self.free:
             _, (_, obj) = self.free.popitem(last=False)
-            total -= obj.nbytes
             self._release(obj)
+            total = self.free_bytes()  # its release also freed the targets built on it
 
     def reset_peak(self) -> None:
         self.peak_bytes = self.in_use_bytes
