@@ -298,7 +298,8 @@ class Preset(Strict):
     uniforms: dict[str, UniformValue] = Field(
         default_factory=dict,
         description="Values for uniforms declared in edited GLSL that no technique sets "
-        "(the page makes controls from '// @range' annotations); applied to the material pass",
+        "(the page makes controls from '// @range' annotations); set on every program that "
+        "declares one, where its pass does not set it",
         json_schema_extra={"propertyNames": {"pattern": UNIFORM_RE.pattern}, "maxProperties": 64},
     )
 

@@ -4,7 +4,7 @@ removed against the scene's depth buffer.
 
 ``build.build_drawing`` makes a Drawing (numpy and shapely, no GL); ``svg.write_svg`` and
 ``pdf.write_pdf`` write it. The worker reads the depth back (``render/scene_depth.py``) and
-joins the preset's styles to this (``server/vector_export.py``).
+joins the preset's styles to this (``server/worker/vector_job.py``).
 """
 
 from .build import build_drawing, make_view
