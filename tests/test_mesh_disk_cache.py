@@ -90,15 +90,18 @@ def test_a_damaged_file_is_recomputed_and_rewritten(gl_ctx, store, damage):
 
 def test_the_folder_is_kept_within_its_bound_oldest_first(tmp_path):
     store = disk_cache.PreparedMeshCache(tmp_path, max_bytes=10**9)
-    arrays = prepare(load_builtin("sphere", 16), "smooth")
-    for i in range(4):
-        store.put(f"k{i}", *arrays)
-        os.utime(store.path(f"k{i}"), ns=(10**18 + i, 10**18 + i))
-    size = store.path("k0").stat().st_size
-    assert store.get("k0") is not None  # read: now the most recently used
-    store.max_bytes = 2 * size
+    meshes = [load_builtin("sphere", 16 + i) for i in range(4)]
+    keys = [store.key(mesh, "smooth", 30.0) for mesh in meshes]
+    for i, (mesh, key) in enumerate(zip(meshes, keys, strict=True)):
+        store.put(key, *prepare(mesh, "smooth"))
+        os.utime(store.path(key), ns=(10**18 + i, 10**18 + i))
+    sizes = [store.path(key).stat().st_size for key in keys]
+    assert store.get(keys[0]) is not None  # read: now the most recently used
+    store.max_bytes = sizes[0] + sizes[3]
     store.evict()
-    assert sorted(p.stem for p in tmp_path.glob("*.npz")) == ["k0", "k3"]
+    assert sorted(p.name for p in tmp_path.glob("*.npz")) == sorted(
+        store.path(keys[i]).name for i in (0, 3)
+    )
 
 
 def test_the_worker_gets_the_folder_from_the_settings(tmp_path):
