@@ -45,6 +45,9 @@ class Settings(BaseSettings):
         None, ge=1, le=16, description="llvmpipe rasteriser threads; unset: 4 per core, max 16"
     )
     job_deadline_s: float = Field(5.0, gt=0, le=600, description="Per-render deadline")
+    sheet_deadline_s: float = Field(
+        120.0, gt=0, le=3600, description="Longest a contact sheet may take, all its cells"
+    )
     worker_start_timeout_s: float = Field(60.0, gt=0)
     max_size: int = Field(2048, ge=16, le=8192, description="Largest output width or height")
     max_upload_bytes: int = Field(64 * 1024 * 1024, ge=1024)

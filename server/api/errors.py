@@ -25,6 +25,7 @@ from starlette.routing import BaseRoute, Route
 
 from ..preset import clean_errors
 from ..worker.protocol import WorkerCrashed, WorkerError, WorkerTimeout
+from .disconnect import CLIENT_GONE_STATUS, ClientGone
 
 log = logging.getLogger("toonlab.api")
 
@@ -237,6 +238,14 @@ def install_error_handlers(
         # Drop the echoed input: a preset may carry whole shader files.
         errors = clean_errors(list(exc.errors()))
         return body(422, {"error": "validation", "message": summary(errors), "errors": errors})
+
+    @app.exception_handler(ClientGone)
+    async def client_gone(request: Request, exc: ClientGone) -> Response:
+        # Nobody reads this answer; the log says why the work stopped.
+        log.info(
+            "%s %s: the client went away; its work was stopped", request.method, request.url.path
+        )
+        return Response(status_code=CLIENT_GONE_STATUS)
 
     @app.exception_handler(Exception)
     async def unexpected(request: Request, exc: Exception) -> Response:

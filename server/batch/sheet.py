@@ -15,6 +15,15 @@ PAD = 6
 BACKGROUND = (24, 26, 32)
 TEXT = (230, 230, 230)
 FAILED = (110, 20, 20)
+ROW_LABELS_MAX = 240  # px: the widest the column of row labels gets
+LINE_MAX = 24  # px: a line of the default font, at most (title, column labels)
+MAX_SHEET_PIXELS = 64 * 2**20  # the command line's bound (an RGB sheet of 192 MiB)
+
+
+def sheet_pixels(cols: int, rows: int, size: tuple[int, int]) -> int:
+    """At most how many pixels a sheet of cols x rows cells of ``size`` has, labels included."""
+    w, h = size
+    return (ROW_LABELS_MAX + 2 * PAD + cols * (w + PAD)) * (2 * LINE_MAX + PAD + rows * (h + PAD))
 
 
 def _font() -> ImageFont.ImageFont | ImageFont.FreeTypeFont:
@@ -27,28 +36,25 @@ def _text_size(draw: ImageDraw.ImageDraw, text: str, font: Any) -> tuple[int, in
 
 
 def compose(axes: list[Axis], cells: list[Cell], results: list[Result], size: tuple[int, int]):
-    """The sheet as an RGB image; a failed cell is dark red with its status and kind."""
+    """The sheet as an RGB image; a failed cell is dark red with its status and kind. Labels
+    are cut to fit: column labels to a cell's width, row labels to ROW_LABELS_MAX px."""
     w, h = size
     font = _font()
     probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
     line = _text_size(probe, "Ag", font)[1] + 4
     cols = axes[0]
     rows = axes[1] if len(axes) == 2 else None
-    row_labels = rows.labels if rows else [""]
+    row_labels = [_fit(probe, t, ROW_LABELS_MAX, font) for t in rows.labels] if rows else [""]
     left = max(_text_size(probe, t, font)[0] for t in row_labels) + 2 * PAD if rows else PAD
     top = 2 * line + PAD  # a title line, then the column labels
-    sheet = Image.new(
-        "RGB",
-        (left + len(cols.values) * (w + PAD), top + len(row_labels) * (h + PAD)),
-        BACKGROUND,
-    )
+    width = left + len(cols.values) * (w + PAD)
+    sheet = Image.new("RGB", (width, top + len(row_labels) * (h + PAD)), BACKGROUND)
     draw = ImageDraw.Draw(sheet)
     title = f"columns: {cols.path}" + (f"    rows: {rows.path}" if rows else "")
-    draw.text((PAD, PAD // 2), title, fill=TEXT, font=font)
+    draw.text((PAD, PAD // 2), _fit(probe, title, width - PAD, font), fill=TEXT, font=font)
     for c, label in enumerate(cols.labels):
-        draw.text(
-            (left + c * (w + PAD), line + PAD // 2), _fit(label, w, font), fill=TEXT, font=font
-        )
+        where = (left + c * (w + PAD), line + PAD // 2)
+        draw.text(where, _fit(probe, label, w, font), fill=TEXT, font=font)
     for r, label in enumerate(row_labels):
         draw.text((PAD, top + r * (h + PAD) + h // 2 - line // 2), label, fill=TEXT, font=font)
     by_index = {r.index: r for r in results}
@@ -56,22 +62,28 @@ def compose(axes: list[Axis], cells: list[Cell], results: list[Result], size: tu
         x, y = left + cell.col * (w + PAD), top + cell.row * (h + PAD)
         result = by_index.get(cell.index)
         if result is not None and result.png is not None:
-            sheet.paste(Image.open(io.BytesIO(result.png)).convert("RGB"), (x, y))
+            with Image.open(io.BytesIO(result.png)) as image:
+                sheet.paste(image.convert("RGB"), (x, y))
         else:
             draw.rectangle((x, y, x + w - 1, y + h - 1), fill=FAILED)
             what = f"{result.status} {result.kind}" if result else "not rendered"
-            draw.text((x + PAD, y + PAD), _fit(what, w - PAD, font), fill=TEXT, font=font)
+            draw.text((x + PAD, y + PAD), _fit(probe, what, w - PAD, font), fill=TEXT, font=font)
     return sheet
 
 
-def _fit(text: str, width: int, font: Any) -> str:
-    """The label cut with an ellipsis to fit the cell's width."""
-    probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
+def _fit(probe: ImageDraw.ImageDraw, text: str, width: int, font: Any) -> str:
+    """The longest start of ``text`` that fits ``width`` px with an ellipsis (all of it if it
+    fits): a binary search over the cut, so O(log n) measurements of the text, not n."""
     if _text_size(probe, text, font)[0] <= width:
         return text
-    while text and _text_size(probe, text + "…", font)[0] > width:
-        text = text[:-1]
-    return text + "…"
+    lo, hi = 0, len(text)  # text[:lo] + "…" fits (or lo is 0); text[:hi] + "…" does not
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if _text_size(probe, text[:mid] + "…", font)[0] <= width:
+            lo = mid
+        else:
+            hi = mid
+    return text[:lo] + "…"
 
 
 def index(

@@ -13,9 +13,10 @@ import numpy as np
 from PIL import Image
 
 
-def encode_png(pixels: np.ndarray, compress_level: int = 1) -> bytes:
+def encode_png(pixels: np.ndarray | Image.Image, compress_level: int = 1) -> bytes:
+    image = pixels if isinstance(pixels, Image.Image) else Image.fromarray(pixels)
     buf = io.BytesIO()
-    Image.fromarray(pixels).save(buf, format="PNG", compress_level=compress_level, optimize=False)
+    image.save(buf, format="PNG", compress_level=compress_level, optimize=False)
     return buf.getvalue()
 
 

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import json
+import math
 from typing import Annotated, Any, Literal
 
-from fastapi import APIRouter, HTTPException, Query, Response
+from fastapi import APIRouter, HTTPException, Query, Request, Response
 from fastapi.responses import JSONResponse
 
 from ...config import Settings
@@ -13,6 +14,7 @@ from ...pipeline import TARGET_DESCRIPTIONS, available_targets
 from ...preset import Preset
 from ...worker.protocol import WorkerError
 from ..deps import JsonDep, ServiceDep, SettingsDep
+from ..disconnect import unless_disconnected
 from ..errors import JSON_BODY_CODES, WORKER_CODES, error_responses, http_error
 
 router = APIRouter(prefix="/api", tags=["render"])
@@ -51,6 +53,18 @@ def check_renderable(preset: Preset, target: str, settings: Settings) -> None:
         raise HTTPException(422, [_problem(["query", "target"], msg)])
 
 
+def json_numbers(value: Any) -> Any:
+    """``value`` with every float JSON cannot hold written as a string: "inf", "-inf", "nan"
+    (a float target can store them: a kernel of 1e308, a division by zero in a shader)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
+    if isinstance(value, list):
+        return [json_numbers(v) for v in value]
+    if isinstance(value, dict):
+        return {k: json_numbers(v) for k, v in value.items()}
+    return value
+
+
 def png_response(reply: dict[str, Any]) -> Response:
     return Response(
         reply["png"],
@@ -85,6 +99,7 @@ def png_response(reply: dict[str, Any]) -> Response:
 )
 async def render(
     preset: Preset,
+    request: Request,
     service: ServiceDep,
     settings: SettingsDep,
     target: Annotated[
@@ -105,7 +120,9 @@ async def render(
     """Render an inline preset (the body) and answer the PNG, or with ``format=json-probe`` the
     target's stored values at one pixel: ``{rgba, precision}`` (``8-bit`` targets hold steps of
     1/255, ``float32`` ones the value), plus ``normal`` (the vector 2c-1), or ``depth`` (as the
-    G-buffer stores it, 0..1 from the near to the far plane) and ``view_depth`` (scene units)."""
+    G-buffer stores it, 0..1 from the near to the far plane) and ``view_depth`` (scene units).
+    A stored value that is not a finite number (a float target holding ±Inf or NaN) is the
+    string ``"inf"``, ``"-inf"`` or ``"nan"``."""
     check_renderable(preset, target, settings)
     if format == "json-probe":
         for name, value, size in (("x", x, preset.width), ("y", y, preset.height)):
@@ -114,13 +131,14 @@ async def render(
                 raise HTTPException(422, [_problem(["query", name], msg)])
         assert x is not None and y is not None
         try:
-            reply = await service.probe(preset, target, time, x, y)
+            reply = await unless_disconnected(request, service.probe(preset, target, time, x, y))
         except WorkerError as exc:
             raise http_error(exc) from None
         reply.pop("ok", None)
-        return JSONResponse(reply, headers={"Cache-Control": "no-store"})
+        return JSONResponse(json_numbers(reply), headers={"Cache-Control": "no-store"})
     try:
-        reply = await service.render(preset, target, time)
+        # A render still queued when its client hangs up leaves the queue (api/disconnect.py).
+        reply = await unless_disconnected(request, service.render(preset, target, time))
     except WorkerError as exc:
         raise http_error(exc) from None
     return png_response(reply)

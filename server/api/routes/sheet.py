@@ -8,10 +8,11 @@ with a URL per cell, served from a small in-memory store of the last few sheets.
 
 from __future__ import annotations
 
-import io
+import asyncio
 import json
 import uuid
 from collections import OrderedDict
+from functools import partial
 from typing import Annotated, Any, Literal
 
 from fastapi import APIRouter, HTTPException, Request, Response
@@ -20,10 +21,23 @@ from pydantic import BaseModel, Field, ValidationError
 
 from ...batch.jobs import Job, Result, failed
 from ...batch.sheet import compose, index
-from ...batch.sweep import SweepError, entries_axis, make_cells, range_axis, value_axis
+from ...batch.sweep import (
+    Axis,
+    AxisSpec,
+    Cell,
+    SweepError,
+    build_axes,
+    entries_axis,
+    make_cells,
+    range_axis,
+    value_axis,
+)
+from ...config import Settings
 from ...preset import Preset, clean_errors
+from ...render.png import encode_png
 from ...worker.protocol import WorkerError
 from ..deps import JsonDep, ServiceDep, SettingsDep
+from ..disconnect import unless_disconnected
 from ..errors import (
     JSON_BODY_CODES,
     WORKER_CODES,
@@ -31,6 +45,7 @@ from ..errors import (
     error_responses,
     field_error,
 )
+from ..render_service import RenderService
 from .render import check_renderable
 
 router = APIRouter(prefix="/api", tags=["sheet"])
@@ -68,20 +83,85 @@ def _store(request: Request) -> OrderedDict[str, dict[str, Any]]:
     return request.app.state.sheets
 
 
-def _axes(base: dict[str, Any], body: SheetRequest) -> list:
-    axes = []
+def _specs(body: SheetRequest) -> list[AxisSpec]:
+    specs = []
     for i, a in enumerate(body.params):
         loc: list[str | int] = ["params", i]
         given = [k for k in ("range", "values", "entries") if getattr(a, k) is not None]
         if len(given) != 1:
             raise SweepError(loc, "give exactly one of range, values or entries")
         if a.range is not None:
-            axes.append(range_axis(base, a.path, *a.range, loc))
+            spec = AxisSpec(a.path, a.range[2], partial(_range, a.path, a.range, loc))
         elif a.values is not None:
-            axes.append(value_axis(base, a.path, a.values, loc))
+            spec = AxisSpec(a.path, len(a.values), partial(_values, a.path, a.values, loc))
         else:
-            axes.append(entries_axis(base, a.path, a.entries or [], loc))
-    return axes
+            entries = a.entries or []
+            spec = AxisSpec(a.path, len(entries), partial(_entries, a.path, entries, loc))
+        specs.append(spec)
+    return specs
+
+
+def _range(path: str, spec: tuple[float, float, int], loc: list, doc: dict) -> Axis:
+    return range_axis(doc, path, *spec, loc)
+
+
+def _values(path: str, values: list, loc: list, doc: dict) -> Axis:
+    return value_axis(doc, path, values, loc)
+
+
+def _entries(path: str, entries: list, loc: list, doc: dict) -> Axis:
+    return entries_axis(doc, path, entries, loc)
+
+
+def _prepare(body: SheetRequest, settings: Settings) -> tuple[dict, list[Axis], list[Cell]]:
+    """The preset, the axes and every cell, resolved, validated and checked against the
+    server's limits (CPU work: run in a thread). Raises the 422 that names what is wrong."""
+    w, h = body.cell_size
+    try:
+        base = Preset.model_validate({**body.preset, "size": [w, h]}).model_dump(mode="json")
+    except ValidationError as exc:
+        errors = [{**e, "loc": ["body", "preset", *e["loc"]]} for e in clean_errors(exc.errors())]
+        raise api_error(422, "validation", "the preset is invalid", errors) from None
+    try:
+        axes = build_axes(base, _specs(body), MAX_CELLS)
+        cells = make_cells(base, axes, MAX_CELLS)
+    except SweepError as exc:
+        errors = exc.as_errors(["body"])
+        raise api_error(422, "validation", errors[0]["msg"], errors) from None
+    for cell in cells:  # every cell within the server's limits, with the target, first
+        try:
+            check_renderable(Preset.model_validate(cell.preset), body.target, settings)
+        except HTTPException as exc:
+            problem = exc.detail[0] if isinstance(exc.detail, list) else {}
+            loc = (
+                ["body", "target"] if problem.get("loc", [""])[0] == "query" else ["body", "params"]
+            )
+            msg = f"cell {' '.join(cell.labels)}: {problem.get('msg', exc.detail)}"
+            raise field_error(422, loc, msg) from None
+    return base, axes, cells
+
+
+async def _render_cells(
+    service: RenderService, cells: list[Cell], body: SheetRequest, results: list[Result]
+) -> None:
+    """Each cell in turn into ``results``; a failed cell shows its status, the sheet goes on."""
+    for cell in cells:
+        job = Job(cell.index, " ".join(cell.labels), {})
+        try:
+            reply = await service.render(Preset.model_validate(cell.preset), body.target, body.time)
+        except WorkerError as exc:
+            results.append(failed(job, exc))
+            continue
+        results.append(
+            Result(job.index, job.label, 200, reply["png"], render_ms=reply["render_ms"])
+        )
+
+
+def _sheet_png(
+    axes: list[Axis], cells: list[Cell], results: list[Result], size: tuple[int, int], level: int
+) -> bytes:
+    """Decode the cells, assemble and encode the sheet (CPU work: run in a thread)."""
+    return encode_png(compose(axes, cells, results, size), level)
 
 
 @router.post(
@@ -102,7 +182,10 @@ def _axes(base: dict[str, Any], body: SheetRequest) -> list:
 async def sheet(
     body: SheetRequest, request: Request, service: ServiceDep, settings: SettingsDep
 ) -> Response:
-    """Render every combination of one or two swept values and answer a labelled sheet."""
+    """Render every combination of one or two swept values and answer a labelled sheet.
+
+    The cells render one after another, each under the render deadline; all of them together
+    under TOONLAB_SHEET_DEADLINE_S (504 past it). A client that hangs up stops the sheet."""
     w, h = body.cell_size
     for i, a in enumerate(body.params):
         if a.path == "size" or a.path.startswith("size."):  # the sheet sizes its cells itself
@@ -111,53 +194,27 @@ async def sheet(
             )
     if not (16 <= w <= MAX_CELL_SIDE and 16 <= h <= MAX_CELL_SIDE):
         raise field_error(422, ["body", "cell_size"], f"each side within 16..{MAX_CELL_SIDE}")
+    base, axes, cells = await asyncio.to_thread(_prepare, body, settings)
+    results: list[Result] = []
+    bound = settings.sheet_deadline_s
     try:
-        base = Preset.model_validate({**body.preset, "size": [w, h]}).model_dump(mode="json")
-    except ValidationError as exc:
-        errors = [{**e, "loc": ["body", "preset", *e["loc"]]} for e in clean_errors(exc.errors())]
-        raise api_error(422, "validation", "the preset is invalid", errors) from None
-    count = 1
-    for a in body.params:
-        count *= a.range[2] if a.range else len(a.values or a.entries or [])
-    if count > MAX_CELLS:
-        raise field_error(422, ["body", "params"], f"{count} cells; at most {MAX_CELLS}")
-    try:
-        axes = _axes(base, body)
-        cells = make_cells(base, axes)
-    except SweepError as exc:
-        errors = exc.as_errors(["body"])
-        raise api_error(422, "validation", errors[0]["msg"], errors) from None
-    for cell in cells:  # every cell within the server's limits, with the target, first
-        try:
-            check_renderable(Preset.model_validate(cell.preset), body.target, settings)
-        except HTTPException as exc:
-            problem = exc.detail[0] if isinstance(exc.detail, list) else {}
-            loc = (
-                ["body", "target"] if problem.get("loc", [""])[0] == "query" else ["body", "params"]
-            )
-            msg = f"cell {' '.join(cell.labels)}: {problem.get('msg', exc.detail)}"
-            raise field_error(422, loc, msg) from None
-    results = []
-    for cell in cells:
-        job = Job(cell.index, " ".join(cell.labels), {})
-        try:
-            reply = await service.render(Preset.model_validate(cell.preset), body.target, body.time)
-        except WorkerError as exc:  # the cell shows its status; the sheet goes on
-            results.append(failed(job, exc))
-            continue
-        results.append(
-            Result(job.index, job.label, 200, reply["png"], render_ms=reply["render_ms"])
-        )
-    image = compose(axes, cells, results, (w, h))
-    buf = io.BytesIO()
-    image.save(buf, format="PNG")
+        async with asyncio.timeout(bound):
+            await unless_disconnected(request, _render_cells(service, cells, body, results))
+    except TimeoutError:
+        raise api_error(
+            504,
+            "timeout",
+            f"the sheet took longer than its {bound:g} s bound (TOONLAB_SHEET_DEADLINE_S): "
+            f"{len(results)} of {len(cells)} cells were done",
+        ) from None
+    png = await asyncio.to_thread(
+        _sheet_png, axes, cells, results, (w, h), settings.png_compress_level
+    )
     if body.format == "png":
-        return Response(
-            buf.getvalue(), media_type="image/png", headers={"Cache-Control": "no-store"}
-        )
+        return Response(png, media_type="image/png", headers={"Cache-Control": "no-store"})
     sheet_id = uuid.uuid4().hex
     store = _store(request)
-    store[sheet_id] = {"sheet": buf.getvalue(), "cells": {r.index: r.png for r in results}}
+    store[sheet_id] = {"sheet": png, "cells": {r.index: r.png for r in results}}
     while len(store) > KEEP_SHEETS:
         store.popitem(last=False)
     files = {r.index: f"/api/sheet/{sheet_id}/{r.index}.png" for r in results if r.png}
