@@ -6,8 +6,10 @@ import argparse
 import ipaddress
 import json
 import logging
+import math
 import sys
 from pathlib import Path
+from typing import NoReturn
 
 from .config import REPO_ROOT, Settings, get_settings
 from .preset import Preset
@@ -97,26 +99,98 @@ def _pool(settings: Settings):  # noqa: ANN202 - the pool type pulls in multipro
     return pool
 
 
-def cmd_render(args: argparse.Namespace) -> int:
-    from pydantic import ValidationError
+def _fail(message: str, code: int = 2) -> int:
+    """One line on stderr, and the exit status: 2 for what was asked, 1 for what failed."""
+    print(f"toonlab: {message}", file=sys.stderr)
+    return code
 
-    from .worker.protocol import WorkerError
+
+def _check_time(seconds: float) -> str | None:
+    from .batch.animation import MAX_TIME_S
+
+    if not (math.isfinite(seconds) and 0.0 <= seconds <= MAX_TIME_S):
+        return f"--time must be seconds within 0..{MAX_TIME_S:g}, not {seconds:g}"
+    return None
+
+
+def _unrenderable(preset: Preset, target: str, settings: Settings) -> str | None:
+    """The server's limits (TOONLAB_MAX_SIZE) and the target name, as the API checks them."""
+    from fastapi import HTTPException
+
+    from .api.routes.render import check_renderable
 
     try:
-        data = json.loads(Path(args.preset).read_text(encoding="utf-8"))
-        if args.size:
-            data["size"] = list(args.size)
-        preset = Preset.model_validate(data)
+        check_renderable(preset, target, settings)
+    except HTTPException as exc:
+        return str(exc.detail[0]["msg"] if isinstance(exc.detail, list) else exc.detail)
+    return None
+
+
+def _unwritable(folder: Path, names: list[str] = ()) -> str | None:
+    """Why files cannot be written into ``folder`` (tried before anything renders), or None:
+    no folder there and none can be made, no room or no permission, or a name taken by a
+    folder."""
+    from .atomic import check_writable
+
+    try:
+        check_writable(folder)
+    except OSError as exc:
+        return f"cannot write into {folder}: {exc.strerror or exc}"
+    for name in names:
+        if (folder / name).is_dir():
+            return f"cannot write {folder / name}: a folder is in the way"
+    return None
+
+
+def _read_preset(path: str, size: tuple[int, int] | None) -> Preset | str:
+    """The preset file validated, or the one-line reason it cannot be used."""
+    from pydantic import ValidationError
+
+    from .preset import clean_errors
+
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+        if size:
+            data["size"] = list(size)
+        return Preset.model_validate(data)
     except (OSError, json.JSONDecodeError) as exc:
-        print(f"cannot read {args.preset}: {exc}", file=sys.stderr)
-        return 2
+        return f"cannot read {path}: {exc}"
     except ValidationError as exc:
-        print(f"invalid preset {args.preset}:\n{exc}", file=sys.stderr)
-        return 2
+        return f"invalid preset {path}: {_first_error(clean_errors(exc.errors()))}"
+    except (TypeError, AttributeError):  # a JSON document that is not an object
+        return f"invalid preset {path}: a preset is a JSON object"
+
+
+def _first_error(errors: list[dict]) -> str:
+    first = errors[0]
+    where = ".".join(str(p) for p in first.get("loc", ())) or "preset"
+    more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
+    return f"{where}: {first.get('msg')}{more}"
+
+
+def cmd_render(args: argparse.Namespace) -> int:
+    from .atomic import write_atomic
+    from .worker.protocol import WorkerError
+
+    preset = _read_preset(args.preset, args.size)
+    if isinstance(preset, str):
+        return _fail(preset)
     settings = get_settings()
+    problem = _check_time(args.time) or _unrenderable(preset, args.target, settings)
+    if problem:
+        return _fail(problem)
     if args.frames is not None:
         return _render_frames(args, preset, settings)
-    pool = _pool(settings)
+    output = Path(args.output)
+    if output.is_dir() or args.output.endswith(("/", "\\")):
+        return _fail(f"cannot write {args.output}: a folder; name a .png file")
+    problem = _unwritable(output.parent)
+    if problem:
+        return _fail(problem)
+    try:
+        pool = _pool(settings)
+    except WorkerError as exc:
+        return _fail(f"no render worker ({exc.kind}): {_one_line(exc.detail)}", 1)
     try:
         reply = pool.call(
             {
@@ -127,16 +201,33 @@ def cmd_render(args: argparse.Namespace) -> int:
             }
         )
     except WorkerError as exc:
-        print(f"render failed ({exc.kind}): {json.dumps(exc.detail, indent=2)}", file=sys.stderr)
-        return 1
+        return _fail(f"render failed ({exc.kind}): {_one_line(exc.detail)}", 1)
     finally:
         pool.close()
-    Path(args.output).write_bytes(reply["png"])
+    try:
+        write_atomic(output, reply["png"])
+    except OSError as exc:
+        return _fail(f"cannot write {args.output}: {exc.strerror or exc}", 1)
     print(
         f"wrote {args.output} ({preset.width}x{preset.height}, render {reply['render_ms']:.1f} ms,"
         f" encode {reply['encode_ms']:.1f} ms)"
     )
     return 0
+
+
+def _one_line(detail: object) -> str:
+    """A worker error's detail (text, or a list of diagnostics) as one line."""
+    if isinstance(detail, list):
+        parts = []
+        for item in detail:
+            if isinstance(item, dict):
+                where = item.get("file") or ".".join(str(p) for p in item.get("loc") or ())
+                line = f":{item['line']}" if item.get("line") else ""
+                parts.append(f"{where}{line}: {item.get('message') or item.get('msg')}")
+            else:
+                parts.append(str(item))
+        detail = "; ".join(parts)
+    return " ".join(str(detail).split())
 
 
 def _backend(args: argparse.Namespace, settings: Settings):  # noqa: ANN202 - lazy imports
@@ -150,32 +241,57 @@ def _backend(args: argparse.Namespace, settings: Settings):  # noqa: ANN202 - la
     return LocalBackend(settings)
 
 
+def _start_backend(args: argparse.Namespace, settings: Settings):  # noqa: ANN202
+    """The backend, started; or why it could not start, in one line."""
+    from .worker.protocol import WorkerError
+
+    try:
+        return _backend(args, settings)
+    except WorkerError as exc:
+        return f"no render worker ({exc.kind}): {_one_line(exc.detail)}"
+
+
 def _render_frames(args: argparse.Namespace, preset: Preset, settings: Settings) -> int:
-    from .batch.animation import frame_jobs, output_format, write_animation
+    from .batch.animation import (
+        check_frames,
+        frame_jobs,
+        frame_names,
+        output_format,
+        write_animation,
+    )
     from .batch.progress import Progress
 
-    if args.frames < 1 or args.fps <= 0:
-        print("--frames must be at least 1 and --fps above 0", file=sys.stderr)
-        return 2
-    if output_format(args.output) is None:
-        print(
-            f"cannot write {args.output}: use .webp, .gif, .apng or a folder ending in /",
-            file=sys.stderr,
-        )
-        return 2
+    problem = check_frames(args.frames, args.fps, 0.0, preset.width, preset.height)
+    if problem:
+        return _fail(problem)
+    fmt = output_format(args.output)
+    if fmt is None:
+        return _fail(f"cannot write {args.output}: use .webp, .gif, .apng or a folder ending in /")
+    if fmt == "DIR":
+        problem = _unwritable(Path(args.output), frame_names(args.frames))
+    elif Path(args.output).is_dir():
+        problem = f"cannot write {args.output}: a folder is in the way"
+    else:
+        problem = _unwritable(Path(args.output).parent)
+    if problem:
+        return _fail(problem)
     jobs = frame_jobs(preset.model_dump(mode="json"), args.frames, args.fps, args.target)
-    backend = _backend(args, settings)
+    backend = _start_backend(args, settings)
+    if isinstance(backend, str):
+        return _fail(backend, 1)
     try:
         results = backend.run(jobs, Progress(len(jobs), "frames "))
     finally:
         backend.close()
     bad = [r for r in results if not r.ok]
     for r in bad:
-        print(f"{r.label}: {r.status} {r.kind}: {r.message}", file=sys.stderr)
+        print(f"{r.label}: {r.status} {r.kind}: {_one_line(r.message)}", file=sys.stderr)
     if bad:
-        print(f"{len(bad)} of {len(jobs)} frames failed; nothing written", file=sys.stderr)
-        return 1
-    written = write_animation(results, args.output, args.fps)
+        return _fail(f"{len(bad)} of {len(jobs)} frames failed; nothing written", 1)
+    try:
+        written = write_animation(results, args.output, args.fps)
+    except OSError as exc:
+        return _fail(f"cannot write {args.output}: {exc}; nothing written", 1)
     where = args.output if len(written) == 1 else f"{len(written)} PNGs in {args.output}"
     print(
         f"wrote {where} ({args.frames} frames at {args.fps:g} fps, {preset.width}x{preset.height})"
@@ -284,10 +400,13 @@ def _read_preset_doc(ref: str, settings: Settings) -> dict:
 def cmd_sweep(args: argparse.Namespace) -> int:
     from pydantic import ValidationError
 
+    from .atomic import StagedFiles
     from .batch.jobs import Job, render_request
     from .batch.progress import Progress
-    from .batch.sheet import compose, index
-    from .batch.sweep import SweepError, make_cells, parse_cli_axis
+    from .batch.sheet import MAX_SHEET_PIXELS, compose, index, sheet_pixels
+    from .batch.sweep import MAX_BATCH_CELLS, SweepError, build_axes, cli_axis_spec, make_cells
+    from .preset import clean_errors
+    from .render.png import encode_png
 
     settings = get_settings()
     try:
@@ -295,48 +414,75 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         doc["size"] = list(args.size)
         base = Preset.model_validate(doc).model_dump(mode="json")
     except (OSError, json.JSONDecodeError) as exc:
-        print(f"cannot read {args.preset}: {exc}", file=sys.stderr)
-        return 2
+        return _fail(f"cannot read {args.preset}: {exc}")
     except ValidationError as exc:
-        print(f"invalid preset {args.preset}:\n{exc}", file=sys.stderr)
-        return 2
+        return _fail(f"invalid preset {args.preset}: {_first_error(clean_errors(exc.errors()))}")
+    except TypeError:
+        return _fail(f"invalid preset {args.preset}: a preset is a JSON object")
+    problem = _check_time(args.time)
+    if problem:
+        return _fail(problem)
     try:
         if not args.axes or len(args.axes) > 2:
             raise SweepError(["params"], "give one or two of --param / --entries")
-        axes = [
-            parse_cli_axis(base, text, i, entries=kind == "entries")
+        specs = [
+            cli_axis_spec(text, i, entries=kind == "entries")
             for i, (kind, text) in enumerate(args.axes)
         ]
-        cells = make_cells(base, axes)
+        axes = build_axes(base, specs, MAX_BATCH_CELLS)
+        size = (base["size"][0], base["size"][1])
+        grid = (len(axes[0].values), len(axes[1].values) if len(axes) == 2 else 1)
+        if sheet_pixels(*grid, size) > MAX_SHEET_PIXELS:
+            raise SweepError(
+                ["params"],
+                f"a sheet of {grid[0]}x{grid[1]} cells of {size[0]}x{size[1]} is more than "
+                f"{MAX_SHEET_PIXELS // 2**20} M pixels: fewer cells or a smaller --size",
+            )
+        cells = make_cells(base, axes, MAX_BATCH_CELLS)
     except SweepError as exc:
-        print(f"bad sweep: {exc.msg}", file=sys.stderr)
-        return 2
+        return _fail(f"bad sweep: {exc.msg}")
+    for cell in cells:  # every cell within the limits, with the target, before any renders
+        problem = _unrenderable(Preset.model_validate(cell.preset), args.target, settings)
+        if problem:
+            return _fail(f"bad sweep: cell {' '.join(cell.labels)}: {problem}")
+    out = Path(args.output or f"sweep-{base['name']}")
+    names = {c.index: f"cells/{c.index:03d}-r{c.row}-c{c.col}.png" for c in cells}
+    problem = _unwritable(out / "cells", [Path(n).name for n in names.values()])
+    problem = problem or _unwritable(out, ["sheet.png", "index.json"])
+    if problem:
+        return _fail(problem)
     jobs = [
         Job(c.index, " ".join(c.labels), render_request(c.preset, args.target, args.time))
         for c in cells
     ]
-    backend = _backend(args, settings)
+    backend = _start_backend(args, settings)
+    if isinstance(backend, str):
+        return _fail(backend, 1)
     try:
         made_by = backend.describe()
         results = backend.run(jobs, Progress(len(jobs), "sweep "))
     finally:
         backend.close()
-    out = Path(args.output or f"sweep-{base['name']}")
-    (out / "cells").mkdir(parents=True, exist_ok=True)
-    files: dict[int, str] = {}
-    for cell, result in zip(cells, results, strict=True):
-        if result.png is not None:
-            files[cell.index] = f"cells/{cell.index:03d}-r{cell.row}-c{cell.col}.png"
-            (out / files[cell.index]).write_bytes(result.png)
-    size = (base["size"][0], base["size"][1])
-    compose(axes, cells, results, size).save(out / "sheet.png")
+    files = {r.index: names[r.index] for r in results if r.png is not None}
     record = index(base["name"], axes, cells, results, files, size)
     record["sheet"] = "sheet.png"
     record["backend"] = made_by
-    (out / "index.json").write_text(json.dumps(record, indent=2))
+    # All of it or nothing: the files are staged and renamed together at the end.
+    staged = StagedFiles()
+    try:
+        for result in results:
+            if result.png is not None:
+                staged.add(out / files[result.index], result.png)
+        # Saved files: zlib level 6 (Pillow's default), worth its time for a file kept.
+        staged.add(out / "sheet.png", encode_png(compose(axes, cells, results, size), 6))
+        staged.add(out / "index.json", json.dumps(record, indent=2).encode())
+        staged.commit()
+    except OSError as exc:
+        staged.discard()
+        return _fail(f"cannot write into {out}: {exc}; nothing written", 1)
     bad = [r for r in results if not r.ok]
     for r in bad:
-        print(f"cell {r.label}: {r.status} {r.kind}: {r.message}", file=sys.stderr)
+        print(f"cell {r.label}: {r.status} {r.kind}: {_one_line(r.message)}", file=sys.stderr)
     print(f"wrote {out}/sheet.png, {len(files)} cells and index.json ({len(bad)} failed)")
     return 1 if bad else 0
 
@@ -363,9 +509,16 @@ def cmd_gl(args: argparse.Namespace) -> int:
     return 0
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors in one line (the usage is one -h away, not above the error)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: {message} (see {self.prog} -h)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="toonlab", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser = _Parser(prog="toonlab", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     serve = sub.add_parser("serve", help="serve the playground and the REST API")
     serve.add_argument("--host", help="address to bind (default 127.0.0.1)")
@@ -454,7 +607,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    return int(args.func(args) or 0)
+    try:
+        return int(args.func(args) or 0)
+    except KeyboardInterrupt:
+        return _fail("interrupted; nothing written", 130)
 
 
 if __name__ == "__main__":

@@ -1,15 +1,31 @@
 """Animation out: N frames at F fps (frame k at time k/F) as jobs, written as an animated WebP,
-GIF or APNG (Pillow writes all three) or as a folder of numbered PNGs."""
+GIF or APNG (Pillow writes all three) or as a folder of numbered PNGs.
+
+Bounded, as the API bounds a request: every frame's PNG is held until the end (a failed frame
+means nothing is written) and Pillow holds the decoded frames of GIF, APNG and WebP while it
+writes them, so the frame count and the frames' pixels together are capped. Outputs are written
+atomically: an animation under a temp name renamed at the end, a folder's frames staged and
+renamed together (server/atomic.py).
+"""
 
 from __future__ import annotations
 
 import io
+import math
 from pathlib import Path
 from typing import Any
 
 from PIL import Image
 
+from ..atomic import StagedFiles, replacing
 from .jobs import Job, Result, render_request
+
+MAX_FRAMES = 1000
+MAX_FRAME_PIXELS = 128 * 2**20  # frames x width x height: 512 frames of 512x512
+# GIF and APNG keep a frame's duration in 16 bits; with MAX_FRAMES the last frame's time stays
+# far below MAX_TIME_S.
+MIN_FPS, MAX_FPS = 0.1, 1000.0
+MAX_TIME_S = 1e6  # the latest time a render may ask for, as in the API
 
 # The file suffix and Pillow's format name; a folder (a path ending in '/', or an existing
 # directory) gets frame-0000.png, frame-0001.png, ...
@@ -24,6 +40,26 @@ def frame_jobs(
     ]
 
 
+def check_frames(frames: int, fps: float, start: float, width: int, height: int) -> str | None:
+    """What is wrong with an animation's numbers, in one line; None when they are usable."""
+    if not 1 <= frames <= MAX_FRAMES:
+        return f"--frames must be within 1..{MAX_FRAMES}, not {frames}"
+    if not (math.isfinite(fps) and MIN_FPS <= fps <= MAX_FPS):
+        return f"--fps must be a number within {MIN_FPS:g}..{MAX_FPS:g}, not {fps:g}"
+    if not (math.isfinite(start) and 0.0 <= start <= MAX_TIME_S):
+        return f"--time must be seconds within 0..{MAX_TIME_S:g}, not {start:g}"
+    if frames * width * height > MAX_FRAME_PIXELS:
+        return (
+            f"{frames} frames of {width}x{height} are more than {MAX_FRAME_PIXELS // 2**20} M "
+            "pixels in all: fewer frames or a smaller --size"
+        )
+    return None
+
+
+def frame_names(frames: int) -> list[str]:
+    return [f"frame-{k:04d}.png" for k in range(frames)]
+
+
 def is_folder(output: str) -> bool:
     return output.endswith(("/", "\\")) or Path(output).is_dir()
 
@@ -36,18 +72,24 @@ def output_format(output: str) -> str | None:
 
 
 def write_animation(results: list[Result], output: str, fps: float) -> list[Path]:
-    """Write the frames (all succeeded, in order); returns the files written."""
+    """Write the frames (all succeeded, in order) atomically; returns the files written."""
     pngs = [r.png for r in sorted(results, key=lambda r: r.index) if r.png is not None]
     fmt = output_format(output)
     if fmt == "DIR":
         folder = Path(output)
-        folder.mkdir(parents=True, exist_ok=True)
-        paths = [folder / f"frame-{k:04d}.png" for k in range(len(pngs))]
-        for path, png in zip(paths, pngs, strict=True):
-            path.write_bytes(png)
+        staged = StagedFiles()
+        paths = [folder / name for name in frame_names(len(pngs))]
+        try:
+            for path, png in zip(paths, pngs, strict=True):
+                staged.add(path, png)
+            staged.commit()
+        except BaseException:
+            staged.discard()
+            raise
         return paths
     if fmt is None:
         raise ValueError(f"cannot write {output}: use .webp, .gif, .apng or a folder ending in /")
+    # A list, not a generator: Pillow's APNG writer walks the frames twice.
     images = [Image.open(io.BytesIO(png)).convert("RGB") for png in pngs]
     duration = round(1000.0 / fps)  # ms per frame (GIF keeps it in 10 ms steps)
     options: dict[str, Any] = {"save_all": True, "append_images": images[1:], "loop": 0}
@@ -55,6 +97,6 @@ def write_animation(results: list[Result], output: str, fps: float) -> list[Path
     if fmt == "WEBP":
         options["lossless"] = True  # shared renders should look like the renders
     path = Path(output)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    images[0].save(path, format=fmt, **options)
+    with replacing(path) as f:
+        images[0].save(f, format=fmt, **options)
     return [path]
