@@ -10,8 +10,6 @@ from pathlib import Path
 
 import pytest
 
-from server.atomic import StagedFiles, check_writable
-
 from .conftest import PRESETS
 from .test_cli import toonlab
 
@@ -127,6 +125,8 @@ def test_a_sweep_with_a_bad_target_is_refused_before_rendering(tmp_path):
 
 
 def test_staged_files_appear_together_or_not_at_all(tmp_path):
+    from server.atomic import StagedFiles
+
     out = tmp_path / "out"
     staged = StagedFiles()
     staged.add(out / "a.png", b"a")
@@ -153,6 +153,8 @@ def test_staged_files_appear_together_or_not_at_all(tmp_path):
 
 
 def test_check_writable_tries_for_real_and_leaves_nothing(tmp_path):
+    from server.atomic import check_writable
+
     check_writable(tmp_path / "a" / "b")
     assert list(tmp_path.iterdir()) == []
     (tmp_path / "file").write_text("")
