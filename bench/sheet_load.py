@@ -1,6 +1,7 @@
 """What a contact sheet costs everyone else: /healthz latency while POST /api/sheet runs.
 
-Through a real `toonlab serve`: /healthz is asked every 20 ms while
+Through a real `toonlab serve`: /healthz is asked every 20 ms, first for IDLE_S seconds with
+nothing else running (the machine's own noise), then while
 
 1. an 81-cell sheet of 512x512 cells renders and composes (9 thresholds x 9 lit colours of
    the default preset): the healthz latency over the whole sheet and over its last seconds,
@@ -37,6 +38,7 @@ COLOURS = ["#f08c3c", "#3c8cf0", "#ff0000", "#00ff00", "#0000ff", "#ffff00", "#f
 COLOURS += ["#00ffff", "#808080"]
 PING_S = 0.02
 TAIL_S = 3.0  # the last seconds of a sheet: assembling and encoding it
+IDLE_S = 10.0
 
 
 async def ping(client: httpx.AsyncClient, stop: asyncio.Event, out: list) -> None:
@@ -94,6 +96,14 @@ async def main(side: int, steps: int) -> None:
         with dev_server(env, Path(tmp) / "server.log") as dev:
             async with httpx.AsyncClient(base_url=dev.url) as client:
                 await client.post("/api/render", json={**PRESET, "size": [64, 64]})  # warm
+                # The machine's own noise: healthz with nothing else running.
+                idle: list[tuple[float, float]] = []
+                stop = asyncio.Event()
+                pinger = asyncio.create_task(ping(client, stop, idle))
+                await asyncio.sleep(IDLE_S)
+                stop.set()
+                await pinger
+                print(f"idle {IDLE_S:g} s: " + figures(idle, time.perf_counter()))
                 big = {
                     "preset": PRESET,
                     "params": [

@@ -31,7 +31,10 @@ TOKEN = "hang-up-token"
 @pytest.fixture(scope="module")
 def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[DevServer]:
     tmp: Path = tmp_path_factory.mktemp("hang-ups")
+    (tmp / "presets").mkdir()
+    (tmp / "presets" / "runaway.json").write_text(json.dumps({**runaway(), "name": "runaway"}))
     env = {
+        "TOONLAB_PRESETS_DIR": str(tmp / "presets"),
         "TOONLAB_UPLOADS_DIR": str(tmp / "uploads"),
         "TOONLAB_MESHES_DIR": str(tmp / "meshes"),
         "TOONLAB_CACHE_DIR": str(tmp / "cache"),
@@ -55,13 +58,18 @@ def quick_render(server: DevServer) -> None:
     assert answer.status_code == 200, answer.text
 
 
-def send(server: DevServer, path: str, body: dict) -> socket.socket:
-    """A POST written on a raw socket, left open: the caller hangs up by closing it."""
-    data = json.dumps(body).encode()
-    head = (
-        f"POST {path} HTTP/1.1\r\nHost: 127.0.0.1:{server.port}\r\n"
-        f"Content-Type: application/json\r\nContent-Length: {len(data)}\r\n\r\n"
-    ).encode()
+def send(server: DevServer, path: str, body: dict | None) -> socket.socket:
+    """A POST (a GET without a body) written on a raw socket, left open: the caller hangs up
+    by closing it."""
+    host = f"Host: 127.0.0.1:{server.port}\r\n"
+    if body is None:
+        data, head = b"", f"GET {path} HTTP/1.1\r\n{host}\r\n".encode()
+    else:
+        data = json.dumps(body).encode()
+        head = (
+            f"POST {path} HTTP/1.1\r\n{host}"
+            f"Content-Type: application/json\r\nContent-Length: {len(data)}\r\n\r\n"
+        ).encode()
     s = socket.create_connection(("127.0.0.1", server.port), timeout=60)
     s.sendall(head + data)
     return s
@@ -97,6 +105,18 @@ def test_a_rest_render_still_queued_when_its_client_hangs_up_never_runs(server):
     time.sleep(0.3)
     queued.close()
     quick_render(server)  # queued behind the holder, and behind the other if it stayed
+    assert status_of(holder) == 504
+    assert replacements(server) - before == 1
+
+
+def test_a_thumbnail_still_queued_when_its_page_goes_away_never_runs(server):
+    before = replacements(server)
+    holder = send(server, "/api/render", runaway())
+    time.sleep(0.3)
+    queued = send(server, "/api/presets/runaway.png", None)
+    time.sleep(0.3)
+    queued.close()
+    quick_render(server)
     assert status_of(holder) == 504
     assert replacements(server) - before == 1
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Path, Response
+from fastapi import APIRouter, Path, Request, Response
 from pydantic import ValidationError
 
 from ...preset import NAME_RE, Preset, clean_errors
@@ -12,6 +12,7 @@ from ...preset_store import PresetNameError, PresetStore
 from ...regress import Regression
 from ...worker.protocol import WorkerError
 from ..deps import JsonDep, ServiceDep, SettingsDep, StoreDep, TokenDep, anchored_pattern
+from ..disconnect import unless_disconnected
 from ..errors import JSON_BODY_CODES, api_error, error_responses, http_error, scrub
 from .render import PNG_RESPONSES, check_renderable, png_response
 
@@ -91,12 +92,12 @@ async def list_presets(store: StoreDep, settings: SettingsDep) -> dict[str, Any]
     responses={**PNG_RESPONSES, **error_responses(404, 409, 422)},
 )
 async def preset_png(
-    name: NameParam, store: StoreDep, service: ServiceDep, settings: SettingsDep
+    name: NameParam, request: Request, store: StoreDep, service: ServiceDep, settings: SettingsDep
 ) -> Response:
     preset = _load(store, name)
     check_renderable(preset, "final", settings)
-    try:
-        reply = await service.render(preset, cache=True)
+    try:  # a page that went away leaves its thumbnails' queue (api/disconnect.py)
+        reply = await unless_disconnected(request, service.render(preset, cache=True))
     except WorkerError as exc:
         raise http_error(exc) from None
     return png_response(reply)

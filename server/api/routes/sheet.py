@@ -60,7 +60,9 @@ CellIndex = Annotated[str, PathParam(pattern=r"^[0-9]{1,3}$", description="The c
 class SheetAxis(BaseModel):
     """One axis: a JSON path in the preset and exactly one of range, values or entries."""
 
-    path: str = Field(description="Dotted JSON path, e.g. material.params.threshold or edges")
+    path: str = Field(
+        max_length=256, description="Dotted JSON path, e.g. material.params.threshold or edges"
+    )
     range: tuple[float, float, int] | None = Field(None, description="[FROM, TO, STEPS]")
     values: list[Any] | None = Field(None, description="Values to set at the path")
     entries: list[dict[str, Any]] | None = Field(
@@ -113,9 +115,12 @@ def _entries(path: str, entries: list, loc: list, doc: dict) -> Axis:
     return entries_axis(doc, path, entries, loc)
 
 
-def _prepare(body: SheetRequest, settings: Settings) -> tuple[dict, list[Axis], list[Cell]]:
-    """The preset, the axes and every cell, resolved, validated and checked against the
-    server's limits (CPU work: run in a thread). Raises the 422 that names what is wrong."""
+def _prepare(
+    body: SheetRequest, settings: Settings
+) -> tuple[dict, list[Axis], list[Cell], list[Preset]]:
+    """The preset, the axes, every cell and its preset model, resolved, validated and checked
+    against the server's limits (CPU work: run in a thread). Raises the 422 naming what is
+    wrong."""
     w, h = body.cell_size
     try:
         base = Preset.model_validate({**body.preset, "size": [w, h]}).model_dump(mode="json")
@@ -128,9 +133,10 @@ def _prepare(body: SheetRequest, settings: Settings) -> tuple[dict, list[Axis], 
     except SweepError as exc:
         errors = exc.as_errors(["body"])
         raise api_error(422, "validation", errors[0]["msg"], errors) from None
-    for cell in cells:  # every cell within the server's limits, with the target, first
+    presets = [Preset.model_validate(cell.preset) for cell in cells]
+    for cell, preset in zip(cells, presets, strict=True):  # within the limits, with the target
         try:
-            check_renderable(Preset.model_validate(cell.preset), body.target, settings)
+            check_renderable(preset, body.target, settings)
         except HTTPException as exc:
             problem = exc.detail[0] if isinstance(exc.detail, list) else {}
             loc = (
@@ -138,17 +144,21 @@ def _prepare(body: SheetRequest, settings: Settings) -> tuple[dict, list[Axis], 
             )
             msg = f"cell {' '.join(cell.labels)}: {problem.get('msg', exc.detail)}"
             raise field_error(422, loc, msg) from None
-    return base, axes, cells
+    return base, axes, cells, presets
 
 
 async def _render_cells(
-    service: RenderService, cells: list[Cell], body: SheetRequest, results: list[Result]
+    service: RenderService,
+    cells: list[Cell],
+    presets: list[Preset],
+    body: SheetRequest,
+    results: list[Result],
 ) -> None:
     """Each cell in turn into ``results``; a failed cell shows its status, the sheet goes on."""
-    for cell in cells:
+    for cell, preset in zip(cells, presets, strict=True):
         job = Job(cell.index, " ".join(cell.labels), {})
         try:
-            reply = await service.render(Preset.model_validate(cell.preset), body.target, body.time)
+            reply = await service.render(preset, body.target, body.time)
         except WorkerError as exc:
             results.append(failed(job, exc))
             continue
@@ -194,12 +204,14 @@ async def sheet(
             )
     if not (16 <= w <= MAX_CELL_SIDE and 16 <= h <= MAX_CELL_SIDE):
         raise field_error(422, ["body", "cell_size"], f"each side within 16..{MAX_CELL_SIDE}")
-    base, axes, cells = await asyncio.to_thread(_prepare, body, settings)
+    base, axes, cells, presets = await asyncio.to_thread(_prepare, body, settings)
     results: list[Result] = []
     bound = settings.sheet_deadline_s
     try:
         async with asyncio.timeout(bound):
-            await unless_disconnected(request, _render_cells(service, cells, body, results))
+            await unless_disconnected(
+                request, _render_cells(service, cells, presets, body, results)
+            )
     except TimeoutError:
         raise api_error(
             504,
