@@ -97,26 +97,19 @@ def test_a_sheet_whose_client_hangs_up_stops_after_the_cell_in_hand(server):
     assert replacements(server) - before <= 1
 
 
-def test_a_rest_render_still_queued_when_its_client_hangs_up_never_runs(server):
+@pytest.mark.parametrize(
+    ("path", "body"),
+    [("/api/render", runaway()), ("/api/presets/runaway.png", None)],
+    ids=["render", "thumbnail"],
+)
+def test_a_request_still_queued_when_its_client_hangs_up_never_runs(server, path, body):
     before = replacements(server)
     holder = send(server, "/api/render", runaway())  # holds the worker until its deadline
     time.sleep(0.3)
-    queued = send(server, "/api/render", runaway())
+    queued = send(server, path, body)
     time.sleep(0.3)
     queued.close()
     quick_render(server)  # queued behind the holder, and behind the other if it stayed
-    assert status_of(holder) == 504
-    assert replacements(server) - before == 1
-
-
-def test_a_thumbnail_still_queued_when_its_page_goes_away_never_runs(server):
-    before = replacements(server)
-    holder = send(server, "/api/render", runaway())
-    time.sleep(0.3)
-    queued = send(server, "/api/presets/runaway.png", None)
-    time.sleep(0.3)
-    queued.close()
-    quick_render(server)
     assert status_of(holder) == 504
     assert replacements(server) - before == 1
 
