@@ -10,7 +10,7 @@ from fastapi import APIRouter, HTTPException, Query, Request, Response
 from fastapi.responses import JSONResponse
 
 from ...config import Settings
-from ...pipeline import TARGET_DESCRIPTIONS, available_targets
+from ...pipeline import TARGET_DESCRIPTIONS, available_targets, frame_targets
 from ...preset import Preset
 from ...worker.protocol import WorkerError
 from ..deps import JsonDep, ServiceDep, SettingsDep
@@ -63,6 +63,18 @@ def json_numbers(value: Any) -> Any:
     if isinstance(value, dict):
         return {k: json_numbers(v) for k, v in value.items()}
     return value
+
+
+@router.post(
+    "/targets",
+    responses=error_responses(*JSON_BODY_CODES),
+    dependencies=[JsonDep],
+)
+async def targets(preset: Preset) -> dict[str, list[dict[str, str]]]:
+    """Every render target this preset produces, in pipeline order, each with what it shows:
+    the names ``?target=`` and the page's pass inspector take (server/pipeline.py names them;
+    nothing is rendered)."""
+    return {"targets": [{"name": t.name, "title": t.title} for t in frame_targets(preset)]}
 
 
 def png_response(reply: dict[str, Any]) -> Response:
