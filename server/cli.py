@@ -8,6 +8,7 @@ import json
 import logging
 import math
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 from typing import NoReturn
 
@@ -126,7 +127,7 @@ def _unrenderable(preset: Preset, target: str, settings: Settings) -> str | None
     return None
 
 
-def _unwritable(folder: Path, names: list[str] = ()) -> str | None:
+def _unwritable(folder: Path, names: Sequence[str] = ()) -> str | None:
     """Why files cannot be written into ``folder`` (tried before anything renders), or None:
     no folder there and none can be made, no room or no permission, or a name taken by a
     folder."""
@@ -142,14 +143,20 @@ def _unwritable(folder: Path, names: list[str] = ()) -> str | None:
     return None
 
 
-def _read_preset(path: str, size: tuple[int, int] | None) -> Preset | str:
-    """The preset file validated, or the one-line reason it cannot be used."""
+def _read_preset(
+    path: str, size: tuple[int, int] | None, settings: Settings | None = None
+) -> Preset | str:
+    """The preset file validated (with ``settings``: or the preset of that name in the presets
+    folder), or the one-line reason it cannot be used."""
     from pydantic import ValidationError
 
     from .preset import clean_errors
 
     try:
-        data = json.loads(Path(path).read_text(encoding="utf-8"))
+        if settings is None:
+            data = json.loads(Path(path).read_text(encoding="utf-8"))
+        else:
+            data = _read_preset_doc(path, settings)
         if size:
             data["size"] = list(size)
         return Preset.model_validate(data)
@@ -398,27 +405,18 @@ def _read_preset_doc(ref: str, settings: Settings) -> dict:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from pydantic import ValidationError
-
     from .atomic import StagedFiles
     from .batch.jobs import Job, render_request
     from .batch.progress import Progress
     from .batch.sheet import MAX_SHEET_PIXELS, compose, index, sheet_pixels
     from .batch.sweep import MAX_BATCH_CELLS, SweepError, build_axes, cli_axis_spec, make_cells
-    from .preset import clean_errors
     from .render.png import encode_png
 
     settings = get_settings()
-    try:
-        doc = _read_preset_doc(args.preset, settings)
-        doc["size"] = list(args.size)
-        base = Preset.model_validate(doc).model_dump(mode="json")
-    except (OSError, json.JSONDecodeError) as exc:
-        return _fail(f"cannot read {args.preset}: {exc}")
-    except ValidationError as exc:
-        return _fail(f"invalid preset {args.preset}: {_first_error(clean_errors(exc.errors()))}")
-    except TypeError:
-        return _fail(f"invalid preset {args.preset}: a preset is a JSON object")
+    preset = _read_preset(args.preset, args.size, settings)
+    if isinstance(preset, str):
+        return _fail(preset)
+    base = preset.model_dump(mode="json")
     problem = _check_time(args.time)
     if problem:
         return _fail(problem)
