@@ -22,7 +22,7 @@ import pytest
 import websockets
 
 from server.devserver import DevServer, dev_server
-from tests.helpers import ortho_sphere
+from tests.helpers import ortho_sphere, run_async
 from tests.test_worker import runaway_override
 
 TOKEN = "hang-up-token"
@@ -126,7 +126,7 @@ def test_a_streams_queued_job_leaves_with_its_page(server):
             await ws.send(json.dumps({"type": "state", "seq": 1, "preset": runaway()}))
             await asyncio.sleep(0.3)
 
-    asyncio.run(page())
+    run_async(page)
     # A stream's job goes before requests: had it stayed queued, it would run before this.
     quick_render(server)
     assert status_of(holder) == 504
