@@ -33,14 +33,21 @@ async function request(method, url, { body, headers = {}, write = false } = {}) 
 export const getJSON = async (url) => (await request("GET", url)).json();
 export const getText = async (url) => (await request("GET", url)).text();
 
-/** A read that takes a JSON body (a preset): no token, nothing changes. */
-export async function postJSON(url, body) {
-  const reply = await request("POST", url, {
+/** A read that takes a JSON body (a preset): no token, nothing changes; the reply. */
+export async function postBody(url, body) {
+  return request("POST", url, {
     body: JSON.stringify(body),
     headers: { "Content-Type": "application/json" },
   });
-  return reply.json();
 }
+
+export async function postJSON(url, body) {
+  return (await postBody(url, body)).json();
+}
+
+/** POST /api/render?QUERY with the preset as the body; the reply (an ApiError if refused). */
+export const renderPreset = (preset, query) =>
+  postBody(`/api/render?${new URLSearchParams(query)}`, preset);
 
 export async function putPreset(name, preset) {
   const reply = await request("PUT", `/api/presets/${encodeURIComponent(name)}`, {

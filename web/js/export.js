@@ -1,8 +1,30 @@
 // Export: the frame on screen as the server's own PNG bytes (a draft frame is rendered in full
-// first), and a curl command that renders the same frame through the REST API
-// (POST /api/render needs no token: it changes nothing).
+// first), its visible edges as an SVG or PDF drawing, and a curl command that renders the same
+// frame through the REST API (POST /api/render needs no token: it changes nothing).
 
+import { renderPreset } from "./api.js";
 import { toast } from "./dialogs.js";
+
+function save(blob, filename) {
+  const url = URL.createObjectURL(blob);
+  const a = Object.assign(document.createElement("a"), { href: url, download: filename });
+  document.body.append(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(url), 10_000);
+}
+
+/** Download the preset's visible edges as vectors: POST /api/render?format=svg|pdf. */
+export async function downloadVector({ preset, time, format, filename }) {
+  let reply;
+  try {
+    reply = await renderPreset(preset, { format, time: String(time) });
+  } catch (e) {
+    toast(`Could not export ${format.toUpperCase()}: ${e.message}`, "error");
+    return;
+  }
+  save(await reply.blob(), filename);
+}
 
 /** Download the frame on screen; a draft (drawn while dragging) is rendered in full first. */
 export async function downloadPng({ blob, meta, preset, target, time, filename }) {
@@ -11,24 +33,14 @@ export async function downloadPng({ blob, meta, preset, target, time, filename }
     return;
   }
   if (meta?.draft) {
-    const query = new URLSearchParams({ target, time: String(time) });
-    const r = await fetch(`/api/render?${query}`, {
-      method: "POST",
-      headers: { "Content-Type": "application/json" },
-      body: JSON.stringify(preset),
-    });
-    if (!r.ok) {
-      toast(`Could not render the full frame (${r.status})`, "error");
+    try {
+      blob = await (await renderPreset(preset, { target, time: String(time) })).blob();
+    } catch (e) {
+      toast(`Could not render the full frame (${e.status ?? e.message})`, "error");
       return;
     }
-    blob = await r.blob();
   }
-  const url = URL.createObjectURL(blob);
-  const a = Object.assign(document.createElement("a"), { href: url, download: filename });
-  document.body.append(a);
-  a.click();
-  a.remove();
-  setTimeout(() => URL.revokeObjectURL(url), 10_000);
+  save(blob, filename);
 }
 
 /** A POSIX shell command: the preset JSON goes through a quoted here-document, so no quoting
