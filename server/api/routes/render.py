@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import json
+import math
 from typing import Annotated, Any, Literal
 
-from fastapi import APIRouter, HTTPException, Query, Response
+from fastapi import APIRouter, HTTPException, Query, Request, Response
 from fastapi.responses import JSONResponse
 
 from ...config import Settings
@@ -13,6 +14,7 @@ from ...pipeline import TARGET_DESCRIPTIONS, available_targets, frame_targets
 from ...preset import Preset
 from ...worker.protocol import WorkerError
 from ..deps import JsonDep, ServiceDep, SettingsDep
+from ..disconnect import unless_disconnected
 from ..errors import JSON_BODY_CODES, WORKER_CODES, error_responses, http_error
 
 router = APIRouter(prefix="/api", tags=["render"])
@@ -49,6 +51,18 @@ def check_renderable(preset: Preset, target: str, settings: Settings) -> None:
     if target not in known:
         msg = f"unknown target {target!r}; this preset has: {', '.join(known)}"
         raise HTTPException(422, [_problem(["query", "target"], msg)])
+
+
+def json_numbers(value: Any) -> Any:
+    """``value`` with every float JSON cannot hold written as a string: "inf", "-inf", "nan"
+    (a float target can store them: a kernel of 1e308, a division by zero in a shader)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
+    if isinstance(value, list):
+        return [json_numbers(v) for v in value]
+    if isinstance(value, dict):
+        return {k: json_numbers(v) for k, v in value.items()}
+    return value
 
 
 @router.post(
@@ -114,6 +128,7 @@ def vector_response(reply: dict[str, Any]) -> Response:
 )
 async def render(
     preset: Preset,
+    request: Request,
     service: ServiceDep,
     settings: SettingsDep,
     target: Annotated[
@@ -144,15 +159,19 @@ async def render(
     target's stored values at one pixel: ``{rgba, precision}`` (``8-bit`` targets hold steps of
     1/255, ``float32`` ones the value), plus ``normal`` (the vector 2c-1), or ``depth`` (as the
     G-buffer stores it, 0..1 from the near to the far plane) and ``view_depth`` (scene units).
-    ``format=svg`` or ``pdf`` answers the preset's explicit-edges drawing with hidden lines
-    removed: one group per edge class, each polyline one path, in output pixels."""
+    A stored value that is not a finite number (a float target holding ±Inf or NaN) is the
+    string ``"inf"``, ``"-inf"`` or ``"nan"``. ``format=svg`` or ``pdf`` answers the preset's
+    explicit-edges drawing with hidden lines removed: one group per edge class, each polyline
+    one path, in output pixels."""
     check_renderable(preset, target, settings)
     if format in ("svg", "pdf"):
         if target != "final":
             msg = f"format={format} draws the visible edges of the final frame; target is for png"
             raise HTTPException(422, [_problem(["query", "target"], msg)])
         try:
-            reply = await service.vector(preset, format, time, hidden=hidden, underlay=underlay)
+            reply = await unless_disconnected(
+                request, service.vector(preset, format, time, hidden=hidden, underlay=underlay)
+            )
         except WorkerError as exc:
             raise http_error(exc) from None
         return vector_response(reply)
@@ -163,13 +182,14 @@ async def render(
                 raise HTTPException(422, [_problem(["query", name], msg)])
         assert x is not None and y is not None
         try:
-            reply = await service.probe(preset, target, time, x, y)
+            reply = await unless_disconnected(request, service.probe(preset, target, time, x, y))
         except WorkerError as exc:
             raise http_error(exc) from None
         reply.pop("ok", None)
-        return JSONResponse(reply, headers={"Cache-Control": "no-store"})
+        return JSONResponse(json_numbers(reply), headers={"Cache-Control": "no-store"})
     try:
-        reply = await service.render(preset, target, time)
+        # A render still queued when its client hangs up leaves the queue (api/disconnect.py).
+        reply = await unless_disconnected(request, service.render(preset, target, time))
     except WorkerError as exc:
         raise http_error(exc) from None
     return png_response(reply)
