@@ -141,7 +141,9 @@ def _fusable(entry: Entry, passes: list[Pass], preset: Preset) -> bool:
     if tech.pixel_effect is None or len(passes) != 1:
         return False
     step = passes[0]
-    files = {*tech.shader_files, tech.pixel_effect.library}
+    # fused.frag includes every effect library: an edit of any of them is in the fused program.
+    libraries = {t.pixel_effect.library for t in techniques.by_kind("post") if t.pixel_effect}
+    files = {*tech.shader_files, *libraries, "post/fused.frag"}
     return (
         isinstance(step, ScreenPass)
         and step.advances

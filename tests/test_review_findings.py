@@ -1,6 +1,6 @@
 """Defects found in review of the frame graph, fused post chains, the stencil path and the
 vector export (issue 14, 16, 17). Each test FAILS on main at b2b95b0 and says what it shows.
-Those still open are strict xfails: the fix removes the marker (strict: a pass is reported)."""
+Each was fixed after the review; its test stays."""
 
 from __future__ import annotations
 
@@ -60,7 +60,6 @@ def test_an_unbound_sampler_reads_transparent_black_on_a_fresh_renderer(renderer
     assert np.array_equal(first, plain)  # fails on main: the first frame adds a target's texel
 
 
-@pytest.mark.xfail(strict=True, reason="open: one null unit for every sampler type")
 def test_unbound_samplers_of_two_types_still_draw(renderer):
     """Two unbound samplers of different types (a sampler2D and a samplerCube) both point at
     NULL_UNIT: GL refuses the draw (GL_INVALID_OPERATION, 'two sampler types on one unit'),
@@ -80,7 +79,6 @@ def test_unbound_samplers_of_two_types_still_draw(renderer):
 # -- 2. a fused chain includes every effect library, used or not --------------------------------
 
 
-@pytest.mark.xfail(strict=True, reason="open: fused.frag includes every library")
 def test_a_fused_chain_does_not_compile_an_unused_effects_edited_library(renderer):
     """post/fused.frag #includes all four effect libraries, and _fusable only checks the run's
     own files: editing post/tone_mapping.glsl (valid alone, e.g. a helper named like another
@@ -103,7 +101,6 @@ def test_a_fused_chain_does_not_compile_an_unused_effects_edited_library(rendere
 HDR_BASE = json.loads((REPO_ROOT / "presets" / "post-hdr-reinhard-teapot.json").read_text())
 
 
-@pytest.mark.xfail(strict=True, reason="open: ripple copies are 8-bit")
 def test_a_ripple_that_moves_nothing_keeps_an_hdr_frames_values(renderer):
     """ripple.scene and ripple.refract do not advance the image, so lowering keeps their
     declared f1: an HDR image is clamped at 1 before the tone mapper (a ripple of amplitude 0
@@ -119,7 +116,6 @@ def test_a_ripple_that_moves_nothing_keeps_an_hdr_frames_values(renderer):
 # -- 4. a stencil area's effect stores at the frame's format, not its own -----------------------
 
 
-@pytest.mark.xfail(strict=True, reason="open: group node's format")
 def test_a_stencil_areas_effect_on_an_hdr_frame_is_the_full_screen_effect(renderer):
     """On an rgba16f frame, dof (like bloom and convolution) writes rgba32f full-screen; through
     the stencil its last pass joins the group node, whose format is the blit's (the frame's
@@ -139,7 +135,6 @@ def test_a_stencil_areas_effect_on_an_hdr_frame_is_the_full_screen_effect(render
 # -- 5. a schema-valid stencil preset that is a 500 ---------------------------------------------
 
 
-@pytest.mark.xfail(strict=True, reason="open: 500 on a valid preset")
 def test_an_area_params_that_clash_with_the_stencils_shorthand_are_a_422(client):
     """Area validates its params over the technique's defaults (radius 3), but the effect is
     built over the stencil's shorthand (blur: single_pass at blur_radius): texture_offset with
@@ -177,3 +172,32 @@ def test_end_frame_releases_no_more_than_the_budget_asks():
     pool.end_frame()  # 300 free, budget 100: owner goes and takes sharer with it; 100 remain
     assert sorted(released) == ["owner", "sharer"]  # fails on main: 'other' released too
     assert pool.free_bytes() == 100
+
+
+def test_a_gl_error_in_a_frame_is_an_error_not_an_image(renderer, monkeypatch):
+    """A frame during which GL reported an error is not answered with its (wrong) image: with
+    edited GLSL a DrawRefusedError naming the GL error (the API's 422 kind 'gl'), with the
+    project's own shaders an internal error."""
+    from server.render.passes import draw
+    from server.render.renderer import DrawRefusedError
+
+    real = draw.draw_screen
+
+    def refused(frame, program):  # noqa: ANN001 - what GL does to a draw it refuses
+        real(frame, program)
+        frame.ctx.enable_direct(0xFFFF)  # glEnable of no capability: GL_INVALID_ENUM
+
+    monkeypatch.setattr(draw, "draw_screen", refused)
+    edited = sepia_scene(shaders={"post/sepia.frag": sepia_with("", "vec4(0.0)")})
+    with pytest.raises(DrawRefusedError, match="GL_INVALID_ENUM"):
+        renderer.render(edited)
+    with pytest.raises(RuntimeError, match="GL_INVALID_ENUM"):
+        renderer.render(sepia_scene())
+    monkeypatch.undo()
+    assert renderer.render(sepia_scene()).pixels.any()  # the next frame is clean
+
+
+def test_the_probe_says_a_half_float_target_is_half_float(client):
+    body = sepia_scene(hdr="rgba16f").model_dump(mode="json")
+    r = client.post("/api/render?format=json-probe&x=3&y=3&target=color", json=body)
+    assert r.status_code == 200 and r.json()["precision"] == "float16"

@@ -112,6 +112,7 @@ STATUS_BY_KIND = {
     "probe": 422,
     "image": 422,
     "limit": 422,
+    "gl": 422,
     "busy": 503,
     "closed": 503,
     "startup": 503,

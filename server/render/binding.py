@@ -10,8 +10,10 @@ program is then set, each time:
   technique's plan: ``UnsetUniformError`` (a test binds every pass of every technique);
 - in a program built from edited GLSL (preset ``shaders``/``stages``) it takes its declared
   initial value (``uniform float u_x = 0.5;``) or zero, read once right after linking;
-- a sampler nobody binds reads a unit that holds a 1x1 transparent black texture and nothing
-  else (``NULL_UNIT``).
+- a sampler nobody binds reads a unit of its own type: a ``sampler2D`` the unit ``NULL_UNIT``
+  holding a 1x1 transparent black texture and nothing else; any other type a unit below it
+  that no texture of that type is ever bound to (an incomplete texture reads (0, 0, 0, 1)).
+  One unit per type: two sampler types on one unit make GL refuse the draw.
 """
 
 from __future__ import annotations
@@ -41,6 +43,7 @@ GL_SAMPLER_TYPES = frozenset(
 # moderngl's ctx.default_texture_unit (GL_MAX_TEXTURE_IMAGE_UNITS - 1), where it binds every
 # texture it creates or configures, so a target made mid-frame would replace the null texture.
 NULL_UNIT = 30
+GL_SAMPLER_2D = 0x8B5E
 
 
 class UnsetUniformError(RuntimeError):
@@ -118,8 +121,11 @@ def bind_uniforms(
                 f"uniforms.{name}: the shader declares it with {member.dimension} "
                 f"component(s); got {value!r}"
             ) from None
+    spare: dict[int, int] = {GL_SAMPLER_2D: NULL_UNIT}  # unbound samplers: a unit per type
     for name, gl_type in info.samplers.items():
-        unit = samplers.get(name, NULL_UNIT)
+        unit = samplers.get(name)
+        if unit is None:
+            unit = spare.setdefault(gl_type, NULL_UNIT - len(spare))
         if gl_type in GL_RECT_SAMPLERS:
             raw_gl.set_sampler(program.glo, name, unit)
         else:

@@ -21,6 +21,7 @@ import numpy as np
 
 from .camera import CameraMatrices
 from .graph import (
+    DTYPE_BYTES,
     Clear,
     Draw,
     Dtype,
@@ -158,6 +159,8 @@ class GraphBuilder:
         first = run[0]
         advances = any(p.advances for p in run)
         dtype = self.image_dtype(first.dtype) if advances else first.dtype
+        if advances and first.stencil is not None:  # a group stores its widest effect's format
+            dtype = max((self.image_dtype(p.dtype) for p in run), key=DTYPE_BYTES.__getitem__)
         draws = [
             Draw(
                 p.program,

@@ -39,11 +39,23 @@ if TYPE_CHECKING:  # the preset model imports the technique registry; only its t
 # (preset, scene, the targets asked for) -> the frame's graph
 GraphBuilder = Callable[["Preset", SceneInfo, Collection[str]], FrameGraph]
 
-__all__ = ["Frame", "Renderer", "TargetError", "UniformError", "UnsetUniformError"]
+__all__ = [
+    "DrawRefusedError",
+    "Frame",
+    "Renderer",
+    "TargetError",
+    "UniformError",
+    "UnsetUniformError",
+]
 
 
 class TargetError(ValueError):
     """The caller asked for a render target this preset does not produce."""
+
+
+class DrawRefusedError(ValueError):
+    """OpenGL refused a draw of the preset's edited GLSL (e.g. two sampler types on one unit):
+    the frame would be wrong, so it is an error naming the GL error, not an image."""
 
 
 @dataclass
@@ -137,6 +149,7 @@ class Renderer:
             dict(preset.uniforms),
         )
         self.timer.start_frame()
+        _ = self.ctx.error  # glGetError clears: what follows is this frame's own
         try:
             live = self.executor.run(graph, frame, target, keep)
             self.last_targets = {graph.node_of(k): live[graph.node_of(k)] for k in (target, *keep)}
@@ -144,6 +157,7 @@ class Renderer:
             self.last_output = out = live[node]
             pixels = self._read(out, over_white=graph.node(node).over_white)
             peak = self.pool.peak_bytes
+            self._check_gl(preset)
         finally:
             self.executor.end_frame()
         elapsed = (clock.perf_counter() - start) * 1000.0
@@ -151,6 +165,19 @@ class Renderer:
         built = {k: after[k] - before[k] for k in after}
         built["framebuffers_created"] = self.pool.created - created
         return Frame(pixels, elapsed, built, self.timer.results(), peak)
+
+    def _check_gl(self, preset: Preset) -> None:
+        """A GL error during the frame: the edited GLSL's doing (a 422 naming it) or a bug."""
+        error = self.ctx.error
+        if error == "GL_NO_ERROR":
+            return
+        if preset.shaders or preset.stages:
+            raise DrawRefusedError(
+                f"OpenGL refused a draw of this frame ({error}) with the edited shaders: check "
+                "them (samplers of two types on one unit, a sampler type that does not match "
+                "its texture)"
+            )
+        raise RuntimeError(f"OpenGL error {error} during a frame of the project's own shaders")
 
     def mesh(self, source: str, detail: int | None) -> MeshData:
         """CPU-side mesh, cached by source (and the file's size and mtime for user files)."""

@@ -67,6 +67,7 @@ class RippleParams(BaseModel):
 
 
 def build(params: RippleParams, scene: SceneInfo) -> list[ScreenPass]:
+    hdr = "f4" if scene.hdr else "f1"  # the copies keep an HDR image's values over 1
     water = ScreenPass(
         "ripple.water",
         ProgramSpec(WATER_VERTEX, FILES[1]),
@@ -81,7 +82,9 @@ def build(params: RippleParams, scene: SceneInfo) -> list[ScreenPass]:
         dtype="f4",
     )
     return [
-        image_pass("ripple.scene", FILES[0], params.addressing, source=IMAGE, advances=False),
+        image_pass(
+            "ripple.scene", FILES[0], params.addressing, source=IMAGE, advances=False, dtype=hdr
+        ),
         water,
         image_pass(
             "ripple.refract",
@@ -91,6 +94,7 @@ def build(params: RippleParams, scene: SceneInfo) -> list[ScreenPass]:
             inputs={"u_water": "ripple.water", "u_gbuffer": GBUFFER},
             uniforms={"u_depth_aware": params.depth_aware},
             advances=False,
+            dtype=hdr,
         ),
         image_pass(
             "ripple",

@@ -167,6 +167,21 @@ class StencilParams(BaseModel):
                 )
         return areas
 
+    @model_validator(mode="after")
+    def _effects_build(self) -> StencilParams:
+        # An area's params passed over the technique's defaults; the effect is built over the
+        # stencil's shorthand (blur: single_pass at blur_radius), which they may clash with.
+        for i, area in enumerate(self.areas):
+            if area.effect in OWN_EFFECTS:
+                continue
+            try:
+                effect_params(area, self)
+            except ValidationError as exc:
+                first = exc.errors()[0]
+                where = ".".join(str(p) for p in (f"areas[{i}].params", *first["loc"]))
+                raise ValueError(f"{where}: {first['msg']}") from None
+        return self
+
 
 def effect_names() -> tuple[str, ...]:
     """What an area may apply: every post technique but the stencil, and its own effects."""

@@ -27,7 +27,7 @@ from ..render.meshes.edges import DEFAULT_CREASE_ANGLE, edge_table
 from ..render.meshes.loader import MeshError, parse_mesh_bytes
 from ..render.plan import GBUFFER
 from ..render.png import encode_png
-from ..render.renderer import Frame, Renderer, TargetError, UniformError
+from ..render.renderer import DrawRefusedError, Frame, Renderer, TargetError, UniformError
 from ..render.shader_errors import ShaderBuildError
 from ..render.shader_source import SourceError
 from ..render.vector import VectorLimitError
@@ -46,6 +46,7 @@ USER_ERRORS: tuple[tuple[type[Exception], str], ...] = (
     (UniformError, "uniform"),
     (ProbeError, "probe"),
     (VectorLimitError, "limit"),
+    (DrawRefusedError, "gl"),
 )
 
 
@@ -195,7 +196,7 @@ def probe_job(renderer: Renderer, job: dict[str, Any]) -> dict[str, Any]:
         "x": x,
         "y": y,
         "rgba": value,
-        "precision": "8-bit" if tex.dtype == "f1" else "float32",
+        "precision": {"f1": "8-bit", "f2": "float16"}.get(tex.dtype, "float32"),
         "render_ms": frame.render_ms,
         "passes": frame.passes,
     }

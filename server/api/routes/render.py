@@ -157,8 +157,9 @@ async def render(
 ) -> Response:
     """Render an inline preset (the body) and answer the PNG, or with ``format=json-probe`` the
     target's stored values at one pixel: ``{rgba, precision}`` (``8-bit`` targets hold steps of
-    1/255, ``float32`` ones the value), plus ``normal`` (the vector 2c-1), or ``depth`` (as the
-    G-buffer stores it, 0..1 from the near to the far plane) and ``view_depth`` (scene units).
+    1/255, ``float16`` and ``float32`` ones the value as stored), plus ``normal`` (the vector
+    2c-1), or ``depth`` (as the G-buffer stores it, 0..1 from the near to the far plane) and
+    ``view_depth`` (scene units).
     A stored value that is not a finite number (a float target holding ±Inf or NaN) is the
     string ``"inf"``, ``"-inf"`` or ``"nan"``. ``format=svg`` or ``pdf`` answers the preset's
     explicit-edges drawing with hidden lines removed: one group per edge class, each polyline
