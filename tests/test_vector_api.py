@@ -144,3 +144,21 @@ def test_render_command_refuses_vector_options_it_cannot_honour(tmp_path: Path) 
     limited = toonlab("render", src, "-o", str(tmp_path / "x.svg"), TOONLAB_MAX_VECTOR_EDGES="100")
     assert limited.returncode == 1 and "TOONLAB_MAX_VECTOR_EDGES" in limited.stderr
     assert not (tmp_path / "x.svg").exists()
+
+
+def test_an_edited_vertex_stage_is_refused_by_name(client) -> None:
+    """The drawing's edges are placed on the CPU where the project's scene/mesh.vert puts the
+    surface: with that stage edited (or redirected) the SVG would not overlay the PNG, so the
+    export is a 422 naming the file; an edited fragment stage exports as before."""
+    vert = (REPO_ROOT / "shaders" / "scene" / "mesh.vert").read_text()
+    moved = {
+        **PART,
+        "shaders": {"scene/mesh.vert": vert.replace("gl_Position =", "gl_Position = 0.6 *")},
+    }
+    r = client.post("/api/render?format=svg", json=moved)
+    assert r.status_code == 422
+    detail = r.json()["detail"]
+    assert detail["error"] == "vector" and "scene/mesh.vert" in detail["message"]
+    frag = (REPO_ROOT / "shaders" / "gooch" / "gooch.frag").read_text()
+    shaded = {**PART, "shaders": {"gooch/gooch.frag": frag}}
+    assert client.post("/api/render?format=svg", json=shaded).status_code == 200

@@ -440,3 +440,34 @@ f 1 2 6
     mesh = renderer.mesh("file:fin.obj", None)
     diagonal = project(mesh.positions[[0, 2]].astype(float), eye, up)
     assert same_segments(segments(groups["crease"]), [(diagonal[0], diagonal[1])], tol=0.05)
+
+
+def test_junctions_pair_straightest_first_all_at_once():
+    """chains._join_straightest pairs the ends at every vertex in one vectorised sweep: the
+    same pairs as doing each vertex on its own, straightest continuation first (a reference
+    written out here), on random junctions of 3 to 8 ends."""
+    from server.render.vector import chains
+
+    def one_vertex(ends: np.ndarray, xy: np.ndarray, link: np.ndarray) -> None:
+        out = xy[ends ^ 1] - xy[ends]
+        out = out / np.maximum(np.hypot(out[:, 0], out[:, 1]), 1e-300)[:, None]
+        score = out @ out.T
+        i, j = np.triu_indices(len(ends), 1)
+        taken: set[int] = set()
+        for k in np.argsort(score[i, j], kind="stable"):
+            a, b = int(i[k]), int(j[k])
+            if a not in taken and b not in taken:
+                taken |= {a, b}
+                link[ends[a]], link[ends[b]] = ends[b], ends[a]
+
+    rng = np.random.default_rng(7)
+    for size in range(3, 9):
+        groups = 50
+        xy = rng.normal(size=(2 * groups * size, 2))
+        ends = (np.arange(groups * size) * 2).reshape(groups, size)  # each piece's start end
+        want = np.full(len(xy), -1)
+        for row in ends:
+            one_vertex(row, xy, want)
+        got = np.full(len(xy), -1)
+        chains._join_straightest(ends, xy, got)
+        assert np.array_equal(got, want), size

@@ -113,6 +113,7 @@ STATUS_BY_KIND = {
     "image": 422,
     "limit": 422,
     "gl": 422,
+    "vector": 422,
     "busy": 503,
     "closed": 503,
     "startup": 503,

@@ -32,7 +32,7 @@ from ..render.shader_errors import ShaderBuildError
 from ..render.shader_source import SourceError
 from ..render.vector import VectorLimitError
 from .protocol import WorkerConfig
-from .vector_job import vector_job
+from .vector_job import VectorSourceError, vector_job
 
 
 class ProbeError(ValueError):
@@ -46,6 +46,7 @@ USER_ERRORS: tuple[tuple[type[Exception], str], ...] = (
     (UniformError, "uniform"),
     (ProbeError, "probe"),
     (VectorLimitError, "limit"),
+    (VectorSourceError, "vector"),
     (DrawRefusedError, "gl"),
 )
 

@@ -53,6 +53,14 @@ def vector_options(preset: Preset, hidden: bool = False) -> VectorOptions:
     return VectorOptions(styles, params.crease_angle, params.depth_offset, hidden)
 
 
+# The stages that place the scene's surface (the material's vertex stage, the G-buffer's).
+SCENE_GEOMETRY_STAGES = ("scene/mesh.vert",)
+
+
+class VectorSourceError(ValueError):
+    """A preset whose drawing cannot be exported as vectors (an edited vertex stage): a 422."""
+
+
 def make_drawing(
     renderer: Renderer,
     preset: Preset,
@@ -65,6 +73,14 @@ def make_drawing(
     the scene pass's depth, and with ``underlay`` the shaded scene pass under the strokes.
     ``drawing.stats`` has what it took, ``depth_ms`` (the scene pass) included."""
     start = perf_counter()
+    edited = sorted(p for p in (*preset.shaders, *preset.stages) if p in SCENE_GEOMETRY_STAGES)
+    if edited:
+        # The drawing's edges are the mesh's own, placed by the camera on the CPU; an edited
+        # vertex stage moves the surface they would be tested against and drawn over.
+        raise VectorSourceError(
+            f"a vector export draws the mesh where the project's vertex stage puts it; this "
+            f"preset edits {', '.join(edited)}: export without that edit, or use the PNG"
+        )
     options = vector_options(preset, hidden)
     spec = preset.scene.mesh
     mesh = renderer.mesh(spec.source, spec.detail)

@@ -73,24 +73,31 @@ def _links(node: np.ndarray, xy: np.ndarray) -> np.ndarray:
     pair = starts[sizes == 2]
     a, b = order[pair], order[pair + 1]
     link[a], link[b] = b, a
-    for s, size in zip(starts[sizes > 2].tolist(), sizes[sizes > 2].tolist(), strict=True):
-        _join_straightest(order[s : s + size], xy, link)
+    for size in np.unique(sizes[sizes > 2]).tolist():
+        first = starts[sizes == size]
+        _join_straightest(order[first[:, None] + np.arange(size)], xy, link)
     return link
 
 
 def _join_straightest(ends: np.ndarray, xy: np.ndarray, link: np.ndarray) -> None:
-    """Pair the ends meeting at one vertex, straightest continuation first."""
-    out = xy[ends ^ 1] - xy[ends]  # each piece's direction away from the vertex
-    norm = np.hypot(out[:, 0], out[:, 1])
-    out = out / np.where(norm > 0, norm, 1.0)[:, None]
-    score = out @ out.T  # -1: the two leave in opposite directions (a straight line)
-    i, j = np.triu_indices(len(ends), 1)
-    taken = np.zeros(len(ends), dtype=bool)
-    for k in np.argsort(score[i, j], kind="stable").tolist():
-        a, b = int(i[k]), int(j[k])
-        if not taken[a] and not taken[b]:
-            taken[a] = taken[b] = True
-            link[ends[a]], link[ends[b]] = ends[b], ends[a]
+    """Pair the ends meeting at each of G vertices, ``ends`` (G, k): at each vertex the
+    straightest continuation first, then the next among the ends left. All G vertices at once,
+    one step per pair of ends (k(k-1)/2 steps, not a loop over the vertices)."""
+    g, k = ends.shape
+    out = xy[ends ^ 1] - xy[ends]  # each piece's direction away from its vertex, (G, k, 2)
+    norm = np.hypot(out[..., 0], out[..., 1])
+    out = out / np.where(norm > 0, norm, 1.0)[..., None]
+    score = np.einsum("gid,gjd->gij", out, out)  # -1: leaving in opposite directions
+    i, j = np.triu_indices(k, 1)
+    best = np.argsort(score[:, i, j], axis=1, kind="stable")  # (G, pairs), straightest first
+    taken = np.zeros((g, k), dtype=bool)
+    rows = np.arange(g)
+    for step in range(len(i)):
+        a, b = i[best[:, step]], j[best[:, step]]
+        free = ~taken[rows, a] & ~taken[rows, b]
+        r, a, b = rows[free], a[free], b[free]
+        taken[r, a] = taken[r, b] = True
+        link[ends[r, a]], link[ends[r, b]] = ends[r, b], ends[r, a]
 
 
 def _walk(link: list[int], n: int) -> list[tuple[list[int], bool]]:
