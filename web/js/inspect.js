@@ -35,9 +35,9 @@ export function installInspect({ preview, doc, live, tabs, editor, catalogue, ta
     h("label", { class: "inline", title: "Compare the frame on screen with a reference" }, h("span", {}, "compare"), refSelect),
     h("div", { class: "seg", role: "group", "aria-label": "compare mode" }, ...modeButtons),
     h("label", { class: "inline" }, h("span", {}, "zoom"), zoomSelect),
-    compareStatus,
-    probeOut,
-    passTimes,
+    // Readouts in lines of a fixed height (cut with an ellipsis, the whole text in the tooltip):
+    // a text that wrapped would push the preview down while the pointer moves (issue 15, item 8).
+    h("div", { class: "inspect-readouts" }, probeOut, compareStatus, passTimes),
   );
   stageBar.after(bar);
 

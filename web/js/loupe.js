@@ -2,6 +2,11 @@
 // nearest-neighbour (CSS image-rendering: pixelated, no smoothing), panned by dragging inside
 // it (the wheel over it zooms). It copies pixels of the preview's canvas, which holds the PNG the
 // server sent: what it shows is exactly what was rendered, pixel for pixel.
+//
+// "1:1" means one screen (device) pixel per image pixel, times the zoom, at any device pixel
+// ratio: the canvas holds SIZE x devicePixelRatio pixels, is drawn at SIZE CSS pixels inside its
+// border (content-box, so the border does not squeeze it) and is moved onto whole device pixels,
+// so the browser copies it to the screen without resampling (issue 18).
 
 import { h } from "./dom.js";
 
@@ -17,15 +22,17 @@ export class Loupe {
     this.cy = null;
     this.canvas = h("canvas", {
       class: "loupe",
-      width: SIZE,
-      height: SIZE,
       "aria-label": "zoomed view: drag to pan, wheel to zoom",
       title: "Drag to pan, wheel to zoom",
     });
     this.canvas.hidden = true;
     this.ctx = this.canvas.getContext("2d");
+    this.shift = [0, 0]; // CSS px the canvas is moved by to sit on whole device pixels
     preview.el.append(this.canvas);
     preview.el.addEventListener("painted", () => this.draw());
+    // The area moved or resized, or the device pixel ratio changed (browser zoom): line up again.
+    new ResizeObserver(() => this.layout()).observe(preview.el);
+    window.addEventListener("resize", () => this.layout());
     this._events();
   }
 
@@ -33,13 +40,42 @@ export class Loupe {
     this.zoom = ZOOMS.includes(zoom) ? zoom : 0;
     this.canvas.hidden = this.zoom === 0;
     this.canvas.dataset.zoom = String(this.zoom);
+    this.layout();
+  }
+
+  /** Device pixels per CSS pixel now. */
+  get ratio() {
+    return window.devicePixelRatio || 1;
+  }
+
+  /** The canvas's pixels for this ratio, its CSS size, and its place on whole device pixels. */
+  layout() {
+    if (!this.zoom) return;
+    const dpr = this.ratio;
+    const side = Math.round(SIZE * dpr);
+    const c = this.canvas;
+    if (c.width !== side || c.height !== side) {
+      c.width = side;
+      c.height = side;
+    }
+    c.style.width = c.style.height = `${side / dpr}px`;
+    const box = c.getBoundingClientRect();
+    const snap = (v, shift) => {
+      const unshifted = (v - shift) * dpr;
+      return (Math.round(unshifted) - unshifted) / dpr;
+    };
+    this.shift = [snap(box.left + c.clientLeft, this.shift[0]), snap(box.top + c.clientTop, this.shift[1])];
+    // Through layout (margins), not a transform: a fractional transform is resampled when painted.
+    c.style.marginTop = `${this.shift[1]}px`;
+    c.style.marginRight = `${-this.shift[0]}px`; // anchored at the right: this moves it by shift[0]
     this.draw();
   }
 
-  /** Image pixel at loupe canvas position (px, py) in CSS pixels. */
+  /** Image pixel at loupe canvas position (px, py) in CSS pixels (inside its border). */
   pixelAt(px, py) {
     const [x0, y0] = this._origin();
-    return [Math.floor(x0 + px / this.zoom), Math.floor(y0 + py / this.zoom)];
+    const per = this.ratio / this.zoom; // image pixels per CSS pixel
+    return [Math.floor(x0 + px * per), Math.floor(y0 + py * per)];
   }
 
   _origin() {
@@ -48,30 +84,31 @@ export class Loupe {
       this.cx = frame.width / 2;
       this.cy = frame.height / 2;
     }
-    const span = SIZE / this.zoom;
+    const span = this.canvas.width / this.zoom;
     return [Math.round(this.cx - span / 2), Math.round(this.cy - span / 2)];
   }
 
   draw() {
     if (!this.zoom) return;
     const frame = this.preview.canvas;
+    const side = this.canvas.width;
     const [x0, y0] = this._origin();
-    const span = SIZE / this.zoom;
+    const n = Math.ceil(side / this.zoom); // image pixels across (the last may be cut)
     const ctx = this.ctx;
     ctx.imageSmoothingEnabled = false;
     ctx.fillStyle = "#101216";
-    ctx.fillRect(0, 0, SIZE, SIZE);
-    ctx.drawImage(frame, x0, y0, span, span, 0, 0, SIZE, SIZE);
+    ctx.fillRect(0, 0, side, side);
+    ctx.drawImage(frame, x0, y0, n, n, 0, 0, n * this.zoom, n * this.zoom);
     if (this.zoom >= 8) {
       // Pixel grid: each image pixel is one cell.
       ctx.strokeStyle = "#0006";
       ctx.lineWidth = 1;
       ctx.beginPath();
-      for (let i = 0; i <= span; i++) {
+      for (let i = 0; i <= n; i++) {
         ctx.moveTo(i * this.zoom + 0.5, 0);
-        ctx.lineTo(i * this.zoom + 0.5, SIZE);
+        ctx.lineTo(i * this.zoom + 0.5, side);
         ctx.moveTo(0, i * this.zoom + 0.5);
-        ctx.lineTo(SIZE, i * this.zoom + 0.5);
+        ctx.lineTo(side, i * this.zoom + 0.5);
       }
       ctx.stroke();
     }
@@ -82,7 +119,7 @@ export class Loupe {
     let drag = null;
     const local = (e) => {
       const box = c.getBoundingClientRect();
-      return [((e.clientX - box.left) * SIZE) / box.width, ((e.clientY - box.top) * SIZE) / box.height];
+      return [e.clientX - box.left - c.clientLeft, e.clientY - box.top - c.clientTop];
     };
     c.addEventListener("pointerdown", (e) => {
       e.stopPropagation(); // panning the loupe is not orbiting the camera
@@ -93,8 +130,7 @@ export class Loupe {
     c.addEventListener("pointermove", (e) => {
       e.stopPropagation();
       if (drag) {
-        const box = c.getBoundingClientRect();
-        const scale = SIZE / box.width / this.zoom;
+        const scale = this.ratio / this.zoom; // image pixels per CSS pixel
         this.cx = drag.cx - (e.clientX - drag.x) * scale;
         this.cy = drag.cy - (e.clientY - drag.y) * scale;
         this.draw();

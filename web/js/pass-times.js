@@ -16,5 +16,7 @@ export function showPassTimes(el, meta) {
   );
   const whole = `frame: render ${meta?.render_ms ?? "–"} ms, png ${meta?.encode_ms ?? "–"} ms`;
   el.replaceChildren(h("span", { class: "dim" }, "GPU ms:"), ...items, h("span", { class: "dim" }, `Σ ${gpu.toFixed(2)} · ${whole}`));
-  el.title = `GPU time of each pass (GL timer queries, ms); the ${whole} include the CPU side and the read-back`;
+  const line = passes.map((p) => `${p.name} ${typeof p.ms === "number" ? p.ms.toFixed(2) : "–"}`).join(" ");
+  // The line is cut to one row in the bar; the tooltip has all of it.
+  el.title = `GPU ms: ${line} · Σ ${gpu.toFixed(2)} · ${whole}\nGPU time of each pass (GL timer queries, ms); the ${whole} include the CPU side and the read-back`;
 }
