@@ -112,9 +112,7 @@ def test_nothing_the_inspector_shows_moves_the_image(page, server) -> None:  # n
     )
     check("difference")
     page.select_option("#compare-ref", "target:color")
-    page.wait_for_function(
-        "() => window.toonlab.inspect.compare.refKey.startsWith('target:color')"
-    )
+    page.wait_for_function("() => window.toonlab.inspect.compare.refKey.startsWith('target:color')")
     check("compare with target color")
     page.select_option("#compare-ref", "")
     check("compare off")
