@@ -119,3 +119,64 @@ def test_a_preset_changed_on_disk_reloads_when_not_edited(page, server) -> None:
         assert not page.locator("#doc-dirty").is_visible()
     finally:
         path.write_text(original)
+
+
+# Every "changed" message from the file watcher, as the page got it.
+WATCH_CHANGES = """() => { window.__changes = [];
+  window.toonlab.stream.addEventListener('changed',
+    (e) => window.__changes.push(e.detail.path)); }"""
+
+
+def _not_found(page) -> list[str]:  # noqa: ANN001
+    seen: list[str] = []
+    page.on("response", lambda r: r.status == 404 and seen.append(r.url))
+    return seen
+
+
+def test_deleting_presets_with_the_watcher_on_never_asks_for_them_again(page, server) -> None:
+    # Twenty copies on disk, each opened and deleted from the page while the watcher reports
+    # the deletion (before or after the neighbour has opened: a race the page must not lose).
+    body = json.loads((server.presets_dir / "cel-two-tone-teapot.json").read_text())
+    names = [f"zz-doomed-{i:02d}" for i in range(20)]
+    for name in names:
+        (server.presets_dir / f"{name}.json").write_text(json.dumps({**body, "name": name}))
+    open_app(page, server)
+    page.evaluate(WATCH_CHANGES)
+    page.wait_for_function(
+        "(names) => names.every((n) => window.toonlab.actions.browser.has(n))", arg=names
+    )
+    not_found = _not_found(page)
+    for name in names:
+        page.evaluate("(n) => window.toonlab.actions.open(n, { force: true })", name)
+        page.wait_for_function("(n) => window.toonlab.doc.name === n", arg=name)
+        page.locator("#btn-delete").click()
+        page.locator("#dlg-confirm-ok").click()
+        page.wait_for_function("(n) => window.toonlab.doc.name !== n", arg=name)
+        page.wait_for_function("(n) => window.__changes.includes(n)", arg=name)
+        page.wait_for_timeout(150)  # what the page does about that message
+        assert not (server.presets_dir / f"{name}.json").exists()
+    wait_settled(page)
+    page.wait_for_timeout(500)
+    listed = page.evaluate("() => window.toonlab.actions.browser.presets.map((p) => p.name)")
+    assert not set(names) & set(listed)
+    assert not_found == []
+    assert page.console_errors == []
+
+
+def test_the_open_preset_deleted_on_disk_is_not_fetched_and_stays_open(page, server) -> None:
+    name = "zz-deleted-outside"
+    body = json.loads((server.presets_dir / "cel-two-tone-teapot.json").read_text())
+    path = server.presets_dir / f"{name}.json"
+    path.write_text(json.dumps({**body, "name": name}))
+    open_app(page, server, name)
+    page.evaluate(WATCH_CHANGES)
+    not_found = _not_found(page)
+    path.unlink()
+    page.wait_for_function("(n) => window.__changes.includes(n)", arg=name)
+    page.wait_for_function("(n) => !window.toonlab.actions.browser.has(n)", arg=name)
+    page.wait_for_timeout(300)
+    # Still open, its edits kept; the page says so, and Save would write it back.
+    assert page.evaluate("() => window.toonlab.doc.name") == name
+    assert "deleted" in page.text_content("#toasts")
+    assert not_found == []
+    assert page.console_errors == []

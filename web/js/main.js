@@ -222,6 +222,15 @@ async function boot() {
       await actions.refreshList().catch(() => {});
       browser.refreshThumbnails();
       if (path !== doc.name) return;
+      // A file that is gone (the newest listing lacks it) is not asked for: this page deleted it
+      // and is opening the neighbour, or it was deleted on disk and the page keeps it open.
+      if (!actions.listed(path)) {
+        if (!actions.deletedHere(path)) {
+          doc.markUnsaved();
+          toast(`${path} was deleted on disk; Save writes it back`, "error");
+        }
+        return;
+      }
       const onDisk = await getJSON(`/api/presets/${encodeURIComponent(path)}`).catch(() => null);
       // Our own save comes back as a change too: nothing to do when the file is what we saved.
       if (!onDisk || canonical(onDisk) === doc.savedText) return;

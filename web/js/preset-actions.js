@@ -16,11 +16,34 @@ export class PresetActions {
     this.editor = editor;
     this.beforeOpen = beforeOpen || (() => {});
     this.busy = false;
+    // The list is fetched from several places at once (the file watcher's messages, a delete, a
+    // save): only a listing newer than the one shown is shown, and names this page is deleting
+    // stay out of any listing asked for before the deletion was done (issue 18: a stale list
+    // put a deleted preset back, and its thumbnail was asked for: a 404).
+    this.listAsked = 0; // listings asked for
+    this.listShown = 0; // the newest shown
+    this.gone = new Map(); // name -> listings asked for by the time its file was removed
+    this.deleted = new Set(); // every name this page deleted (not someone else, on disk)
   }
 
   async refreshList() {
-    this.browser.setPresets(await getJSON("/api/presets"));
+    const ask = ++this.listAsked;
+    const listing = await getJSON("/api/presets");
+    if (ask < this.listShown) return; // a newer listing is up already
+    this.listShown = ask;
+    for (const [name, since] of this.gone) if (ask > since) this.gone.delete(name); // asked after
+    this.browser.setPresets({ ...listing, presets: listing.presets.filter((p) => !this.gone.has(p.name)) });
     this.browser.select(this.doc.name);
+  }
+
+  /** Is `name` a preset on disk, as far as the newest listing says (and not being deleted)? */
+  listed(name) {
+    return !this.gone.has(name) && this.browser.has(name);
+  }
+
+  /** Did this page delete `name` (its own deletion, not one made on disk by someone else)? */
+  deletedHere(name) {
+    return this.deleted.has(name);
   }
 
   /** Open a preset by name; asks first when there are unsaved edits. Returns true if opened. */
@@ -92,14 +115,20 @@ export class PresetActions {
     });
     if (!ok) return;
     const neighbour = this.browser.neighbour(name); // the one beside it, not the first of all
+    // Gone from here on: a listing asked for before the file is removed must not bring it back.
+    this.gone.set(name, Infinity);
+    this.deleted.add(name);
     try {
       await deletePreset(name);
     } catch (err) {
+      this.gone.delete(name);
+      this.deleted.delete(name);
       toast(`Delete failed: ${err.message}`, "error");
       return;
     }
+    this.gone.set(name, this.listAsked); // the listings asked for from now on do not hold it
     toast(`Deleted ${name}`, "ok");
-    this.browser.setPresets(await getJSON("/api/presets"));
+    await this.refreshList();
     const next = this.browser.has(neighbour) ? neighbour : this.browser.presets[0]?.name;
     if (next) await this.open(next, { force: true });
   }
@@ -120,6 +149,8 @@ export class PresetActions {
     try {
       const body = { ...this.doc.preset, name };
       const { preset } = await putPreset(name, body);
+      this.gone.delete(name); // saved again under a name deleted before: it is back
+      this.deleted.delete(name);
       if (open || canonical(preset) !== canonical(body)) {
         // A new name, or the server normalised something (defaults filled in): reload from it.
         this.beforeOpen();
@@ -129,9 +160,8 @@ export class PresetActions {
       }
       setHash(name);
       toast(`Saved ${name}`, "ok");
-      this.browser.setPresets(await getJSON("/api/presets"));
+      await this.refreshList();
       this.browser.refreshThumbnails();
-      this.browser.select(name);
     } catch (err) {
       const text = err instanceof ApiError ? err.message : String(err);
       toast(`Save failed:\n${text}`, "error");

@@ -38,6 +38,13 @@ export class PresetDocument extends EventTarget {
     this._setDirty(false);
   }
 
+  /** The saved copy is gone (its file was deleted on disk): everything is unsaved now. */
+  markUnsaved() {
+    this.savedPreset = null;
+    this.savedText = "null";
+    this._setDirty(Boolean(this.preset));
+  }
+
   get(path) {
     let node = this.preset;
     for (const key of path) {
