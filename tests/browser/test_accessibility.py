@@ -87,3 +87,17 @@ def test_with_an_error_shown(app) -> None:  # noqa: ANN001
     app.locator("#preview-status").wait_for(state="visible")
     assert scan(app) == []
     assert unnamed(app) == []
+
+
+MODERATE = """async () => {
+  const r = await axe.run(document, { resultTypes: ['violations'] });
+  return r.violations.filter((v) => v.impact !== 'minor')
+    .map((v) => `${v.impact} ${v.id}: ${v.help}`);
+}"""
+
+
+def test_the_page_has_its_h1_and_no_moderate_finding(app) -> None:  # noqa: ANN001
+    scan(app)  # loads axe
+    assert app.evaluate(MODERATE) == []
+    heading = app.locator("h1")
+    assert heading.count() == 1 and heading.inner_text() == "toonlab"
