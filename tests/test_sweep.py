@@ -46,8 +46,12 @@ def test_cli_sweep_two_axes_writes_sheet_cells_and_index(tmp_path):
     sheet = decode_png((out / "sheet.png").read_bytes())
     # Label space above and beside a 3 x 2 grid of 40 x 32 cells.
     assert sheet.shape[1] > 3 * 40 and sheet.shape[0] > 2 * 32
-    # The sheet holds the cell's pixels exactly somewhere.
+    # The sheet holds the cell's pixels exactly somewhere: where its box says, for every cell.
     assert _contains(sheet, pixels)
+    for c in record["cells"]:
+        x, y, w, h = c["box"]
+        cell_pixels = decode_png((out / c["file"]).read_bytes())
+        assert np.array_equal(sheet[y : y + h, x : x + w], cell_pixels), c["box"]
 
 
 def _contains(big: np.ndarray, small: np.ndarray) -> bool:

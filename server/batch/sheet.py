@@ -30,13 +30,11 @@ def compose(axes: list[Axis], cells: list[Cell], results: list[Result], size: tu
     """The sheet as an RGB image; a failed cell is dark red with its status and kind."""
     w, h = size
     font = _font()
-    probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
-    line = _text_size(probe, "Ag", font)[1] + 4
+    line = _line_height(font)
     cols = axes[0]
     rows = axes[1] if len(axes) == 2 else None
     row_labels = rows.labels if rows else [""]
-    left = max(_text_size(probe, t, font)[0] for t in row_labels) + 2 * PAD if rows else PAD
-    top = 2 * line + PAD  # a title line, then the column labels
+    left, top = grid_origin(axes)
     sheet = Image.new(
         "RGB",
         (left + len(cols.values) * (w + PAD), top + len(row_labels) * (h + PAD)),
@@ -64,6 +62,20 @@ def compose(axes: list[Axis], cells: list[Cell], results: list[Result], size: tu
     return sheet
 
 
+def _line_height(font: Any) -> int:
+    return _text_size(ImageDraw.Draw(Image.new("RGB", (1, 1))), "Ag", font)[1] + 4
+
+
+def grid_origin(axes: list[Axis]) -> tuple[int, int]:
+    """(left, top): where the first cell starts in the sheet, right of the row labels and below
+    the title and the column labels; cell (col, row) starts (col, row) x (size + PAD) on."""
+    font = _font()
+    probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
+    rows = axes[1] if len(axes) == 2 else None
+    left = max(_text_size(probe, t, font)[0] for t in rows.labels) + 2 * PAD if rows else PAD
+    return left, 2 * _line_height(font) + PAD  # a title line, then the column labels
+
+
 def _fit(text: str, width: int, font: Any) -> str:
     """The label cut with an ellipsis to fit the cell's width."""
     probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
@@ -82,8 +94,12 @@ def index(
     files: dict[int, str],
     size: tuple[int, int],
 ) -> dict[str, Any]:
-    """The JSON index: the axes, and per cell its values, file (or URL), status and maker."""
+    """The JSON index: the axes, and per cell its values, its box in the sheet ([x, y, width,
+    height] in pixels, for a viewer to find the cell under a click), file (or URL), status and
+    maker."""
     by_index = {r.index: r for r in results}
+    left, top = grid_origin(axes)
+    w, h = size
     return {
         "preset": name,
         "cell_size": list(size),
@@ -98,6 +114,7 @@ def index(
                 "col": c.col,
                 "values": c.values,
                 "labels": c.labels,
+                "box": [left + c.col * (w + PAD), top + c.row * (h + PAD), w, h],
                 "file": files.get(c.index),
                 **{
                     k: v

@@ -9,6 +9,7 @@ from __future__ import annotations
 import io
 
 import numpy as np
+import pytest
 from PIL import Image
 
 from .pageutil import open_app, wait_settled
@@ -84,9 +85,14 @@ def ring_cover(page, box: dict) -> tuple[float, float]:  # noqa: ANN001
     return (covered / total if total else 0.0), float(ratio.max())
 
 
-def test_every_tab_stop_has_a_ring_of_3_to_1(page, server) -> None:  # noqa: ANN001
+@pytest.mark.parametrize("sheet", [False, True], ids=["default", "sheet-open"])
+def test_every_tab_stop_has_a_ring_of_3_to_1(page, server, sheet) -> None:  # noqa: ANN001
     open_app(page, server, "ink-sobel-part")
     wait_settled(page)
+    if sheet:  # the contact sheet's panel and its viewer are stops too
+        page.click("#btn-sheet")
+        page.locator("#sheet-viewport").wait_for()
+        page.mouse.click(2, 2)  # the walk starts at the top again, not after the Sheet button
     page.mouse.move(0, 0)
     page.keyboard.press("Tab")
     faint: list[str] = []

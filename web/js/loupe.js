@@ -5,10 +5,11 @@
 //
 // "1:1" means one screen (device) pixel per image pixel, times the zoom, at any device pixel
 // ratio: the canvas holds SIZE x devicePixelRatio pixels, is drawn at SIZE CSS pixels inside its
-// border (content-box, so the border does not squeeze it) and is moved onto whole device pixels,
-// so the browser copies it to the screen without resampling (issue 18).
+// border (content-box, so the border does not squeeze it) and sits on whole device pixels
+// (pixel-snap.js), so the browser copies it to the screen without resampling (issue 18).
 
 import { h } from "./dom.js";
+import { deviceRatio, sizeForDevice, snapToDevicePixels } from "./pixel-snap.js";
 
 export const ZOOMS = [1, 2, 4, 8, 16];
 const SIZE = 256; // the loupe's side in CSS pixels
@@ -43,38 +44,18 @@ export class Loupe {
     this.layout();
   }
 
-  /** Device pixels per CSS pixel now. */
-  get ratio() {
-    return window.devicePixelRatio || 1;
-  }
-
   /** The canvas's pixels for this ratio, its CSS size, and its place on whole device pixels. */
   layout() {
     if (!this.zoom) return;
-    const dpr = this.ratio;
-    const side = Math.round(SIZE * dpr);
-    const c = this.canvas;
-    if (c.width !== side || c.height !== side) {
-      c.width = side;
-      c.height = side;
-    }
-    c.style.width = c.style.height = `${side / dpr}px`;
-    const box = c.getBoundingClientRect();
-    const snap = (v, shift) => {
-      const unshifted = (v - shift) * dpr;
-      return (Math.round(unshifted) - unshifted) / dpr;
-    };
-    this.shift = [snap(box.left + c.clientLeft, this.shift[0]), snap(box.top + c.clientTop, this.shift[1])];
-    // Through layout (margins), not a transform: a fractional transform is resampled when painted.
-    c.style.marginTop = `${this.shift[1]}px`;
-    c.style.marginRight = `${-this.shift[0]}px`; // anchored at the right: this moves it by shift[0]
+    sizeForDevice(this.canvas, SIZE, SIZE);
+    this.shift = snapToDevicePixels(this.canvas, this.shift, { anchor: "right" });
     this.draw();
   }
 
   /** Image pixel at loupe canvas position (px, py) in CSS pixels (inside its border). */
   pixelAt(px, py) {
     const [x0, y0] = this._origin();
-    const per = this.ratio / this.zoom; // image pixels per CSS pixel
+    const per = deviceRatio() / this.zoom; // image pixels per CSS pixel
     return [Math.floor(x0 + px * per), Math.floor(y0 + py * per)];
   }
 
@@ -130,7 +111,7 @@ export class Loupe {
     c.addEventListener("pointermove", (e) => {
       e.stopPropagation();
       if (drag) {
-        const scale = this.ratio / this.zoom; // image pixels per CSS pixel
+        const scale = deviceRatio() / this.zoom; // image pixels per CSS pixel
         this.cx = drag.cx - (e.clientX - drag.x) * scale;
         this.cy = drag.cy - (e.clientY - drag.y) * scale;
         this.draw();

@@ -264,7 +264,7 @@ async function boot() {
       filename: `${doc.name || "frame"}-${target}.png`,
     });
   });
-  new SheetView({ button: $("btn-sheet"), preview: $("preview"), doc, target: () => targetSelect.value, time: () => timeline.time });
+  const sheet = new SheetView({ button: $("btn-sheet"), preview: $("preview"), doc, target: () => targetSelect.value, time: () => timeline.time });
   $("btn-copy-curl").addEventListener("click", async () => {
     const text = curlCommand({ preset: doc.preset, target: targetSelect.value, time: timeline.time });
     toast((await copyText(text)) ? "curl command copied" : "Could not copy to the clipboard", "ok");
@@ -340,7 +340,7 @@ async function boot() {
   });
   // For the browser tests and the benchmark: the live objects, read-only by convention.
   window.toonlab = {
-    doc, stream, preview, editor, controls, tabs, actions, camera, timeline, live, inspect, history, saver,
+    doc, stream, preview, editor, controls, tabs, actions, camera, timeline, live, inspect, history, saver, sheet,
   };
 
   // -- go -------------------------------------------------------------------------------------

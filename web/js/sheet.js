@@ -1,15 +1,13 @@
 // The contact-sheet view beside the preview: sweep one or two numeric parameters of the open
-// preset through POST /api/sheet and show the labelled sheet (server/api/routes/sheet.py).
-// Built here, so index.html only holds the button that opens it.
+// preset through POST /api/sheet and show the labelled sheet (server/api/routes/sheet.py) at 1:1,
+// panned and zoomed (sheet-viewer.js); a click on a cell opens its values in the document (one
+// undoable step), so the preview and the controls show that cell. Built here, so index.html
+// only holds the button that opens it.
 
 import { ApiError } from "./api.js";
 import { toast } from "./dialogs.js";
-import { h } from "./dom.js";
-
-const PANEL_STYLE = {
-  display: "flex", flexDirection: "column", gap: "6px", padding: "8px", overflow: "auto",
-  borderLeft: "1px solid #444", minWidth: "280px", maxWidth: "50%",
-};
+import { clone, h } from "./dom.js";
+import { SheetViewer } from "./sheet-viewer.js";
 
 /** Every numeric leaf of the preset as a dotted path (list items by index). */
 export function numericPaths(value, prefix = "", out = []) {
@@ -36,21 +34,53 @@ export class SheetView {
     this.doc = doc;
     this.target = target;
     this.time = time;
+    this.record = null; // the sheet's JSON index (axes, cells with their boxes)
     const list = h("datalist", { id: "sheet-paths" });
     this.list = list;
     this.axes = [axisRow(0, list), axisRow(1, list)];
-    this.image = h("img", { id: "sheet-image", alt: "contact sheet", style: { maxWidth: "100%", imageRendering: "pixelated" } });
     this.status = h("div", { id: "sheet-status", class: "small dim", role: "status" });
+    this.cellInfo = h("div", { id: "sheet-cell", class: "small sheet-cell" });
+    this.viewer = new SheetViewer({
+      onPick: (cell) => this.openCell(cell),
+      onHover: (cell) => (this.cellInfo.textContent = cell ? `${this.describe(cell)} · click to open it` : ""),
+    });
     this.run = h("button", { id: "btn-sheet-render", class: "primary", onclick: () => this.render() }, "Render sheet");
     this.panel = h(
       "section",
-      { id: "sheet-view", "aria-label": "contact sheet", hidden: true, style: PANEL_STYLE },
+      { id: "sheet-view", class: "sheet-view", "aria-label": "contact sheet", hidden: true },
       h("b", {}, "Contact sheet: columns, then rows"),
       list, this.axes.map((a) => a.row),
-      h("div", { class: "inline" }, this.run),
-      this.status, this.image,
+      h("div", { class: "inline" }, this.run, h("label", { class: "inline" }, h("span", {}, "zoom"), this.viewer.zoomSelect)),
+      this.status, this.cellInfo, this.viewer.el,
     );
     button.addEventListener("click", () => this.toggle());
+  }
+
+  /** "threshold 0.3 · highlight threshold 0.75": a cell's values by the names of their axes. */
+  describe(cell) {
+    const paths = (this.record?.axes || []).map((a) => a.path);
+    return cell.labels.map((label, i) => `${(paths[i] || "").split(".").pop().replaceAll("_", " ")} ${label}`).join(" · ");
+  }
+
+  /** Open a cell: its values set in the document as one step (Ctrl+Z goes back), and the first
+   * swept parameter's control brought into view. */
+  openCell(cell) {
+    const entries = Object.entries(cell.values || {});
+    for (const [path, value] of entries) {
+      const keys = path.split(".").map((k) => (/^\d+$/.test(k) ? Number(k) : k));
+      const structural = value !== null && typeof value === "object";
+      this.doc.set(keys, clone(value), { structural, origin: "sheet" });
+    }
+    this.status.textContent = `Opened ${this.describe(cell)} (Ctrl+Z goes back)`;
+    requestAnimationFrame(() => {
+      const field = entries.length && document.querySelector(`.field[data-path="${CSS.escape(entries[0][0])}"]`);
+      if (!field) return;
+      for (let el = field.closest("details"); el; el = el.parentElement?.closest("details")) el.open = true;
+      field.scrollIntoView({ block: "nearest" });
+      field.classList.remove("flash");
+      void field.offsetWidth; // restart the highlight
+      field.classList.add("flash");
+    });
   }
 
   toggle() {
@@ -64,6 +94,7 @@ export class SheetView {
     this.panel.hidden = !this.panel.hidden;
     if (!this.panel.hidden) {
       this.list.replaceChildren(...numericPaths(this.doc.preset || {}).map((p) => h("option", { value: p })));
+      this.viewer.layout();
     }
   }
 
@@ -78,8 +109,11 @@ export class SheetView {
       if (!reply.ok) throw new ApiError(reply.status, (await reply.json().catch(() => ({}))).detail);
       const record = await reply.json();
       const failed = record.cells.filter((c) => c.status !== 200).length;
-      this.image.src = record.sheet;
-      this.status.textContent = `${record.cells.length} cells${failed ? `, ${failed} failed` : ""}`;
+      const png = await fetch(record.sheet);
+      if (!png.ok) throw new ApiError(png.status, "the sheet is no longer kept; render it again");
+      this.record = record;
+      this.viewer.show(await createImageBitmap(await png.blob()), record.cells);
+      this.status.textContent = `${record.cells.length} cells${failed ? `, ${failed} failed` : ""}: drag to pan, wheel to zoom, click a cell to open it`;
     } catch (err) {
       this.status.textContent = err.message;
       toast(`Sheet: ${err.message}`, "error");
