@@ -77,3 +77,50 @@ def test_png_export_of_a_draft_on_screen_downloads_the_full_frame(page, server) 
     preset = page.evaluate("window.toonlab.doc.preset")
     full = httpx.post(f"{server.url}/api/render", json=preset, timeout=60).content
     assert not differs(png_pixels(data), png_pixels(full), min_fraction=0.0)
+
+
+# Every DOM mutation while the observer runs: [type, where (the nearest element with an id), the
+# attribute, the node's tag, whether an attribute was set to the value it had].
+WATCH_MUTATIONS = """() => { window.__mutations = [];
+  window.__observer = new MutationObserver((records) => { for (const r of records) {
+    const el = r.target.nodeType === Node.TEXT_NODE ? r.target.parentElement : r.target;
+    const owner = el.closest('[id]');
+    const same = r.type === 'attributes' && r.oldValue === el.getAttribute(r.attributeName);
+    window.__mutations.push([r.type, owner ? owner.id : '', r.attributeName || '', el.tagName,
+                             same]);
+  } });
+  window.__observer.observe(document, { subtree: true, childList: true, attributes: true,
+                                        attributeOldValue: true, characterData: true }); }"""
+
+
+def test_a_drag_frame_rebuilds_nothing_it_does_not_change(page, server) -> None:  # noqa: ANN001
+    # Issue 15, item 11: per painted frame and per slider step, the page used to rebuild the pass
+    # times, re-create the header's figures and the field rules' messages, and set every bounded
+    # input's min and max again: relayout and repaint of the panel and the bars on every frame.
+    # A drag frame changes text (figures, the sibling limit's message), the preview's data-seq,
+    # the undo button's title, the sibling limit (highlight threshold's minimum follows the
+    # threshold); no element is added or removed, and nothing is set to the value it had.
+    open_app(page, server, "cel-three-tone-torus")
+    wait_settled(page)
+    press_slider(page, SLIDER, 0.35)  # the first step makes the undo step and the dirty dot
+    page.wait_for_timeout(300)
+    page.evaluate(WATCH_MUTATIONS)
+    slider = page.locator(f'.field[data-path="{SLIDER}"] input[type="range"]').bounding_box()
+    y = slider["y"] + slider["height"] / 2
+    before = int(page.get_attribute("#preview", "data-seq"))
+    for i in range(40):  # a slow back and forth, never back at the saved value
+        x = slider["x"] + slider["width"] * (0.3 + 0.2 * abs((i % 20) - 10) / 10)
+        page.mouse.move(x, y)
+        page.wait_for_timeout(20)
+    page.wait_for_function(
+        "(s) => Number(document.querySelector('#preview').dataset.seq) > s + 3", arg=before
+    )
+    mutations = page.evaluate(
+        "() => { window.__observer.disconnect(); return window.__mutations; }"
+    )
+    page.mouse.up()
+    rebuilt = sorted({(m[1], m[3]) for m in mutations if m[0] == "childList"})
+    assert rebuilt == [], f"elements added or removed during a drag, in: {rebuilt}"
+    again = sorted({(m[1], m[2], m[3]) for m in mutations if m[0] == "attributes" and m[4]})
+    assert again == [], f"attributes set to the value they had, during a drag: {again}"
+    assert any(m[0] == "characterData" for m in mutations)  # the figures did change

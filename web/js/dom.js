@@ -32,6 +32,17 @@ function append(el, children) {
   }
 }
 
+/** Set an element's text, touching the DOM only when it differs (and then only the text node's
+ * data): for figures updated on every frame, where a new node each time means relayout. */
+export function setText(el, text) {
+  const node = el.firstChild;
+  if (node && node === el.lastChild && node.nodeType === Node.TEXT_NODE) {
+    if (node.data !== text) node.data = text;
+  } else {
+    el.textContent = text;
+  }
+}
+
 /** Numbers as a person reads them in a control: integers plain, others to 4 decimals. */
 export function fmt(value) {
   if (typeof value !== "number" || !Number.isFinite(value)) return String(value ?? "");

@@ -6,7 +6,7 @@
 //   highlight_texels under ramp_texels): the slider and the number field stop there and the
 //   message stands under the field, in red while the value is past it.
 
-import { fmt, h } from "./dom.js";
+import { fmt, h, setText } from "./dom.js";
 import { labelOf } from "./schema-form.js";
 
 /** Apply every rule the form recorded (SchemaForm.fields pushes {el, path, parent, schema}). */
@@ -59,9 +59,11 @@ function setInactive(el, reason) {
 
 function applyBounds(rule, bounds, sibling, value) {
   const el = rule.el;
-  el.querySelector(":scope > .bound-msg")?.remove();
-  el.classList.remove("bound-error");
-  const inputs = [...el.querySelectorAll(':scope > .ctl input[type="range"], :scope > .ctl input[type="number"]')];
+  // Found once per field (looked up again only if they left the page, an optional value unset).
+  if (!rule.inputs?.length || !rule.inputs.every((i) => i.isConnected)) {
+    rule.inputs = [...el.querySelectorAll(':scope > .ctl input[type="range"], :scope > .ctl input[type="number"]')];
+  }
+  const inputs = rule.inputs;
   if (!inputs.length) return;
   const integer = rule.schema.type === "integer";
   const step = Number(inputs[0].step) || (integer ? 1 : 0.01);
@@ -91,13 +93,29 @@ function applyBounds(rule, bounds, sibling, value) {
     const words = upper ? (exclusive ? "under" : "at most") : exclusive ? "over" : "at least";
     notes.push(`${words} ${fmt(limit)}: ${b.message}`);
   }
+  // Rules run after every change (a slider drag: every frame): the DOM is touched only where
+  // something differs, or each run would relayout and repaint the panel (issue 15, item 11).
+  const min = Number.isFinite(lo) ? String(lo) : "";
+  const max = Number.isFinite(hi) ? String(hi) : "";
   for (const input of inputs) {
-    input.min = Number.isFinite(lo) ? String(lo) : "";
-    input.max = Number.isFinite(hi) ? String(hi) : "";
+    if (input.min !== min) input.min = min;
+    if (input.max !== max) input.max = max;
   }
-  if (!notes.length) return;
-  el.classList.toggle("bound-error", broken);
-  el.append(h("div", { class: "bound-msg", role: broken ? "alert" : null }, notes.join("; ")));
+  const text = notes.join("; ");
+  const msg = el.querySelector(":scope > .bound-msg");
+  if (!text) {
+    msg?.remove();
+    if (el.classList.contains("bound-error")) el.classList.remove("bound-error"); // (a set each time)
+    return;
+  }
+  if (el.classList.contains("bound-error") !== broken) el.classList.toggle("bound-error", broken);
+  if (!msg) {
+    el.append(h("div", { class: "bound-msg", role: broken ? "alert" : null }, text));
+  } else if (msg.hasAttribute("role") !== broken) {
+    msg.replaceWith(h("div", { class: "bound-msg", role: broken ? "alert" : null }, text)); // said anew
+  } else {
+    setText(msg, text);
+  }
 }
 
 function numberOr(text, fallback) {

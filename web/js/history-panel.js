@@ -60,11 +60,13 @@ export class HistoryPanel {
 
   render() {
     const { steps, index } = this.history;
-    this.undoButton.disabled = !this.history.canUndo;
-    this.redoButton.disabled = !this.history.canRedo;
-    this.undoButton.title = this.history.canUndo ? `Undo ${steps[index - 1].label} (Ctrl+Z)` : "Undo (Ctrl+Z)";
-    this.redoButton.title = this.history.canRedo ? `Redo ${steps[index].label} (Ctrl+Shift+Z)` : "Redo (Ctrl+Shift+Z)";
-    this.menuButton.title = `Edit history: ${index} of ${steps.length} steps applied; click a step to go back to it`;
+    // Every slider step of a drag comes here: only what differs is set (no restyle per frame).
+    const put = (el, key, value) => el[key] !== value && (el[key] = value);
+    put(this.undoButton, "disabled", !this.history.canUndo);
+    put(this.redoButton, "disabled", !this.history.canRedo);
+    put(this.undoButton, "title", this.history.canUndo ? `Undo ${steps[index - 1].label} (Ctrl+Z)` : "Undo (Ctrl+Z)");
+    put(this.redoButton, "title", this.history.canRedo ? `Redo ${steps[index].label} (Ctrl+Shift+Z)` : "Redo (Ctrl+Shift+Z)");
+    put(this.menuButton, "title", `Edit history: ${index} of ${steps.length} steps applied; click a step to go back to it`);
     if (this.panel.hidden) return;
     const item = (count, label) => {
       const state = count === index ? "current" : count > index ? "undone" : "done";

@@ -3,6 +3,8 @@
 // a change to its frame on screen. The numbers are also kept in `stats` for the benchmark
 // (bench/browser_latency.py) and the tests.
 
+import { setText } from "./dom.js";
+
 const FPS_WINDOW_MS = 1000;
 
 export class Preview {
@@ -61,21 +63,22 @@ export class Preview {
       this.stats.lastLatency = latency;
       this.stats.latencies.push(latency);
       if (this.stats.latencies.length > 2000) this.stats.latencies.splice(0, 1000);
-      this.latencyEl.textContent = latency.toFixed(0);
+      setText(this.latencyEl, latency.toFixed(0));
     }
     this.stats.log.push({ seq: meta.seq, at: now, latency, render_ms: meta.render_ms, encode_ms: meta.encode_ms });
     if (this.stats.log.length > 2000) this.stats.log.splice(0, 1000);
     const draft = meta.draft ? " · draft" : "";
-    this.serverEl.textContent = `render ${fmtMs(meta.render_ms)} · png ${fmtMs(meta.encode_ms)}${draft}`;
+    setText(this.serverEl, `render ${fmtMs(meta.render_ms)} · png ${fmtMs(meta.encode_ms)}${draft}`);
     this.el.dataset.seq = String(meta.seq);
-    this.el.dataset.draft = meta.draft ? "true" : "false";
+    const drafted = meta.draft ? "true" : "false";
+    if (this.el.dataset.draft !== drafted) this.el.dataset.draft = drafted;
     this.setState("live");
     this._showFps();
     this.el.dispatchEvent(new CustomEvent("painted", { detail: { seq: meta.seq, at: now, latency, meta } }));
   }
 
   setState(state) {
-    this.el.dataset.state = state;
+    if (this.el.dataset.state !== state) this.el.dataset.state = state; // a style rule reads it
   }
 
   showStatus(text, { kind = "error", onClick = null } = {}) {
@@ -94,7 +97,7 @@ export class Preview {
   _showFps() {
     const cutoff = performance.now() - FPS_WINDOW_MS;
     while (this.painted.length && this.painted[0] < cutoff) this.painted.shift();
-    this.fpsEl.textContent = String(this.painted.length);
+    setText(this.fpsEl, String(this.painted.length));
   }
 }
 
