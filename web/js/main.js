@@ -10,7 +10,7 @@ import { toast } from "./dialogs.js";
 import { $, canonical, h } from "./dom.js";
 import { ShaderEditor } from "./editor.js";
 import { DraftWhileDragging } from "./drafts.js";
-import { copyText, curlCommand, downloadPng } from "./export.js";
+import { copyText, curlCommand, downloadPng, downloadVector } from "./export.js";
 import { LiveSession } from "./live.js";
 import { PresetActions, hashName } from "./preset-actions.js";
 import { PresetDocument } from "./preset-document.js";
@@ -19,7 +19,7 @@ import { Preview } from "./preview.js";
 import { ShaderCatalogue } from "./shader-files.js";
 import { ShaderTabs } from "./shader-tabs.js";
 import { SheetView } from "./sheet.js";
-import { presetTargets } from "./targets.js";
+import { TargetMenu } from "./target-menu.js";
 import { FrameStream, streamUrl } from "./stream.js";
 import { EditHistory } from "./history.js";
 import { HistoryPanel } from "./history-panel.js";
@@ -43,7 +43,6 @@ async function boot() {
   let images = await getJSON("/api/images").catch(() => ({ files: [], uploads: [] }));
   await catalogue.loadList().catch((err) => toast(`Shader files unavailable: ${err.message}`, "error"));
   const techniques = new Map(techList.techniques.map((t) => [t.name, t]));
-  const targetInfo = techList.targets || {};
 
   const doc = new PresetDocument();
   const stream = new FrameStream(streamUrl(token));
@@ -155,17 +154,8 @@ async function boot() {
     }
   }
 
-  let shownTargets = "";
-  function updateTargets() {
-    const targets = presetTargets(doc.preset, techniques, targetInfo);
-    // Called on every edge or post edit (a slider drag too): touch the menu only when it changes.
-    const names = JSON.stringify(targets);
-    if (names === shownTargets) return;
-    shownTargets = names;
-    const keep = targets.some((t) => t.name === targetSelect.value) ? targetSelect.value : "final";
-    targetSelect.replaceChildren(...targets.map((t) => h("option", { value: t.name, title: t.title }, t.name)));
-    targetSelect.value = keep;
-  }
+  const targetMenu = new TargetMenu(targetSelect, { doc });
+  const updateTargets = () => targetMenu.update();
 
   function updateTitle() {
     $("doc-name").textContent = doc.name || "—";
@@ -201,14 +191,18 @@ async function boot() {
         controls.refresh();
       });
     }
+    let targets = null;
     if (structural && ["material", "edges", "post"].includes(path[0])) {
-      updateTargets();
+      targets = updateTargets();
       tabs.sync();
     } else if (["edges", "post"].includes(path[0])) {
-      updateTargets(); // a mode may add or drop a pass (a technique's target_when)
+      targets = updateTargets(); // a mode may add or drop a pass (a technique's target_when)
     }
     if (origin !== "camera") camera.drawGizmo();
-    live.changed();
+    // Viewing another target than the final image: the edit may remove it, so the next frame
+    // waits for the new list (the menu falls back to final when its target is gone).
+    if (targets && targetSelect.value !== "final") targets.then(() => live.changed());
+    else live.changed();
   });
   doc.addEventListener("dirty", updateTitle);
 
@@ -264,6 +258,11 @@ async function boot() {
       filename: `${doc.name || "frame"}-${target}.png`,
     });
   });
+  for (const format of ["svg", "pdf"]) {
+    $(`btn-export-${format}`).addEventListener("click", () =>
+      downloadVector({ preset: doc.preset, time: timeline.time, format, filename: `${doc.name || "frame"}.${format}` }),
+    );
+  }
   const sheet = new SheetView({ button: $("btn-sheet"), preview: $("preview"), doc, target: () => targetSelect.value, time: () => timeline.time });
   $("btn-copy-curl").addEventListener("click", async () => {
     const text = curlCommand({ preset: doc.preset, target: targetSelect.value, time: timeline.time });
@@ -340,7 +339,8 @@ async function boot() {
   });
   // For the browser tests and the benchmark: the live objects, read-only by convention.
   window.toonlab = {
-    doc, stream, preview, editor, controls, tabs, actions, camera, timeline, live, inspect, history, saver, sheet,
+    doc, stream, preview, editor, controls, tabs, actions, camera, timeline, live, inspect, history, saver,
+    targetMenu, sheet,
   };
 
   // -- go -------------------------------------------------------------------------------------
