@@ -89,6 +89,9 @@ class SceneInfo:
     uploads_dir: Path | None = None
     samples: int = 1
     hdr: bool = False
+    # How the driver stores a half float (render/store_rounding.py): what a fused post pass
+    # rounds like between its effects on an rgba16f frame.
+    half_rounding: Literal["nearest", "zero"] = "nearest"
 
 
 # -- passes after the scene pass ---------------------------------------------------------------
@@ -177,6 +180,13 @@ class ScreenPass:
     # input is copied into a rectangle texture by raw GL (render/raw_gl.py) and bound there.
     rect_inputs: tuple[str, ...] = ()
     stencil: StencilUse | None = None
+    timing: str = ""  # the name its GPU time is reported under; its own name if empty
+    # Draw only inside this box (x, y, width, height in pixels from the bottom-left): a
+    # stencil area's bounding box, so a small area costs its size, not the screen's.
+    scissor: tuple[int, int, int, int] | None = None
+    # Copy the ``u_image`` input's pixels (a blit: no program runs, ``program`` is unused);
+    # the stencil's copy of the image under its effects.
+    blit: bool = False
 
 
 Pass = LayerPass | ScreenPass
