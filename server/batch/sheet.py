@@ -41,12 +41,11 @@ def compose(axes: list[Axis], cells: list[Cell], results: list[Result], size: tu
     w, h = size
     font = _font()
     probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
-    line = _text_size(probe, "Ag", font)[1] + 4
+    line = _line_height(probe, font)
     cols = axes[0]
     rows = axes[1] if len(axes) == 2 else None
-    row_labels = [_fit(probe, t, ROW_LABELS_MAX, font) for t in rows.labels] if rows else [""]
-    left = max(_text_size(probe, t, font)[0] for t in row_labels) + 2 * PAD if rows else PAD
-    top = 2 * line + PAD  # a title line, then the column labels
+    row_labels = _row_labels(axes, probe, font)
+    left, top = grid_origin(axes)
     width = left + len(cols.values) * (w + PAD)
     sheet = Image.new("RGB", (width, top + len(row_labels) * (h + PAD)), BACKGROUND)
     draw = ImageDraw.Draw(sheet)
@@ -69,6 +68,25 @@ def compose(axes: list[Axis], cells: list[Cell], results: list[Result], size: tu
             what = f"{result.status} {result.kind}" if result else "not rendered"
             draw.text((x + PAD, y + PAD), _fit(probe, what, w - PAD, font), fill=TEXT, font=font)
     return sheet
+
+
+def _line_height(probe: ImageDraw.ImageDraw, font: Any) -> int:
+    return _text_size(probe, "Ag", font)[1] + 4
+
+
+def _row_labels(axes: list[Axis], probe: ImageDraw.ImageDraw, font: Any) -> list[str]:
+    rows = axes[1] if len(axes) == 2 else None
+    return [_fit(probe, t, ROW_LABELS_MAX, font) for t in rows.labels] if rows else [""]
+
+
+def grid_origin(axes: list[Axis]) -> tuple[int, int]:
+    """(left, top): where the first cell starts in the sheet, right of the row labels and below
+    the title and the column labels; cell (col, row) starts (col, row) x (size + PAD) on."""
+    font = _font()
+    probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
+    labels = _row_labels(axes, probe, font)
+    left = max(_text_size(probe, t, font)[0] for t in labels) + 2 * PAD if len(axes) == 2 else PAD
+    return left, 2 * _line_height(probe, font) + PAD  # a title line, then the column labels
 
 
 def _fit(probe: ImageDraw.ImageDraw, text: str, width: int, font: Any) -> str:
@@ -94,8 +112,12 @@ def index(
     files: dict[int, str],
     size: tuple[int, int],
 ) -> dict[str, Any]:
-    """The JSON index: the axes, and per cell its values, file (or URL), status and maker."""
+    """The JSON index: the axes, and per cell its values, its box in the sheet ([x, y, width,
+    height] in pixels, for a viewer to find the cell under a click), file (or URL), status and
+    maker."""
     by_index = {r.index: r for r in results}
+    left, top = grid_origin(axes)
+    w, h = size
     return {
         "preset": name,
         "cell_size": list(size),
@@ -110,6 +132,7 @@ def index(
                 "col": c.col,
                 "values": c.values,
                 "labels": c.labels,
+                "box": [left + c.col * (w + PAD), top + c.row * (h + PAD), w, h],
                 "file": files.get(c.index),
                 **{
                     k: v

@@ -2,8 +2,14 @@
 // nearest-neighbour (CSS image-rendering: pixelated, no smoothing), panned by dragging inside
 // it (the wheel over it zooms). It copies pixels of the preview's canvas, which holds the PNG the
 // server sent: what it shows is exactly what was rendered, pixel for pixel.
+//
+// "1:1" means one screen (device) pixel per image pixel, times the zoom, at any device pixel
+// ratio: the canvas holds SIZE x devicePixelRatio pixels, is drawn at SIZE CSS pixels inside its
+// border (content-box, so the border does not squeeze it) and sits on whole device pixels
+// (pixel-snap.js), so the browser copies it to the screen without resampling (issue 18).
 
 import { h } from "./dom.js";
+import { deviceRatio, sizeForDevice, snapToDevicePixels } from "./pixel-snap.js";
 
 export const ZOOMS = [1, 2, 4, 8, 16];
 const SIZE = 256; // the loupe's side in CSS pixels
@@ -17,15 +23,17 @@ export class Loupe {
     this.cy = null;
     this.canvas = h("canvas", {
       class: "loupe",
-      width: SIZE,
-      height: SIZE,
       "aria-label": "zoomed view: drag to pan, wheel to zoom",
       title: "Drag to pan, wheel to zoom",
     });
     this.canvas.hidden = true;
     this.ctx = this.canvas.getContext("2d");
+    this.shift = [0, 0]; // CSS px the canvas is moved by to sit on whole device pixels
     preview.el.append(this.canvas);
     preview.el.addEventListener("painted", () => this.draw());
+    // The area moved or resized, or the device pixel ratio changed (browser zoom): line up again.
+    new ResizeObserver(() => this.layout()).observe(preview.el);
+    window.addEventListener("resize", () => this.layout());
     this._events();
   }
 
@@ -33,13 +41,22 @@ export class Loupe {
     this.zoom = ZOOMS.includes(zoom) ? zoom : 0;
     this.canvas.hidden = this.zoom === 0;
     this.canvas.dataset.zoom = String(this.zoom);
+    this.layout();
+  }
+
+  /** The canvas's pixels for this ratio, its CSS size, and its place on whole device pixels. */
+  layout() {
+    if (!this.zoom) return;
+    sizeForDevice(this.canvas, SIZE, SIZE);
+    this.shift = snapToDevicePixels(this.canvas, this.shift, { anchor: "right" });
     this.draw();
   }
 
-  /** Image pixel at loupe canvas position (px, py) in CSS pixels. */
+  /** Image pixel at loupe canvas position (px, py) in CSS pixels (inside its border). */
   pixelAt(px, py) {
     const [x0, y0] = this._origin();
-    return [Math.floor(x0 + px / this.zoom), Math.floor(y0 + py / this.zoom)];
+    const per = deviceRatio() / this.zoom; // image pixels per CSS pixel
+    return [Math.floor(x0 + px * per), Math.floor(y0 + py * per)];
   }
 
   _origin() {
@@ -48,30 +65,31 @@ export class Loupe {
       this.cx = frame.width / 2;
       this.cy = frame.height / 2;
     }
-    const span = SIZE / this.zoom;
+    const span = this.canvas.width / this.zoom;
     return [Math.round(this.cx - span / 2), Math.round(this.cy - span / 2)];
   }
 
   draw() {
     if (!this.zoom) return;
     const frame = this.preview.canvas;
+    const side = this.canvas.width;
     const [x0, y0] = this._origin();
-    const span = SIZE / this.zoom;
+    const n = Math.ceil(side / this.zoom); // image pixels across (the last may be cut)
     const ctx = this.ctx;
     ctx.imageSmoothingEnabled = false;
     ctx.fillStyle = "#101216";
-    ctx.fillRect(0, 0, SIZE, SIZE);
-    ctx.drawImage(frame, x0, y0, span, span, 0, 0, SIZE, SIZE);
+    ctx.fillRect(0, 0, side, side);
+    ctx.drawImage(frame, x0, y0, n, n, 0, 0, n * this.zoom, n * this.zoom);
     if (this.zoom >= 8) {
       // Pixel grid: each image pixel is one cell.
       ctx.strokeStyle = "#0006";
       ctx.lineWidth = 1;
       ctx.beginPath();
-      for (let i = 0; i <= span; i++) {
+      for (let i = 0; i <= n; i++) {
         ctx.moveTo(i * this.zoom + 0.5, 0);
-        ctx.lineTo(i * this.zoom + 0.5, SIZE);
+        ctx.lineTo(i * this.zoom + 0.5, side);
         ctx.moveTo(0, i * this.zoom + 0.5);
-        ctx.lineTo(SIZE, i * this.zoom + 0.5);
+        ctx.lineTo(side, i * this.zoom + 0.5);
       }
       ctx.stroke();
     }
@@ -82,7 +100,7 @@ export class Loupe {
     let drag = null;
     const local = (e) => {
       const box = c.getBoundingClientRect();
-      return [((e.clientX - box.left) * SIZE) / box.width, ((e.clientY - box.top) * SIZE) / box.height];
+      return [e.clientX - box.left - c.clientLeft, e.clientY - box.top - c.clientTop];
     };
     c.addEventListener("pointerdown", (e) => {
       e.stopPropagation(); // panning the loupe is not orbiting the camera
@@ -93,8 +111,7 @@ export class Loupe {
     c.addEventListener("pointermove", (e) => {
       e.stopPropagation();
       if (drag) {
-        const box = c.getBoundingClientRect();
-        const scale = SIZE / box.width / this.zoom;
+        const scale = deviceRatio() / this.zoom; // image pixels per CSS pixel
         this.cx = drag.cx - (e.clientX - drag.x) * scale;
         this.cy = drag.cy - (e.clientY - drag.y) * scale;
         this.draw();

@@ -216,6 +216,15 @@ async function boot() {
       await actions.refreshList().catch(() => {});
       browser.refreshThumbnails();
       if (path !== doc.name) return;
+      // A file that is gone (the newest listing lacks it) is not asked for: this page deleted it
+      // and is opening the neighbour, or it was deleted on disk and the page keeps it open.
+      if (!actions.listed(path)) {
+        if (!actions.deletedHere(path)) {
+          doc.markUnsaved();
+          toast(`${path} was deleted on disk; Save writes it back`, "error");
+        }
+        return;
+      }
       const onDisk = await getJSON(`/api/presets/${encodeURIComponent(path)}`).catch(() => null);
       // Our own save comes back as a change too: nothing to do when the file is what we saved.
       if (!onDisk || canonical(onDisk) === doc.savedText) return;
@@ -254,7 +263,7 @@ async function boot() {
       downloadVector({ preset: doc.preset, time: timeline.time, format, filename: `${doc.name || "frame"}.${format}` }),
     );
   }
-  new SheetView({ button: $("btn-sheet"), preview: $("preview"), doc, target: () => targetSelect.value, time: () => timeline.time });
+  const sheet = new SheetView({ button: $("btn-sheet"), preview: $("preview"), doc, target: () => targetSelect.value, time: () => timeline.time });
   $("btn-copy-curl").addEventListener("click", async () => {
     const text = curlCommand({ preset: doc.preset, target: targetSelect.value, time: timeline.time });
     toast((await copyText(text)) ? "curl command copied" : "Could not copy to the clipboard", "ok");
@@ -331,7 +340,7 @@ async function boot() {
   // For the browser tests and the benchmark: the live objects, read-only by convention.
   window.toonlab = {
     doc, stream, preview, editor, controls, tabs, actions, camera, timeline, live, inspect, history, saver,
-    targetMenu,
+    targetMenu, sheet,
   };
 
   // -- go -------------------------------------------------------------------------------------
