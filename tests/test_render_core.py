@@ -151,3 +151,34 @@ def test_objects_built_on_a_gl_object_are_keyed_by_a_serial_not_its_gl_name(rend
     b = renderer.ctx.depth_renderbuffer((4, 4))  # may well get a's GL name
     assert cache.serial(b) != first
     b.release()
+
+
+def test_a_shader_file_changed_on_disk_is_used_at_once(gl_ctx, tmp_path):
+    """The assembled source of a program spec is remembered with the stamps of every file it
+    read (an include too): a file changed on disk gives a new program on the next frame."""
+    import os
+    import shutil
+
+    from server.pipeline import build_graph
+    from server.render.renderer import Renderer
+
+    from .conftest import SHADERS
+
+    shaders = tmp_path / "shaders"
+    shutil.copytree(SHADERS, shaders)
+    r = Renderer(gl_ctx, shaders, tmp_path / "m", tmp_path / "u", planner=build_graph)
+    try:
+        p = preset(size=[32, 32], post=[{"technique": "sepia"}])
+        first = r.render(p).pixels
+        assert r.render(p).built["programs_compiled"] == 0
+        library = shaders / "post" / "sepia.glsl"  # included by sepia.frag
+        library.write_text(
+            library.read_text().replace("return vec4(mix(", "return vec4(1.0) - vec4(mix(")
+        )
+        os.utime(library, ns=(1, 1))  # a different stamp even within the clock's resolution
+        changed = r.render(p)
+        assert changed.built["programs_compiled"] == 1
+        assert not np.array_equal(changed.pixels, first)
+    finally:
+        r.cache.release()
+        r.pool.clear()

@@ -101,6 +101,8 @@ class GpuCache:
         self._serials = itertools.count(1)
         self.stats = CacheStats()
         self.programs = LRU(64)
+        # (spec, overrides) -> (program key, the stamps of the files it was assembled from)
+        self._assembled: dict[tuple[object, str], tuple[str, tuple]] = {}
         self.buffers = LRU(16)
         self.vaos = LRU(64)
         self.textures = LRU(64)
@@ -122,7 +124,19 @@ class GpuCache:
 
     def program_info(self, spec: ProgramSpec, files: ShaderFiles) -> ProgramInfo:
         """The linked program of ``spec`` (cached by its assembled text) and its uniforms'
-        initial values, read before anyone sets them."""
+        initial values, read before anyone sets them.
+
+        Assembling the text (reading every file, resolving includes) costs more than a small
+        draw, so which text a spec gave is remembered with the stamps of the files it read:
+        while the overrides are the same and no file changed on disk, it is that program."""
+        memo = (spec, files.signature())
+        known = self._assembled.get(memo)
+        if known is not None:
+            key, stamps = known
+            if all(files.stamp(path) == stamp for path, stamp in stamps):
+                cached = self.programs.get(key)
+                if cached is not None:
+                    return cached
         defines = dict(spec.defines)
         sources: dict[str, AssembledSource] = {}
         for stage, _ in STAGES:
@@ -130,6 +144,10 @@ class GpuCache:
             if path:
                 sources[stage] = assemble(files, files.stage(path), stage, defines)
         key = hashlib.sha256("\0".join(s.text for s in sources.values()).encode()).hexdigest()
+        used = tuple(dict.fromkeys(f for src in sources.values() for f in src.files))
+        self._assembled[memo] = (key, tuple((f, files.stamp(f)) for f in used))
+        while len(self._assembled) > 4 * self.programs.capacity:
+            self._assembled.pop(next(iter(self._assembled)))
         cached = self.programs.get(key)
         if cached is not None:
             return cached
@@ -140,7 +158,6 @@ class GpuCache:
         except moderngl.Error as exc:
             raise ShaderBuildError(parse_log(str(exc), sources)) from None
         self.stats.programs_compiled += 1
-        used = tuple(dict.fromkeys(f for src in sources.values() for f in src.files))
         return self.programs.put(key, ProgramInfo.read(program, used))
 
     def mesh_buffer(self, mesh: MeshData, normals: str, crease_angle: float) -> MeshBuffer:

@@ -17,6 +17,7 @@ Conventions (documented in shaders/README.md):
 
 from __future__ import annotations
 
+import hashlib
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -85,6 +86,30 @@ class ShaderFiles:
         self.root = root
         self.overrides = dict(overrides or {})
         self.stages = dict(stages or {})
+        self._signature: str | None = None
+
+    def signature(self) -> str:
+        """What, beside the files on disk, decides the programs built from here: the overrides'
+        texts and the stage redirections (a digest, computed once)."""
+        if self._signature is None:
+            h = hashlib.sha256()
+            for name, text in sorted(self.overrides.items()):
+                h.update(f"{len(name)}:{name}{len(text)}:".encode())
+                h.update(text.encode())
+            h.update(repr(sorted(self.stages.items())).encode())
+            self._signature = h.hexdigest()
+        return self._signature
+
+    def stamp(self, path: str) -> tuple[int, int] | None:
+        """A file's (mtime_ns, size) on disk, (0, 0) for an override (its text is in the
+        signature), None when it cannot be read: what proves an assembled source is current."""
+        if path in self.overrides:
+            return (0, 0)
+        try:
+            st = (self.root / path).stat()
+        except OSError:
+            return None
+        return (st.st_mtime_ns, st.st_size)
 
     def edited(self, files: tuple[str, ...], stages: list[str]) -> bool:
         """Whether a program of these source ``files`` and stage paths holds edited GLSL (an
