@@ -96,7 +96,9 @@ def build_graph(preset: Preset, info: SceneInfo, asked: Collection[str] = ()) ->
     target is made as it is unfused)."""
     info = replace(info, hdr=preset.hdr != "off")
     material = techniques.get(preset.material.technique).build(preset.material.params, info)
-    builder = GraphBuilder(preset.width, preset.height, info.samples, SCENE_DTYPES[preset.hdr])
+    builder = GraphBuilder(
+        preset.width, preset.height, info.samples, SCENE_DTYPES[preset.hdr], asked=frozenset(asked)
+    )
     builder.scene(material, rgb(preset.scene.background))
     builder.gbuffer()
     builder.show_depth(camera_matrices(preset.scene.camera, preset.width, preset.height))

@@ -11,6 +11,7 @@ node with the same description takes it. The asked targets stay valid until the 
 from __future__ import annotations
 
 from collections.abc import Collection
+from dataclasses import replace
 
 import numpy as np
 
@@ -103,12 +104,18 @@ class Executor:
         if clear is None:
             return
         fbo = target.draw_fbo
-        # glClear honours the write masks and the scissor: open them all, except depth when
-        # the node keeps a shared depth buffer (a layer tests ink against the scene's).
-        state = CLEAR_STATE if clear.depth is not None else GLState(depth_write=False)
-        bind_framebuffer(fbo, state)
-        fbo.clear(*clear.color, depth=1.0 if clear.depth is None else clear.depth)
+        if clear.color is not None or clear.depth is not None:
+            # glClear honours the write masks and the scissor: open them, except depth when
+            # the node keeps a shared depth buffer (a layer tests ink against the scene's).
+            state = CLEAR_STATE if clear.depth is not None else GLState(depth_write=False)
+            if clear.color is None:
+                state = replace(state, color_mask=(False,) * 4)
+            bind_framebuffer(fbo, state)
+            fbo.clear(
+                *(clear.color or (0.0,) * 4), depth=1.0 if clear.depth is None else clear.depth
+            )
         if clear.stencil is not None:
+            bind_framebuffer(fbo, CLEAR_STATE)
             raw_gl.clear_stencil(clear.stencil)
 
     @staticmethod

@@ -113,9 +113,9 @@ class Draw:
 
 @dataclass(frozen=True)
 class Clear:
-    """What a node clears before its draws: colour always, depth and stencil when given."""
+    """What a node clears before its draws: each of colour, depth and stencil when given."""
 
-    color: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
+    color: tuple[float, float, float, float] | None = (0.0, 0.0, 0.0, 0.0)
     depth: float | None = None
     stencil: int | None = None
 

@@ -15,7 +15,7 @@ only those that the asked target depends on.
 from __future__ import annotations
 
 from collections.abc import Collection
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -48,6 +48,8 @@ class GraphBuilder:
     scene_dtype: Dtype = "f1"
     nodes: list[Node] = field(default_factory=list)
     image: str = "color"
+    asked: frozenset[str] = frozenset()  # targets the caller wants: each keeps its own node
+    folded: set[str] = field(default_factory=set)  # targets drawn inside another's node
 
     def desc(self, **kw: object) -> TargetDesc:
         return TargetDesc(self.width, self.height, **kw)  # type: ignore[arg-type]
@@ -93,8 +95,14 @@ class GraphBuilder:
     def add(self, passes: list[Pass]) -> None:
         """Lower one technique entry's passes, in order. Consecutive full-screen passes of one
         name drawn through a stencil are one node: a stencil group's image, built by several
-        draws each with its own stencil test."""
+        draws each with its own stencil test.
+
+        A stencil group's marks make a target of their own (its colour shows the areas) only
+        when it is read or asked for; otherwise they are the first draws of the group's image
+        node, writing the stencil alone: one target and one clear fewer."""
         groups: dict[str, str] = {}  # stencil group -> the target holding its stencil buffer
+        self._marks: dict[str, list[Draw]] = {}  # group -> marks to draw first in its image
+        read = {v for p in passes if isinstance(p, ScreenPass) for v in p.inputs.values()}
         i = 0
         while i < len(passes):
             step = passes[i]
@@ -111,7 +119,7 @@ class GraphBuilder:
                     and nxt.name == step.name
                 ):
                     run.append(nxt)
-            self._screen(run, groups)
+            self._screen(run, groups, read)
             i += len(run)
 
     def _inputs(self, inputs: dict[str, str]) -> dict[str, str]:
@@ -155,7 +163,7 @@ class GraphBuilder:
             crease_angle=draw.crease_angle,
         )
 
-    def _screen(self, run: list[ScreenPass], groups: dict[str, str]) -> None:
+    def _screen(self, run: list[ScreenPass], groups: dict[str, str], read: set[str]) -> None:
         first = run[0]
         advances = any(p.advances for p in run)
         dtype = self.image_dtype(first.dtype) if advances else first.dtype
@@ -177,20 +185,32 @@ class GraphBuilder:
             for p in run
         ]
         clear: Clear | None = Clear()
+        # A blit of the whole image first leaves no colour to clear.
+        whole = first.blit and first.scissor is None
         if first.stencil is None:
             desc = self.desc(dtype=dtype, outputs=first.outputs)
-            clear = None if first.blit and first.scissor is None else clear
+            clear = None if whole else clear
         elif any(p.stencil and p.stencil.op == "mark" for p in run):
+            if first.name not in read and first.name not in self.asked:
+                # Nobody looks at the marks' colour: the group's image node draws them.
+                masked = GLState(color_mask=(False,) * 4)
+                self._marks[first.stencil.group] = [
+                    replace(d, state=replace(d.state, color_mask=masked.color_mask)) for d in draws
+                ]
+                self.folded.add(first.name)
+                return
             groups[first.stencil.group] = first.name
             desc = self.desc(dtype=dtype, depth="stencil")
             clear = Clear(stencil=0)  # a mark target's alpha holds the value: 0 unmarked
+        elif first.stencil.group in self._marks:
+            draws = [*self._marks.pop(first.stencil.group), *draws]
+            desc = self.desc(dtype=dtype, depth="stencil")
+            clear = Clear(color=None if whole else (0.0, 0.0, 0.0, 1.0), stencil=0)
         else:
             owner = groups.get(first.stencil.group)
             if owner is None:
                 raise ValueError(f"{first.name}: stencil group {first.stencil.group!r} unmarked")
             desc = self.desc(dtype=dtype, depth="share", share_depth=owner)
-            # A blit of the whole image first leaves nothing to clear.
-            whole = first.blit and first.scissor is None
             clear = None if whole else Clear((0.0, 0.0, 0.0, 1.0))
         self.nodes.append(Node(first.name, desc, draws, clear, timing=first.timing))
         if advances:
@@ -200,7 +220,7 @@ class GraphBuilder:
         """The graph; ``fused`` are listed targets made inside a fused pass (not asked for:
         server/render/fusion.py), which no node holds."""
         graph = FrameGraph(self.nodes, targets, {"final": self.image, "normal": GBUFFER})
-        made = {n.target for n in self.nodes} | set(fused)
+        made = {n.target for n in self.nodes} | set(fused) | self.folded
         missing = [t.name for t in targets if graph.node_of(t.name) not in made]
         if missing:  # a technique bug (tested over every technique's switches)
             raise RuntimeError(f"no pass makes the listed target(s) {', '.join(missing)}")
