@@ -116,6 +116,17 @@ def main() -> None:
         for label, times in (("wall time", wall), ("process CPU time", cpu)):
             med = {name: statistics.median(values) for name, values in times.items()}
             report_chain(label, size, med)
+        # The same by the post passes' own GPU time (timer queries), the scene's noise apart.
+        gpu = {n: [] for n in ("sepia", "chain fused", "chain unfused")}
+        for _ in range(args.rounds):
+            for n in gpu:
+                preset, keep = cases[n] if isinstance(cases[n], tuple) else (cases[n], ())
+                gpu[n].append(post_ms(renderer.render(preset, keep=keep)))
+        med = {n: statistics.median(v) for n, v in gpu.items()}
+        print(f"\nby the post passes' GPU time: sepia {med['sepia']:.2f} ms", end="")
+        for n in ("chain fused", "chain unfused"):
+            print(f", {n} {med[n]:.2f} ms = {med[n] / med['sepia']:.2f}x", end="")
+        print()
     if args.only == "chain":
         return
 
@@ -130,6 +141,31 @@ def main() -> None:
     for label, times in (("wall time", wall), ("process CPU time", cpu)):
         print(f"\n=== {label} ===")
         report({name: statistics.median(values) for name, values in times.items()})
+    report_pass_times(renderer, cases, args.rounds)
+
+
+BASE_PASSES = ("color", "gbuffer", "depth")
+
+
+def post_ms(frame) -> float:  # noqa: ANN001
+    """The GPU time of a frame's post passes (GL timer queries: X-Pass-Ms), the scene apart."""
+    return sum(p["ms"] or 0.0 for p in frame.passes if p["name"] not in BASE_PASSES)
+
+
+def report_pass_times(renderer, cases: dict, rounds: int) -> None:  # noqa: ANN001
+    """The stencil path against the whole screen by the passes' own GPU time: no frame-time
+    difference, so the scene's noise (most of a 512² 4x frame) does not drown a cheap effect."""
+    names = [n for n in cases if n.startswith(("stencil: ", "full: "))]
+    times: dict[str, list[float]] = {n: [] for n in names}
+    for _ in range(rounds):
+        for n in names:
+            times[n].append(post_ms(renderer.render(cases[n])))
+    print("\nstencil path against the whole screen, by the post passes' GPU time (median ms)")
+    print(f"{'effect':22} {'stencil ms':>10} {'full ms':>8} {'ratio':>6}")
+    for name in STENCIL:
+        st = statistics.median(times[f"stencil: {name}"])
+        full = statistics.median(times[f"full: {name}"])
+        print(f"{name:22} {st:10.2f} {full:8.2f} {st / full:6.0%}")
 
 
 def report_chain(label: str, size: int, med: dict[str, float]) -> None:
