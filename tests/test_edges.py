@@ -355,20 +355,53 @@ def icosphere() -> MeshData:
 EXPANDED = [("cube", 1), ("cube", 3), ("sphere", 8), ("part", 2), ("tube", 6), ("teapot", 2)]
 
 
+def convex_edges(mesh: MeshData, t: EdgeTable) -> np.ndarray:
+    """(E,) bool: interior edges whose second face's far corner lies below the first face's
+    plane by more than 1e-5 of its distance from the edge (a fold outward; flat and concave
+    edges are not), computed from the corners, not from the normals' cross product."""
+    convex = np.zeros(t.edge_count, dtype=bool)
+    inner = np.flatnonzero(t.uses >= 2)
+    tri = mesh.faces[t.faces[inner, 1]]
+    u, v = t.edges[inner, 0], t.edges[inner, 1]
+    far = tri[np.arange(len(inner)), np.argmax((tri != u[:, None]) & (tri != v[:, None]), axis=1)]
+    p = mesh.positions.astype(np.float64)
+    run = p[v] - p[u]
+    to_far = p[far] - p[u]
+    height = (
+        to_far
+        - (np.einsum("ij,ij->i", to_far, run) / np.einsum("ij,ij->i", run, run))[:, None] * run
+    )
+    below = -np.einsum("ij,ij->i", t.normals[inner, 0].astype(np.float64), height)
+    convex[inner] = below > 1e-5 * np.linalg.norm(height, axis=1)
+    return convex
+
+
 @pytest.mark.parametrize(("name", "detail"), EXPANDED)
 def test_expansion_row_counts_and_normals(name: str, detail: int) -> None:
     mesh = builtin(name, detail)
     t = edge_table(mesh)
     rows = expansion_rows(mesh, t)
-    faces, quads = 3 * mesh.triangle_count, 6 * int((t.uses >= 2).sum())
+    faces, quads = 3 * mesh.triangle_count, 6 * int(convex_edges(mesh, t).sum())
     assert rows.dtype == np.float32
-    assert len(rows) == faces + quads + 3 * vertex_fan_sizes(mesh)
     assert len(expansion_rows(mesh, t, fill_vertices=False)) == faces + quads
     assert np.allclose(np.linalg.norm(rows[:, 3:6], axis=1), 1.0, atol=1e-6)
     # Run 1: the faces, corners in mesh order, each with its face normal.
     body = rows[:faces].reshape(-1, 3, 6)
     assert np.array_equal(body[:, :, 0:3], mesh.positions[mesh.faces])
     assert np.array_equal(body[:, :, 3:6], np.repeat(t.face_normal[:, None], 3, axis=1))
+    # Run 3: fan triangles, each three copies of one vertex that face outward once offset.
+    fans = rows[faces + quads :].reshape(-1, 3, 6)
+    assert len(fans) <= vertex_fan_sizes(mesh)
+    assert (fans[:, :, 0:3] == fans[:, :1, 0:3]).all()
+    assert (np.linalg.det(fans[:, :, 3:6].astype(np.float64)) > 0).all()
+
+
+def test_a_strictly_convex_mesh_keeps_every_quad_and_fan() -> None:
+    mesh = icosphere()
+    t = edge_table(mesh)
+    rows = expansion_rows(mesh, t)
+    assert convex_edges(mesh, t).sum() == t.edge_count
+    assert len(rows) == 3 * mesh.triangle_count + 6 * t.edge_count + 3 * vertex_fan_sizes(mesh)
 
 
 @pytest.mark.parametrize(("name", "detail"), [("cube", 2), ("part", 2), ("teapot", 2)])
@@ -383,12 +416,28 @@ def test_indexed_expansion_is_the_face_corners(name: str, detail: int) -> None:
     assert np.array_equal(rows[indices], expansion_rows(mesh, t))
 
 
+@pytest.mark.parametrize(("name", "detail"), [("part", 2), ("teapot", 2)])
+def test_concave_edges_get_no_quad(name: str, detail: int) -> None:
+    # A concave edge's offset faces cross: a quad joining them would be inside out, facing
+    # away from the eye in front of a surface that faces it, and drawn as ink there.
+    mesh = builtin(name, detail)
+    t = edge_table(mesh)
+    convex = convex_edges(mesh, t)
+    assert (~convex & (t.uses >= 2)).sum() > 0  # the mesh has some
+    faces = 3 * mesh.triangle_count
+    quads = expansion_rows(mesh, t, fill_vertices=False)[faces:].reshape(-1, 6, 6)
+    joined = {(tuple(q[1, 0:3]), tuple(q[0, 0:3])) for q in quads}  # (u, v) of each quad
+    p = mesh.positions
+    expected = {(tuple(p[u]), tuple(p[v])) for u, v in t.edges[convex]}
+    assert joined == expected
+
+
 @pytest.mark.parametrize(("name", "detail"), [("cube", 2), ("part", 2)])
 def test_quads_join_the_two_offset_edges(name: str, detail: int) -> None:
     mesh = builtin(name, detail)
     t = edge_table(mesh)
     faces = 3 * mesh.triangle_count
-    inner = t.uses >= 2
+    inner = convex_edges(mesh, t)
     quads = expansion_rows(mesh, t, fill_vertices=False)[faces:].reshape(-1, 6, 6)
     u, v = mesh.positions[t.edges[inner, 0]], mesh.positions[t.edges[inner, 1]]
     na, nb = t.normals[inner, 0], t.normals[inner, 1]

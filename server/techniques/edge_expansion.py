@@ -1,10 +1,14 @@
 """Silhouette method 3, edge expansion: every face moved out along its own face normal (not the
-vertex normal) by ``width`` pixels on screen, new quads filling the gap that opens along each
-edge between its two faces' moved copies, and the back faces of all that drawn in ink.
+vertex normal) by ``width`` pixels' worth of world units at its depth, new quads and fans
+filling the gaps this opens at convex edges and vertices, and the back faces of all that drawn
+in ink.
 
-Unlike the shell it needs no shared normals, so it stays closed on hard-edged meshes; the
-price is the extra geometry (two triangles per interior edge). The width is honoured at any
-output size, measured outward from the silhouette.
+The move is in 3D, so the expanded surface is a true offset of the mesh: its back faces lie
+behind the surface everywhere but beyond the silhouette, where they show as a band ``width``
+pixels wide at any output size. (Moved in screen x/y only, they kept the surface's own depth
+and the faces that fold over at concave edges fought it for the pixel: ink all over a torus's
+hole.) Unlike the shell it needs no shared normals, so it stays closed on hard-edged meshes; the
+price is the extra geometry (two triangles per convex edge).
 """
 
 from __future__ import annotations
@@ -15,7 +19,9 @@ from ..render.plan import LayerPass, MeshDraw, ProgramSpec, SceneInfo
 from ..schema_types import Color, Float, rgb
 from . import register
 from .base import Technique
-from .inking import INK_FRAG, OFFSET_VERT, ink_field, width_field
+from .inking import INK_FRAG, ink_field, width_field
+
+FACE_OFFSET_VERT = "edges/face_offset.vert"
 
 
 class EdgeExpansionParams(BaseModel):
@@ -27,7 +33,7 @@ class EdgeExpansionParams(BaseModel):
 
 def build(params: EdgeExpansionParams, scene: SceneInfo) -> list[LayerPass]:
     expanded = MeshDraw(
-        ProgramSpec(OFFSET_VERT, INK_FRAG),
+        ProgramSpec(FACE_OFFSET_VERT, INK_FRAG),
         geometry="expansion",
         uniforms={"u_ink": rgb(params.color), "u_width": params.width},
         cull="front",
@@ -43,7 +49,7 @@ register(
         description=__doc__ or "",
         params=EdgeExpansionParams,
         build=build,
-        shader_files=(OFFSET_VERT, INK_FRAG),
+        shader_files=(FACE_OFFSET_VERT, INK_FRAG),
         targets=("edge_expansion",),
     )
 )

@@ -3,7 +3,9 @@ whose vertices carry both adjacent face normals; a geometry shader keeps it as a
 one face looks at the eye and the other away, as a crease, border or material edge by the
 classes found once in preprocessing (server/render/meshes/edges.py), and widens it to a quad of
 its class's width in pixels (core GL promises no line wider than 1 px). Depth-tested against the
-surface with a small offset, so hidden edges stay hidden. Silhouettes and creases in one pass:
+surface with a small offset, so hidden edges stay hidden; a centred quad's two halves lie in the
+planes of the faces they cover, so the half beside a face that rises toward the eye is not lost
+behind it (the whole width shows at the default offset). Silhouettes and creases in one pass:
 the lecture's way to draw Gooch's illustrations (black silhouettes, white creases; an edge that
 is both is a silhouette).
 

@@ -7,9 +7,9 @@ the table says so (border edges have n2 = n1, so they are never silhouettes by t
 are drawn by their BORDER bit; DEGENERATE edges carry zero normals and are neither).
 
 *Edge expansion* (``expansion_geometry``, indexed; ``expansion_rows``, the same unindexed):
-every face moved out along its own FACE normal by the
-line thickness (the shader adds ``offset * thickness`` to each position), with new geometry
-that closes the gaps this opens: a quad per interior edge and a fan per vertex.
+every face moved out along its own FACE normal by the line thickness (the shader adds
+``offset * thickness`` to each position), with new geometry that closes the gaps this opens: a
+quad per convex edge and a fan per vertex.
 
 Primitives touching a non-finite position are left out of both (they would be undefined on the
 GPU); everything else follows the table's rules (``edges.py``).
@@ -29,6 +29,9 @@ if TYPE_CHECKING:
 EDGE_LINE_WIDTH = 10
 # position (3), offset normal (3): three rows per triangle.
 EXPANSION_WIDTH = 6
+# An edge folding outward by less than this sine (0.0006°) is flat: float32 normals of two
+# coplanar faces differ by about 1e-7.
+CONVEX_SINE = 1e-5
 
 
 def edge_line_rows(mesh: MeshData, table: EdgeTable) -> np.ndarray:
@@ -63,23 +66,29 @@ def expansion_geometry(
     parts, each wound counter-clockwise seen from OUTSIDE the offset surface:
 
     1. faces: 3i, 3i + 1, 3i + 2 for each face with a normal, the mesh's own winding;
-    2. quads: for every edge whose first two faces A and B both have a normal, two triangles
-       joining the edge offset along n_A to the same edge offset along n_B (6 indices per edge,
-       table order). With (u, v) = ``table.edges[e]``, the direction face A runs the edge, the
-       quad is (v, n_A) (u, n_A) (u, n_B) and (v, n_A) (u, n_B) (v, n_B): it runs A's offset
-       edge backwards and B's forwards, the opposite of each face, as two neighbours of one
-       consistently wound surface do;
+    2. quads: for every CONVEX edge whose first two faces A and B both have a normal, two
+       triangles joining the edge offset along n_A to the same edge offset along n_B (6 indices
+       per edge, table order). With (u, v) = ``table.edges[e]``, the direction face A runs the
+       edge, the quad is (v, n_A) (u, n_A) (u, n_B) and (v, n_A) (u, n_B) (v, n_B): it runs A's
+       offset edge backwards and B's forwards, the opposite of each face, as two neighbours of
+       one consistently wound surface do. Only a convex edge opens a gap; at a concave (or
+       flat) one the two offset faces cross, and its quad would come out inside out: facing
+       away from the eye on a surface that faces it, in front of that surface, so drawn as ink
+       where there is no silhouette. Those are left out;
     3. fans (``fill_vertices``): for each vertex with k >= 3 faces around it, the k offset
        copies of the vertex (one per face), ordered by angle around the sum of the faces'
-       normals and fanned into k - 2 triangles, counter-clockwise about that normal. Ordering by
-       angle assumes the faces around a vertex are star-shaped seen along its normal; where
-       they are not, a fan may fold, which only adds ink within the thickness of the vertex.
+       normals and fanned into k - 2 triangles, counter-clockwise about that normal; only those
+       that face outward once offset (det(n_a, n_b, n_c) > 0) are kept. Around a convex vertex
+       that is all of them; around a saddle or a valley the inverted ones lie inside the
+       offset faces' overlap, like a concave edge's quad, and are left out.
 
-    Faces, quads and fans thus form one closed, outward-wound offset shell around a closed
-    mesh: draw it with the mesh's front-face convention (CCW) and front faces culled, so only
-    the shell's back half is drawn and shows as an outline behind the mesh. On a concave edge
-    the quad turns inside out and stays hidden behind the offset faces. Faces without a normal
-    (degenerate, non-finite: see ``edges.py``) and their quads and fans are left out.
+    Faces, quads and fans thus form a closed, outward-wound offset shell around a closed
+    convex mesh, and cover the offset surface's outside on any other: offset in 3D (the
+    shader moves each corner along its normal by the width's worth of world units), draw it
+    with the mesh's front-face convention (CCW) and front faces culled, so only the shell's
+    back half is drawn; it lies behind the surface everywhere but beyond the silhouette, where
+    it shows as the outline. Faces without a normal (degenerate, non-finite: see
+    ``edges.py``) and their quads and fans are left out.
     """
     normal = table.face_normal
     drawn = normal.any(axis=1)  # a face with a normal has finite corners, by edges.py's rule
@@ -92,6 +101,7 @@ def expansion_geometry(
 
     fa, fb = table.faces[:, 0], table.faces[:, 1]
     inner = (fb >= 0) & drawn[fa] & drawn[np.maximum(fb, 0)]
+    inner[inner] = _convex(mesh, table, inner)
     fa, fb, (u, v) = fa[inner], fb[inner], table.edges[inner].T
     ua, va = _corner(mesh, rank, fa, u), _corner(mesh, rank, fa, v)
     ub, vb = _corner(mesh, rank, fb, u), _corner(mesh, rank, fb, v)
@@ -99,6 +109,17 @@ def expansion_geometry(
     if fill_vertices:
         parts.append(_fan_indices(mesh, face, normal))
     return rows.reshape(-1, EXPANSION_WIDTH), np.concatenate(parts).astype(np.uint32)
+
+
+def _convex(mesh: MeshData, table: EdgeTable, edges: np.ndarray) -> np.ndarray:
+    """For the ``edges`` (a mask), whether each folds outward by more than CONVEX_SINE: the
+    sine of the angle between the normals, signed as n_A x n_B along the direction face A runs
+    the edge. A concave or flat edge opens no gap (its faces' offset copies cross or meet)."""
+    n = table.normals[edges].astype(np.float64)
+    ends = mesh.positions[table.edges[edges]].astype(np.float64)
+    run = ends[:, 1] - ends[:, 0]
+    length = np.maximum(np.linalg.norm(run, axis=1), 1e-30)
+    return np.einsum("ij,ij->i", np.cross(n[:, 0], n[:, 1]), run) / length > CONVEX_SINE
 
 
 def _corner(mesh: MeshData, rank: np.ndarray, face: np.ndarray, vertex: np.ndarray) -> np.ndarray:
@@ -140,4 +161,11 @@ def _fan_indices(mesh: MeshData, face: np.ndarray, normal: np.ndarray) -> np.nda
     # Corner j opens the fan triangle (first, j, j + 1) unless it is its group's first or last;
     # ``order`` maps a sorted corner back to its row (corners are rows, face-major).
     j = np.flatnonzero(~starts & ~ends)
-    return np.stack([order[group_start[j]], order[j], order[j + 1]], axis=1).reshape(-1)
+    fan = np.stack([order[group_start[j]], order[j], order[j + 1]], axis=1)
+    # Offset by d, the triangle's corners are p + d n_a, p + d n_b, p + d n_c: it faces away
+    # from p (outward) exactly when det(n_a, n_b, n_c) > 0. Around a vertex that is not
+    # convex (a saddle, a valley) some come out inverted, inside the offset faces' overlap:
+    # drawn, they would be ink on the surface, so they are left out.
+    corner_normal = normal[face].astype(np.float64)[np.arange(len(face)).repeat(3)][fan]
+    outward = np.linalg.det(corner_normal) > 0
+    return fan[outward].reshape(-1)
