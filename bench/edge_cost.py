@@ -3,7 +3,8 @@
 
 In one process (render + readback, no PNG, no server), after a warm-up that builds every
 program and buffer. Rounds alternate between the methods so that a noisy machine slows all of
-them alike; the figure is the median frame time of each, and its ratio to the no-edge frame.
+them alike; the figures are the median frame time (wall and process CPU) of each, and the median
+of its per-round ratios to the no-edge frame.
 Run: .venv/bin/python bench/edge_cost.py [--rounds N]
 """
 
@@ -34,7 +35,8 @@ METHODS: dict[str, list[dict]] = {
     "sobel": [{"technique": "sobel"}],
     "explicit_edges": [{"technique": "explicit_edges"}],
 }
-GOALS = {"sobel": 2.0}  # image processing may take twice the frame; every other method 1.5x
+# Issue 17: Sobel within 1.6x of the frame, every other method 1.4x.
+GOALS = {"sobel": 1.6}
 
 
 def main() -> None:
@@ -50,17 +52,24 @@ def main() -> None:
         data = reference_preset()
         data["edges"] = edges
         presets[name] = Preset.model_validate(data)
-    times, _ = alternating_rounds(renderer, presets, args.rounds)
+    times, cpu = alternating_rounds(renderer, presets, args.rounds)
     info = describe(renderer.ctx)
     print(f"renderer: {info.get('renderer')} | {info.get('version')}")
-    base = statistics.median(times["none"])
-    print(f"{'method':22} {'median ms':>10} {'x no edges':>11}  goal")
+    # Ratios are the median over rounds of each round's method / no-edge frame (the two ran
+    # moments apart, so a loaded machine's slow spells cancel); process CPU time (llvmpipe's
+    # threads are this process's) counts the work done, which the load disturbs less than the
+    # wall clock.
+    print(f"{'method':22} {'median ms':>10} {'x no edges':>11} {'CPU ms':>8} {'x CPU':>6}  goal")
     for name, values in times.items():
-        median = statistics.median(values)
-        goal = GOALS.get(name, 1.5)
-        ratio = median / base
+        ratio = statistics.median(v / b for v, b in zip(values, times["none"], strict=True))
+        ratio_cpu = statistics.median(v / b for v, b in zip(cpu[name], cpu["none"], strict=True))
+        goal = GOALS.get(name, 1.4)
         verdict = "" if name == "none" else ("met" if ratio <= goal else "NOT met")
-        print(f"{name:22} {median:10.1f} {ratio:11.2f}  {goal if name != 'none' else ''} {verdict}")
+        print(
+            f"{name:22} {statistics.median(values):10.1f} {ratio:11.2f} "
+            f"{statistics.median(cpu[name]):8.1f} {ratio_cpu:6.2f}"
+            f"  {goal if name != 'none' else ''} {verdict}"
+        )
 
 
 if __name__ == "__main__":

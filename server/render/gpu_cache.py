@@ -103,7 +103,11 @@ class CacheStats:
 @dataclass
 class MeshBuffer:
     """Geometry on the GPU: vertex rows in ``fmt`` (one attribute name per part) and, for the
-    shaded mesh, the uint32 indices that draw its triangles (``ibo`` None: draw rows in order)."""
+    shaded mesh, the uint32 indices that draw its triangles (``ibo`` None: draw rows in order).
+
+    ``rows`` and ``indices`` keep the CPU copies of an indexed buffer, for the draws that pick a
+    subset of its triangles per view (render/meshes/view_cull.py); ``subset`` is that subset:
+    a buffer on the same rows with an index buffer of its own, rewritten each time."""
 
     vbo: moderngl.Buffer
     ibo: moderngl.Buffer | None
@@ -111,11 +115,19 @@ class MeshBuffer:
     key: str
     fmt: str = VERTEX_FORMAT
     attributes: tuple[str, ...] = VERTEX_ATTRIBUTES
+    rows: np.ndarray | None = None
+    indices: np.ndarray | None = None
+    subset: MeshBuffer | None = None
+    owns_rows: bool = True
+    cpu: dict[str, Any] = field(default_factory=dict)  # what view culling derives, once
 
     def release(self) -> None:
-        self.vbo.release()
+        if self.owns_rows:
+            self.vbo.release()
         if self.ibo is not None:
             self.ibo.release()
+        if self.subset is not None:
+            self.subset.release()
 
 
 @dataclass
@@ -208,8 +220,30 @@ class GpuCache:
             self.ctx.buffer(indices.tobytes()),
             len(indices),
             key,
+            rows=vertices,
+            indices=indices,
         )
         return self.buffers.put(key, buffer)
+
+    def subset(self, buffer: MeshBuffer, indices: np.ndarray) -> MeshBuffer:
+        """``buffer``'s rows drawn through ``indices`` (uint32, chosen per view): an index
+        buffer of its own, overwritten on every call and grown (a new one) when too small."""
+        data = np.ascontiguousarray(indices, dtype=np.uint32)
+        sub = buffer.subset
+        if sub is None or sub.ibo is None or sub.ibo.size < data.nbytes:
+            if sub is not None:
+                sub.release()
+            size = max(data.nbytes, 4 * len(buffer.indices) if buffer.indices is not None else 0)
+            ibo = self.ctx.buffer(reserve=max(size, 4))
+            key = f"{buffer.key}:subset:{self.serial(ibo)}"  # its VAOs are this ibo's
+            sub = buffer.subset = MeshBuffer(
+                buffer.vbo, ibo, 0, key, buffer.fmt, buffer.attributes, owns_rows=False
+            )
+        if len(data):
+            assert sub.ibo is not None
+            sub.ibo.write(data.tobytes())
+        sub.index_count = len(data)
+        return sub
 
     def vao(self, program: moderngl.Program, buffer: MeshBuffer) -> moderngl.VertexArray:
         key = (self.serial(program), buffer.key)
@@ -252,7 +286,7 @@ class GpuCache:
         else:
             idx = np.ascontiguousarray(indices, dtype=np.uint32)
             ibo = self.ctx.buffer(idx.tobytes() if len(idx) else bytes(4))
-            buffer = MeshBuffer(vbo, ibo, len(idx), key, fmt, attributes)
+            buffer = MeshBuffer(vbo, ibo, len(idx), key, fmt, attributes, rows=rows, indices=idx)
         return self.buffers.put(key, buffer)
 
     def texture(self, spec: TextureSpec) -> moderngl.Texture:

@@ -103,6 +103,11 @@ IMAGE = "@image"  # as an input: the image so far
 GBUFFER = "gbuffer"  # normal (RGB, n * 0.5 + 0.5, view space) and linear depth (A), float
 Geometry = Literal["mesh", "smooth_mesh", "edge_lines", "expansion"]
 Cull = Literal["none", "front", "back"]
+# Per-view culling on the CPU (render/meshes/view_cull.py), for a triangle geometry whose
+# ink shows only near the silhouette: ``silhouette`` draws the triangles around the view's
+# silhouette edges and a strip along each (moved geometry: expansion, the shell);
+# ("grazing", t) only the faces where some corner's normal has |n·v| near or below t.
+ViewCull = Literal["silhouette"] | tuple[Literal["grazing"], float]
 
 
 @dataclass
@@ -127,6 +132,7 @@ class MeshDraw:
     color_write: bool = True
     # edge_lines and expansion: the crease angle (degrees between face normals) that classifies.
     crease_angle: float = 60.0
+    view_cull: ViewCull | None = None
 
 
 @dataclass

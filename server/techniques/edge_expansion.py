@@ -37,6 +37,7 @@ def build(params: EdgeExpansionParams, scene: SceneInfo) -> list[LayerPass]:
         geometry="expansion",
         uniforms={"u_ink": rgb(params.color), "u_width": params.width},
         cull="front",
+        view_cull="silhouette",  # only the band beyond the silhouette can show
     )
     return [LayerPass("edge_expansion", [expanded])]
 

@@ -40,6 +40,7 @@ def build(params: ShellParams, scene: SceneInfo) -> list[LayerPass]:
         geometry="smooth_mesh" if params.outline_normals == "smooth" else "mesh",
         uniforms={"u_ink": rgb(params.color), "u_width": params.width},
         cull="front",
+        view_cull="silhouette",  # only the band beyond the silhouette can show
     )
     return [LayerPass("shell", [shell])]
 

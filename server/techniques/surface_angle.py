@@ -30,6 +30,9 @@ def build(params: SurfaceAngleParams, scene: SceneInfo) -> list[LayerPass]:
     draw = MeshDraw(
         ProgramSpec(MESH_VERT, "edges/surface_angle.frag"),
         uniforms={"u_ink": rgb(params.color), "u_threshold": params.threshold},
+        # Only faces where |n·v| can fall under the threshold ink (occlusion is the scene's
+        # depth buffer's, so the rest need not be drawn).
+        view_cull=("grazing", params.threshold),
     )
     return [LayerPass("surface_angle", [draw])]
 

@@ -14,7 +14,7 @@ uniform float u_width;
 
 void main() {
     vec4 world = u_model * vec4(in_position, 1.0);
-    vec3 n = normalize(u_normal_matrix * in_normal);
+    vec3 n = u_normal_matrix * in_normal;  // unit, or zero for a corner that stays in place
     // World units per output pixel at this depth: 2 w / (P[1][1] H), w = 1 for orthographic.
     float w = (u_proj * u_view * world).w;
     float pixel = 2.0 * w / (u_proj[1][1] * u_resolution.y);
