@@ -11,7 +11,7 @@ import pytest
 from fastapi.testclient import TestClient
 
 from server.config import REPO_ROOT, Settings
-from server.pipeline import plan_frame
+from server.pipeline import build_graph
 from server.render.gl_context import create_context
 from server.render.renderer import Renderer
 from server.worker.pool import WorkerPool
@@ -32,7 +32,7 @@ def gl_ctx():
 
 @pytest.fixture
 def renderer(gl_ctx, tmp_path: Path) -> Iterator[Renderer]:
-    r = Renderer(gl_ctx, SHADERS, tmp_path / "meshes", tmp_path / "uploads", planner=plan_frame)
+    r = Renderer(gl_ctx, SHADERS, tmp_path / "meshes", tmp_path / "uploads", planner=build_graph)
     yield r
     assert gl_ctx.error == "GL_NO_ERROR"
     r.cache.release()
@@ -62,6 +62,22 @@ def worker_pool(tmp_path_factory: pytest.TempPathFactory) -> Iterator[WorkerPool
     pool.start()
     yield pool
     pool.close()
+
+
+@pytest.fixture(scope="module")
+def ray_cluster():
+    """A local Ray of two CPUs for one test module."""
+    ray = pytest.importorskip("ray")
+    # The workers import this checkout (the venv may have another one installed).
+    ray.init(
+        address="local",  # a Ray of its own, whatever else runs here
+        num_cpus=2,
+        include_dashboard=False,
+        runtime_env={"env_vars": {"PYTHONPATH": str(REPO_ROOT)}},
+        log_to_driver=False,
+    )
+    yield
+    ray.shutdown()
 
 
 @pytest.fixture(scope="module")

@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 from server.config import REPO_ROOT
-from server.pipeline import plan_frame
+from server.pipeline import build_graph
 from server.preset import Preset
 from server.render.renderer import Renderer
 from tests import ink_geometry as ig
@@ -67,7 +67,7 @@ def ink_renderer(gl_ctx, tmp_path_factory: pytest.TempPathFactory) -> Iterator[R
     meshes.mkdir()
     for name in ("icosahedron", "octahedron"):
         (meshes / f"{name}.obj").write_bytes(ig.polyhedron_obj(name))
-    r = Renderer(gl_ctx, REPO_ROOT / "shaders", meshes, tmp / "uploads", planner=plan_frame)
+    r = Renderer(gl_ctx, REPO_ROOT / "shaders", meshes, tmp / "uploads", planner=build_graph)
     yield r
     assert gl_ctx.error == "GL_NO_ERROR"
     r.cache.release()
