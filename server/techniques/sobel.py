@@ -7,7 +7,10 @@ depth (silhouettes over the object itself) have separate thresholds; each detect
 whole filter can be switched off. It is Sobel on normal and depth, not on luminance (three.js's
 SobelOperatorShader filters luminance: a different thing). Normal magnitudes are measured on
 the encoded normal (n * 0.5 + 0.5, so half those of unit vectors), depth ones in view-space
-units. The 3x3 footprint makes lines about two pixels wide whatever the size: no width.
+units. The 3x3 footprint makes lines about two pixels wide whatever the size: no width. The
+depth test thresholds the depth's first derivative, so a face seen at a grazing angle (whose
+depth changes faster than the threshold per pixel) is inked whole, as is a thin, strongly
+curved part (the teapot's handle from the side).
 """
 
 from __future__ import annotations
