@@ -75,9 +75,10 @@ class MeshBuffer:
     """Geometry on the GPU: vertex rows in ``fmt`` (one attribute name per part) and, for the
     shaded mesh, the uint32 indices that draw its triangles (``ibo`` None: draw rows in order).
 
-    ``rows`` and ``indices`` keep the CPU copies of an indexed buffer, for the draws that pick a
-    subset of its triangles per view (render/meshes/view_cull.py); ``subset`` is that subset:
-    a buffer on the same rows with an index buffer of its own, rewritten each time."""
+    ``indices`` keeps the CPU copy of an indexed rows buffer's indices (``row_count`` rows),
+    for the draws that pick a subset of its triangles per view (render/meshes/view_cull.py);
+    ``subset`` is that subset: a buffer on the same rows with an index buffer of its own,
+    rewritten each time; ``cpu`` what those draws derive from the buffer, once."""
 
     vbo: moderngl.Buffer
     ibo: moderngl.Buffer | None
@@ -85,11 +86,11 @@ class MeshBuffer:
     key: str
     fmt: str = VERTEX_FORMAT
     attributes: tuple[str, ...] = VERTEX_ATTRIBUTES
-    rows: np.ndarray | None = None
     indices: np.ndarray | None = None
+    row_count: int = 0
     subset: MeshBuffer | None = None
     owns_rows: bool = True
-    cpu: dict[str, Any] = field(default_factory=dict)  # what view culling derives, once
+    cpu: dict[str, Any] = field(default_factory=dict)
 
     def release(self) -> None:
         if self.owns_rows:
@@ -160,6 +161,21 @@ class GpuCache:
         cached = self.buffers.get(key)
         if cached is not None:
             return cached
+        vertices, indices = self.mesh_arrays(mesh, normals, crease_angle)
+        self.stats.meshes_uploaded += 1
+        buffer = MeshBuffer(
+            self.ctx.buffer(vertices.tobytes()),
+            self.ctx.buffer(indices.tobytes()),
+            len(indices),
+            key,
+            row_count=len(vertices),
+        )
+        return self.buffers.put(key, buffer)
+
+    @staticmethod
+    def mesh_arrays(mesh: MeshData, normals: str, crease_angle: float) -> tuple[np.ndarray, ...]:
+        """The shaded mesh's (vertex rows, indices) on the CPU, as ``mesh_buffer`` uploads them
+        (not kept with the buffer: only a draw that culls per view needs them again)."""
         # Prepared arrays outlive this worker on disk (see disk_cache.py); the GPU copy does not.
         store = disk_cache.active()
         disk_key = store.key(mesh, normals, crease_angle) if store else ""
@@ -168,17 +184,7 @@ class GpuCache:
             arrays = prepare(mesh, normals, crease_angle)
             if store:
                 store.put(disk_key, *arrays)
-        vertices, indices = arrays
-        self.stats.meshes_uploaded += 1
-        buffer = MeshBuffer(
-            self.ctx.buffer(vertices.tobytes()),
-            self.ctx.buffer(indices.tobytes()),
-            len(indices),
-            key,
-            rows=vertices,
-            indices=indices,
-        )
-        return self.buffers.put(key, buffer)
+        return arrays
 
     def subset(self, buffer: MeshBuffer, indices: np.ndarray) -> MeshBuffer:
         """``buffer``'s rows drawn through ``indices`` (uint32, chosen per view): an index
@@ -188,7 +194,7 @@ class GpuCache:
         if sub is None or sub.ibo is None or sub.ibo.size < data.nbytes:
             if sub is not None:
                 sub.release()
-            size = max(data.nbytes, 4 * len(buffer.indices) if buffer.indices is not None else 0)
+            size = max(data.nbytes, 4 * buffer.index_count)
             ibo = self.ctx.buffer(reserve=max(size, 4))
             key = f"{buffer.key}:subset:{self.serial(ibo)}"  # its VAOs are this ibo's
             sub = buffer.subset = MeshBuffer(
@@ -241,7 +247,9 @@ class GpuCache:
         else:
             idx = np.ascontiguousarray(indices, dtype=np.uint32)
             ibo = self.ctx.buffer(idx.tobytes() if len(idx) else bytes(4))
-            buffer = MeshBuffer(vbo, ibo, len(idx), key, fmt, attributes, rows=rows, indices=idx)
+            buffer = MeshBuffer(
+                vbo, ibo, len(idx), key, fmt, attributes, indices=idx, row_count=len(rows)
+            )
         return self.buffers.put(key, buffer)
 
     def texture(self, spec: TextureSpec) -> moderngl.Texture:

@@ -32,14 +32,13 @@ def geometry_buffer(
         buffer = cache.mesh_buffer(mesh, normals, frame.crease_split)
         if cull != "silhouette":
             return buffer
+
+        def still() -> tuple[np.ndarray, np.ndarray]:
+            rows, indices = cache.mesh_arrays(mesh, normals, frame.crease_split)
+            return with_still_rows(rows, NORMAL), indices
+
         # The same rows followed by copies that stay in place (silhouette strips).
-        base = buffer
-        return cache.rows_buffer(
-            f"{base.key}:still",
-            lambda: (with_still_rows(base.rows, NORMAL), base.indices),
-            base.fmt,
-            base.attributes,
-        )
+        return cache.rows_buffer(f"{buffer.key}:still", still, buffer.fmt, buffer.attributes)
     if geometry == "edge_lines":
         fmt, names = EDGE_LINE_FORMAT
         key = f"{mesh.digest()}:edge_lines:{crease_angle}"
@@ -59,24 +58,26 @@ def geometry_buffer(
 
 def view_subset(frame: FrameState, draw: Draw, buffer: MeshBuffer) -> MeshBuffer:
     """The triangles of ``buffer`` that ``draw.view_cull`` keeps for this frame's view."""
-    assert draw.view_cull is not None and buffer.indices is not None
-    mesh = frame.mesh
-    triangles = buffer.indices.reshape(-1, 3)
+    assert draw.view_cull is not None
+    mesh, cpu = frame.mesh, buffer.cpu
     cam = view_cull.ViewCamera.from_uniforms(frame.common)
     table = edge_table(mesh, draw.crease_angle)
-    if draw.view_cull != "silhouette":
+    if draw.view_cull != "silhouette":  # the shaded mesh's buffer: its arrays, once
         _, threshold = draw.view_cull
-        assert buffer.rows is not None
-        if "positions" not in buffer.cpu:
-            buffer.cpu["positions"] = np.ascontiguousarray(buffer.rows[:, 0:3], np.float32)
-            buffer.cpu["normals"] = np.ascontiguousarray(buffer.rows[:, 3:6], np.float32)
-        keep = view_cull.grazing_faces(
-            buffer.cpu["positions"], buffer.cpu["normals"], triangles, cam, threshold
-        )
+        if "triangles" not in cpu:
+            normals = frame.normals if draw.geometry == "mesh" else "smooth"
+            rows, indices = frame.cache.mesh_arrays(mesh, normals, frame.crease_split)
+            cpu["triangles"] = np.asarray(indices).reshape(-1, 3)
+            cpu["positions"] = np.ascontiguousarray(rows[:, 0:3], np.float32)
+            cpu["normals"] = np.ascontiguousarray(rows[:, 3:6], np.float32)
+        triangles = cpu["triangles"]
+        keep = view_cull.grazing_faces(cpu["positions"], cpu["normals"], triangles, cam, threshold)
         keep = view_cull.grow_by_a_ring(mesh.faces, keep, mesh.vertex_count)
         return frame.cache.subset(buffer, triangles[keep].reshape(-1))
-    geometry = buffer.cpu.get("silhouette")
+    assert buffer.indices is not None  # a rows buffer: the rows, then their copies in place
+    geometry = cpu.get("silhouette")
     if geometry is None:
+        triangles = buffer.indices.reshape(-1, 3)
         if draw.geometry == "expansion":
             # Rows 3i + k: corner k of the i-th face with a normal.
             drawn = table.face_normal.any(axis=1)
@@ -85,8 +86,7 @@ def view_subset(frame: FrameState, draw: Draw, buffer: MeshBuffer) -> MeshBuffer
             corner_vertex = mesh.faces[drawn].reshape(-1)[triangles]
         else:  # the shaded mesh: its triangles are the faces, in order
             face_rows, corner_vertex = triangles.astype(np.int64), mesh.faces
-        assert buffer.rows is not None  # the rows, then their copies that stay in place
-        geometry = buffer.cpu["silhouette"] = view_cull.SilhouetteRows.build(
-            mesh, table, face_rows, triangles, corner_vertex, len(buffer.rows) // 2
+        geometry = cpu["silhouette"] = view_cull.SilhouetteRows.build(
+            mesh, table, face_rows, triangles, corner_vertex, buffer.row_count // 2
         )
     return frame.cache.subset(buffer, view_cull.silhouette_local(geometry, cam))
