@@ -14,6 +14,7 @@ only those that the asked target depends on.
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -161,19 +162,22 @@ class GraphBuilder:
         draws = [
             Draw(
                 p.program,
+                "blit" if p.blit else "screen",
                 uniforms=dict(p.uniforms),
                 inputs=self._inputs(p.inputs),
                 textures=dict(p.textures),
                 rect_inputs=p.rect_inputs,
                 state=GLState(
-                    stencil=StencilState(p.stencil.op, p.stencil.ref) if p.stencil else None
+                    stencil=StencilState(p.stencil.op, p.stencil.ref) if p.stencil else None,
+                    scissor=p.scissor,
                 ),
             )
             for p in run
         ]
-        clear = Clear()
+        clear: Clear | None = Clear()
         if first.stencil is None:
             desc = self.desc(dtype=dtype, outputs=first.outputs)
+            clear = None if first.blit and first.scissor is None else clear
         elif any(p.stencil and p.stencil.op == "mark" for p in run):
             groups[first.stencil.group] = first.name
             desc = self.desc(dtype=dtype, depth="stencil")
@@ -183,14 +187,18 @@ class GraphBuilder:
             if owner is None:
                 raise ValueError(f"{first.name}: stencil group {first.stencil.group!r} unmarked")
             desc = self.desc(dtype=dtype, depth="share", share_depth=owner)
-            clear = Clear((0.0, 0.0, 0.0, 1.0))
-        self.nodes.append(Node(first.name, desc, draws, clear))
+            # A blit of the whole image first leaves nothing to clear.
+            whole = first.blit and first.scissor is None
+            clear = None if whole else Clear((0.0, 0.0, 0.0, 1.0))
+        self.nodes.append(Node(first.name, desc, draws, clear, timing=first.timing))
         if advances:
             self.image = first.name
 
-    def finish(self, targets: list[TargetInfo]) -> FrameGraph:
+    def finish(self, targets: list[TargetInfo], fused: Collection[str] = ()) -> FrameGraph:
+        """The graph; ``fused`` are listed targets made inside a fused pass (not asked for:
+        server/render/fusion.py), which no node holds."""
         graph = FrameGraph(self.nodes, targets, {"final": self.image, "normal": GBUFFER})
-        made = {n.target for n in self.nodes}
+        made = {n.target for n in self.nodes} | set(fused)
         missing = [t.name for t in targets if graph.node_of(t.name) not in made]
         if missing:  # a technique bug (tested over every technique's switches)
             raise RuntimeError(f"no pass makes the listed target(s) {', '.join(missing)}")
