@@ -20,7 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Literal
 
-from .plan import ProgramSpec, TextureSpec, UniformValue
+from .plan import ProgramSpec, TextureSpec, UniformValue, ViewCull
 
 Dtype = Literal["f1", "f2", "f4"]
 DrawGeometry = Literal["mesh", "smooth_mesh", "edge_lines", "expansion", "screen", "blit"]
@@ -109,6 +109,7 @@ class Draw:
     rect_inputs: tuple[str, ...] = ()
     state: GLState = field(default_factory=GLState)
     crease_angle: float = 60.0  # edge_lines and expansion: the crease angle that classifies
+    view_cull: ViewCull | None = None  # mesh geometry: draw only what this view needs (plan.py)
 
 
 @dataclass(frozen=True)

@@ -161,6 +161,7 @@ class GraphBuilder:
             textures=dict(draw.textures),
             state=state,
             crease_angle=draw.crease_angle,
+            view_cull=draw.view_cull,
         )
 
     def _screen(self, run: list[ScreenPass], groups: dict[str, str], read: set[str]) -> None:

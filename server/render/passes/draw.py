@@ -13,8 +13,8 @@ from ..binding import bind_uniforms
 from ..gl_state import apply_state
 from ..graph import Draw
 from ..target_pool import Target, TargetPool
+from . import mesh_draw
 from .frame import FrameState
-from .mesh_draw import geometry_buffer
 from .screen import draw_screen, screen_uniforms
 
 
@@ -63,7 +63,11 @@ def run_draw(
         if draw.geometry == "screen":
             draw_screen(frame, program)
         else:
-            buffer = geometry_buffer(frame, draw.geometry, draw.crease_angle)
+            buffer = mesh_draw.geometry_buffer(
+                frame, draw.geometry, draw.crease_angle, draw.view_cull
+            )
+            if draw.view_cull is not None:
+                buffer = mesh_draw.view_subset(frame, draw, buffer)
             if buffer.index_count:
                 mode = moderngl.LINES if draw.geometry == "edge_lines" else moderngl.TRIANGLES
                 frame.cache.vao(program, buffer).render(mode, vertices=buffer.index_count)
