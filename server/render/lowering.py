@@ -17,6 +17,7 @@ from __future__ import annotations
 from collections.abc import Collection
 from dataclasses import dataclass, field, replace
 
+import moderngl
 import numpy as np
 
 from .camera import CameraMatrices
@@ -127,6 +128,25 @@ class GraphBuilder:
 
     def _layer(self, layer: LayerPass) -> None:
         shared = layer.depth == "scene"
+        scene = self.nodes[0] if self.nodes and self.nodes[0].target == "color" else None
+        if (
+            shared
+            and layer.composite
+            and scene is not None
+            and self.image == "color"
+            and not ({"color", layer.name} & self.asked)
+        ):
+            # Nobody asks for the scene alone or for the layer: the ink is drawn straight into
+            # the scene's (multisampled) target, blended source-over per sample, instead of into
+            # a layer of its own that is then resolved and laid over the image: one target, one
+            # clear, one resolve and one full-screen pass fewer. The image stays 'color'.
+            over = GLState(blend=(moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA))
+            for d in layer.draws:
+                draw = self._mesh_draw(d, True)
+                scene.draws.append(replace(draw, state=replace(draw.state, blend=over.blend)))
+            scene.timing = f"{scene.timing or scene.target}+{layer.name}"
+            self.folded.add(layer.name)
+            return
         desc = self.desc(
             samples=self.samples,
             depth="share" if shared else "own",
