@@ -158,3 +158,18 @@ def test_a_program_spec_of_the_project_is_strict_and_an_edited_one_lenient(rende
     assert edited.edited(info.files, spec.files())
     redirected = ShaderFiles(renderer.shaders_dir, stages={"post/sepia.frag": "my/x.frag"})
     assert redirected.edited(info.files, spec.files())
+
+
+def test_an_unasked_ink_layer_is_drawn_into_the_scene(renderer):
+    """A layer nobody asks for is drawn straight into the scene's multisampled target (timed
+    as color+NAME): nothing but antialiased pixels differ from the layer composited over the
+    scene, and asking for the layer gives the layer's own node back."""
+    p = preset(size=[96, 80], edges=[{"technique": "shell"}])
+    folded = renderer.render(p)
+    assert [t["name"] for t in folded.passes] == ["color+shell"]
+    layered = renderer.render(p, keep=["shell"])
+    assert [t["name"] for t in layered.passes] == ["color", "shell"]
+    differ = (np.abs(folded.pixels.astype(int) - layered.pixels.astype(int)) > 2).any(axis=2)
+    assert differ.mean() < 0.02  # at most antialiased edge pixels
+    ink = renderer.render(p, target="shell").pixels  # the layer over white, as before
+    assert (ink < 128).all(axis=2).sum() > 100 and (ink == 255).all(axis=2).sum() > 1000
