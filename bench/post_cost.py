@@ -34,7 +34,7 @@ from server.preset import Preset  # noqa: E402
 # An area of 10% of the frame: a square of side sqrt(0.1) = 0.316 of the image.
 SIDE = 0.1**0.5
 AREA = [0.3, 0.3, 0.3 + SIDE, 0.3 + SIDE]
-GOAL = 0.40  # the stencil path under 40% of the full-screen effect's cost
+GOAL = 0.50  # the stencil path at most half the full-screen effect's cost (issue 17)
 CHAIN = ["contrast", "grayscale", "sepia"]
 CHAIN_GOAL = 1.5  # the chain adds at most 1.5x what sepia alone adds
 
@@ -87,6 +87,10 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=15)
     parser.add_argument("--chain-size", type=int, default=1536)
     parser.add_argument("--only", choices=["chain", "stencil"], help="one section only")
+    parser.add_argument(
+        "--stencil-size", type=int, default=512, help="the stencil cases' size (and --samples)"
+    )
+    parser.add_argument("--stencil-samples", type=int, default=4)
     args = parser.parse_args()
 
     from server.render.gl_context import describe
@@ -94,8 +98,8 @@ def main() -> None:
     renderer = in_process_renderer()
     ctx = renderer.ctx
 
-    def make(post: list[dict], hdr: str = "off", size: int = 512) -> Preset:
-        data = reference_preset()
+    def make(post: list[dict], hdr: str = "off", size: int = 512, samples: int = 4) -> Preset:
+        data = reference_preset(samples)
         data["post"] = post
         data["hdr"] = hdr
         data["size"] = [size, size]
@@ -116,24 +120,15 @@ def main() -> None:
         for label, times in (("wall time", wall), ("process CPU time", cpu)):
             med = {name: statistics.median(values) for name, values in times.items()}
             report_chain(label, size, med)
-        # The same by the post passes' own GPU time (timer queries), the scene's noise apart.
-        gpu = {n: [] for n in ("sepia", "chain fused", "chain unfused")}
-        for _ in range(args.rounds):
-            for n in gpu:
-                preset, keep = cases[n] if isinstance(cases[n], tuple) else (cases[n], ())
-                gpu[n].append(post_ms(renderer.render(preset, keep=keep)))
-        med = {n: statistics.median(v) for n, v in gpu.items()}
-        print(f"\nby the post passes' GPU time: sepia {med['sepia']:.2f} ms", end="")
-        for n in ("chain fused", "chain unfused"):
-            print(f", {n} {med[n]:.2f} ms = {med[n] / med['sepia']:.2f}x", end="")
-        print()
     if args.only == "chain":
         return
 
     cases = {name: make(post, hdr) for name, (post, hdr) in EFFECTS.items()}
+    shape = {"size": args.stencil_size, "samples": args.stencil_samples}
+    cases["stencil none"] = make([], **shape)
     for name, (masked, full) in STENCIL.items():
-        cases[f"stencil: {name}"] = make(masked)
-        cases[f"full: {name}"] = make(full)
+        cases[f"stencil: {name}"] = make(masked, **shape)
+        cases[f"full: {name}"] = make(full, **shape)
     if args.only is None:
         for name, post in NEIGHBOURS.items():
             cases[f"neighbours: {name}"] = make(post)
@@ -141,31 +136,6 @@ def main() -> None:
     for label, times in (("wall time", wall), ("process CPU time", cpu)):
         print(f"\n=== {label} ===")
         report({name: statistics.median(values) for name, values in times.items()})
-    report_pass_times(renderer, cases, args.rounds)
-
-
-BASE_PASSES = ("color", "gbuffer", "depth")
-
-
-def post_ms(frame) -> float:  # noqa: ANN001
-    """The GPU time of a frame's post passes (GL timer queries: X-Pass-Ms), the scene apart."""
-    return sum(p["ms"] or 0.0 for p in frame.passes if p["name"] not in BASE_PASSES)
-
-
-def report_pass_times(renderer, cases: dict, rounds: int) -> None:  # noqa: ANN001
-    """The stencil path against the whole screen by the passes' own GPU time: no frame-time
-    difference, so the scene's noise (most of a 512² 4x frame) does not drown a cheap effect."""
-    names = [n for n in cases if n.startswith(("stencil: ", "full: "))]
-    times: dict[str, list[float]] = {n: [] for n in names}
-    for _ in range(rounds):
-        for n in names:
-            times[n].append(post_ms(renderer.render(cases[n])))
-    print("\nstencil path against the whole screen, by the post passes' GPU time (median ms)")
-    print(f"{'effect':22} {'stencil ms':>10} {'full ms':>8} {'ratio':>6}")
-    for name in STENCIL:
-        st = statistics.median(times[f"stencil: {name}"])
-        full = statistics.median(times[f"full: {name}"])
-        print(f"{name:22} {st:10.2f} {full:8.2f} {st / full:6.0%}")
 
 
 def report_chain(label: str, size: int, med: dict[str, float]) -> None:
@@ -185,7 +155,7 @@ def report(med: dict[str, float]) -> None:
         base = med["none" if hdr == "off" else "none, HDR rgba16f"]
         print(f"{name:24} {med[name]:10.1f} {med[name] - base:8.1f} {med[name] / base:8.2f}")
 
-    base = med["none"]
+    base = med["stencil none"]
     print(f"\nstencil path, area {SIDE * SIDE:.0%} of the frame, against the whole screen")
     print(f"{'effect':22} {'stencil ms':>10} {'full ms':>8} {'ratio':>6}  goal {GOAL:.0%}")
     for name in STENCIL:
@@ -194,6 +164,7 @@ def report(med: dict[str, float]) -> None:
         verdict = "met" if s / f < GOAL else "NOT met"
         print(f"{name:22} {s:10.1f} {f:8.1f} {s / f:6.0%}  {verdict}")
 
+    base = med["none"]
     print("\nblur neighbours: cost over the no-post frame, ms")
     print(f"{'kernel':18} {'fragment':>9} {'varyings':>9} {'texOffset':>10}")
     for form, r in (("separable", 3), ("single_pass", 3), ("single_pass", 7)):
