@@ -97,7 +97,12 @@ def build_graph(preset: Preset, info: SceneInfo, asked: Collection[str] = ()) ->
     info = replace(info, hdr=preset.hdr != "off")
     material = techniques.get(preset.material.technique).build(preset.material.params, info)
     builder = GraphBuilder(
-        preset.width, preset.height, info.samples, SCENE_DTYPES[preset.hdr], asked=frozenset(asked)
+        preset.width,
+        preset.height,
+        info.samples,
+        SCENE_DTYPES[preset.hdr],
+        asked=frozenset(asked),
+        texture_barrier=info.texture_barrier,
     )
     builder.scene(material, rgb(preset.scene.background))
     builder.gbuffer()

@@ -111,3 +111,34 @@ def test_an_area_runs_any_post_technique_with_its_own_params(renderer):
     assert np.array_equal(final[:, half:], gray.pixels[:, half:])
     horizontal = renderer.render(p, target="stencil.v1.blur.horizontal").pixels
     assert horizontal.shape == (SIZE, SIZE, 3) and horizontal.any()
+
+
+def test_per_pixel_effects_draw_into_the_image_in_place_with_the_same_pixels(renderer):
+    """Areas whose effects read only their own pixel draw straight into the image (its own
+    texture, a depth-stencil buffer beside it, glTextureBarrier between draws): no copy of
+    the image; the pixels are those of the copy path, which asking for the image before the
+    stencil (here the scene, 'color') keeps."""
+    from server.pipeline import build_graph
+    from server.render.executor import needed
+    from server.render.plan import SceneInfo
+
+    areas = [
+        {"shape": "rect", "rect": [0.1, 0.1, 0.5, 0.6], "effect": "sepia"},
+        {"shape": "circle", "circle": [0.6, 0.6, 0.25], "value": 2, "effect": "grayscale"},
+        {"shape": "object", "value": 3, "effect": "contrast", "params": {"contrast": 2.0}},
+    ]
+    for hdr in ("off", "rgba16f"):
+        p = preset(size=[SIZE, SIZE], material={"technique": "gooch"}, hdr=hdr,
+                   post=stencil(areas))  # fmt: skip
+        info = SceneInfo(1, SIZE, SIZE, texture_barrier=renderer.texture_barrier)
+        node = next(n for n in build_graph(p, info, ["final"]).nodes if n.target == "stencil")
+        assert node.in_place == "color" or not renderer.texture_barrier
+        copied = build_graph(p, info, ["final", "color"])
+        assert next(n for n in needed(copied, ["final"]) if n.target == "stencil").in_place is None
+        in_place = renderer.render(p)
+        a = renderer.read_float(renderer.last_output)
+        copy_path = renderer.render(p, keep=["color"])
+        b = renderer.read_float(renderer.last_output)
+        assert np.array_equal(in_place.pixels, copy_path.pixels) and np.array_equal(a, b)
+        color = renderer.render(p, target="color").pixels
+        assert (in_place.pixels != color).any(axis=2).mean() > 0.2  # the effects did act

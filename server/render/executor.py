@@ -70,11 +70,11 @@ class Executor:
         try:
             for i, node in enumerate(nodes):
                 with self.timer.measure(node.timing or node.target):
-                    target = self._acquire(frame, node, live)
-                    self._clear(target, node)
-                    for k, draw in enumerate(node.draws):
-                        run_draw(frame, target, draw, live, self.pool, f"{node.target}[{k}]")
-                    self._resolve(frame, target)
+                    if node.in_place:
+                        target = self._in_place(frame, node, live)
+                    else:
+                        target = self._acquire(frame, node, live)
+                        self._draw(frame, node, target, live)
                 live[node.target] = target
                 for name in {*node.reads(), node.target}:
                     if last_read.get(name, -1) <= i and name not in asked and name in live:
@@ -85,6 +85,35 @@ class Executor:
             raise
         self.held = list(live.values())
         return live
+
+    def _draw(self, frame: FrameState, node: Node, target: Target, live: dict) -> None:
+        self._clear(target, node)
+        for k, draw in enumerate(node.draws):
+            run_draw(frame, target, draw, live, self.pool, f"{node.target}[{k}]")
+        self._resolve(frame, target)
+
+    def _in_place(self, frame: FrameState, node: Node, live: dict[str, Target]) -> Target:
+        """Draw into ``node.in_place``'s texture through a framebuffer of it and a depth-stencil
+        buffer (pooled, released with the target), then hand the target on under the node's
+        name: the lowering made sure nothing else reads it or asked for it."""
+        assert node.in_place is not None
+        source = live[node.in_place]
+        w, h = node.desc.width, node.desc.height
+
+        def make() -> Target:
+            ds = raw_gl.depth_stencil(w, h)
+            fbo = frame.ctx.detect_framebuffer(
+                raw_gl.stencil_framebuffer(source.textures[0].glo, ds)
+            )
+            return Target(fbo, source.textures, fbo, ds, [fbo, ds], w * h * 4)
+
+        view = self.pool.acquire(("in_place", source.serial), make)
+        try:
+            self._draw(frame, node, view, live)
+        finally:
+            self.pool.give_back(view)
+        del live[node.in_place]  # taken over, not handed back: it is the node's now
+        return source
 
     def end_frame(self) -> None:
         self.pool.end_frame()

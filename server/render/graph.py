@@ -109,6 +109,8 @@ class Draw:
     rect_inputs: tuple[str, ...] = ()
     state: GLState = field(default_factory=GLState)
     crease_angle: float = 60.0  # edge_lines and expansion: the crease angle that classifies
+    # It reads the texture it draws into, each pixel its own (glTextureBarrier before it).
+    feedback: bool = False
     view_cull: ViewCull | None = None  # mesh geometry: draw only what this view needs (plan.py)
 
 
@@ -135,11 +137,17 @@ class Node:
     clear: Clear | None = Clear()
     timing: str = ""
     over_white: bool = False
+    # Draw into this earlier target's texture (with a depth-stencil of its own) and take it
+    # over under this node's name: no copy of it. Its only reader is this node, nobody asks for
+    # it (lowering.py checks), and the draws that read it read each pixel only where they write.
+    in_place: str | None = None
 
     def reads(self) -> set[str]:
         names = {name for d in self.draws for name in d.inputs.values()}
         if self.desc.share_depth:
             names.add(self.desc.share_depth)
+        if self.in_place:
+            names.add(self.in_place)
         return names
 
 

@@ -51,6 +51,10 @@ class GraphBuilder:
     image: str = "color"
     asked: frozenset[str] = frozenset()  # targets the caller wants: each keeps its own node
     folded: set[str] = field(default_factory=set)  # targets drawn inside another's node
+    texture_barrier: bool = False  # the context can read and write a texture in one draw
+    # In-place stencil nodes, each with the node to use instead if its source turns out to be
+    # read later or asked for (known only when the graph is complete: finish).
+    _in_place: list[tuple[Node, Node]] = field(default_factory=list)
 
     def desc(self, **kw: object) -> TargetDesc:
         return TargetDesc(self.width, self.height, **kw)  # type: ignore[arg-type]
@@ -224,9 +228,29 @@ class GraphBuilder:
             desc = self.desc(dtype=dtype, depth="stencil")
             clear = Clear(stencil=0)  # a mark target's alpha holds the value: 0 unmarked
         elif first.stencil.group in self._marks:
-            draws = [*self._marks.pop(first.stencil.group), *draws]
+            marks = self._marks.pop(first.stencil.group)
+            draws = [*marks, *draws]
             desc = self.desc(dtype=dtype, depth="stencil")
             clear = Clear(color=None if whole else (0.0, 0.0, 0.0, 1.0), stencil=0)
+            source = self.image
+            if (
+                self.texture_barrier
+                and whole
+                and all(p.per_pixel for p in run[1:])
+                and all(not p.rect_inputs for p in run[1:])
+                and first.inputs.get("u_image") == IMAGE
+            ):
+                # The effects read only their own pixel: draw them into the image itself
+                # (marks first, stencil only) instead of into a copy of it.
+                effects = [replace(d, feedback=True) for d in draws[len(marks) + 1 :]]
+                node = Node(first.name, desc, [*marks, *effects], Clear(color=None, stencil=0),
+                            timing=first.timing, in_place=source)  # fmt: skip
+                fallback = Node(first.name, desc, draws, clear, timing=first.timing)
+                self._in_place.append((node, fallback))
+                self.nodes.append(node)
+                if advances:
+                    self.image = first.name
+                return
         else:
             owner = groups.get(first.stencil.group)
             if owner is None:
@@ -240,6 +264,17 @@ class GraphBuilder:
     def finish(self, targets: list[TargetInfo], fused: Collection[str] = ()) -> FrameGraph:
         """The graph; ``fused`` are listed targets made inside a fused pass (not asked for:
         server/render/fusion.py), which no node holds."""
+        for node, fallback in self._in_place:
+            at = self.nodes.index(node)
+            later = {r for n in self.nodes[at + 1 :] for r in n.reads()}
+            source = next(n for n in self.nodes[:at][::-1] if n.target == node.in_place)
+            if (
+                node.in_place in self.asked
+                or node.in_place in later
+                or source.desc.dtype != node.desc.dtype
+                or source.desc.outputs != 1
+            ):
+                self.nodes[at] = fallback
         graph = FrameGraph(self.nodes, targets, {"final": self.image, "normal": GBUFFER})
         made = {n.target for n in self.nodes} | set(fused) | self.folded
         missing = [t.name for t in targets if graph.node_of(t.name) not in made]

@@ -89,6 +89,9 @@ class SceneInfo:
     uploads_dir: Path | None = None
     samples: int = 1
     hdr: bool = False
+    # Whether the context can read and write one texture in a draw (glTextureBarrier, GL 4.5):
+    # a stencil's per-pixel effects then draw into the image in place.
+    texture_barrier: bool = False
     # How the driver stores a half float (render/store_rounding.py): what a fused post pass
     # rounds like between its effects on an rgba16f frame.
     half_rounding: Literal["nearest", "zero"] = "nearest"
@@ -193,6 +196,9 @@ class ScreenPass:
     # Copy the ``u_image`` input's pixels (a blit: no program runs, ``program`` is unused);
     # the stencil's copy of the image under its effects.
     blit: bool = False
+    # It reads ``u_image`` only at its own pixel (a per-pixel effect): through a stencil it may
+    # then draw into the image itself instead of a copy of it (lowering.py).
+    per_pixel: bool = False
 
 
 Pass = LayerPass | ScreenPass

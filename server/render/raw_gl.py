@@ -95,6 +95,12 @@ def blit_color(source_fbo: int, target_fbo: int, size: tuple[int, int]) -> None:
     GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, target_fbo)
 
 
+def texture_barrier() -> None:
+    """glTextureBarrier (GL 4.5): what was drawn before is visible to the next draw's reads of
+    the same texture, which may then read and write each texel once (ARB_texture_barrier)."""
+    gl().glTextureBarrier()
+
+
 def bind_rect(rect: RectTexture, unit: int) -> None:
     """Bind ``rect`` to texture unit ``unit`` (binding.py points the sampler at it)."""
     GL = gl()

@@ -95,6 +95,7 @@ class Renderer:
         self.planner = planner
         self.max_samples = int(ctx.info.get("GL_MAX_SAMPLES", 1) or 1)
         self.half_rounding = half_float_rounding(ctx, self._idle)
+        self.texture_barrier = ctx.version_code >= 450  # glTextureBarrier is core in 4.5
         self._meshes: dict[tuple[object, ...], MeshData] = {}
         self.timer = PassTimer(ctx)
         self.executor = Executor(self.pool, self.timer)
@@ -127,6 +128,7 @@ class Renderer:
             self.uploads_dir,
             samples,
             half_rounding=self.half_rounding,
+            texture_barrier=self.texture_barrier,
         )
         graph = self.planner(preset, info, (target, *keep))
         known = graph.names()

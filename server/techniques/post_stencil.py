@@ -274,7 +274,7 @@ def _effect_passes(
         return [replace(step, advances=False, stencil=stencil, scissor=box)]
     if area.effect == "identity":
         step = image_pass(NAME, COPY, a)
-        return [replace(step, advances=False, stencil=stencil, scissor=box)]
+        return [replace(step, advances=False, stencil=stencil, scissor=box, per_pixel=True)]
     built = list(REGISTRY[area.effect].build(effect_params(area, params), scene))
     *earlier, last = built
     own = {p.name for p in earlier}
@@ -284,7 +284,8 @@ def _effect_passes(
         out.append(replace(p, name=prefix(value) + p.name, inputs=inputs, advances=False))
     inputs = {k: prefix(value) + v if v in own else v for k, v in last.inputs.items()}
     step = replace(last, name=NAME, inputs=inputs, advances=False, stencil=stencil, scissor=box)
-    out.append(step)
+    per_pixel = REGISTRY[area.effect].pixel_effect is not None and not earlier
+    out.append(replace(step, per_pixel=per_pixel))
     return out
 
 

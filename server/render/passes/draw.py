@@ -60,6 +60,8 @@ def run_draw(
     try:
         bind_uniforms(info, values, samplers, frame.custom, strict=not edited, what=what)
         apply_state(frame.ctx, target.draw_fbo, draw.state)
+        if draw.feedback:  # it reads the texture it writes: earlier writes must be visible
+            raw_gl.texture_barrier()
         if draw.geometry == "screen":
             draw_screen(frame, program)
         else:
