@@ -39,6 +39,14 @@ class StencilState:
     ref: int
 
 
+# Blend factors as GL numbers them (moderngl's names are these values; the web process builds
+# graphs for target names and never imports moderngl).
+BLEND_ONE = 1
+BLEND_ONE_MINUS_SRC_ALPHA = 0x0303
+# Premultiplied "over": what a layer drawn on top of the scene blends with.
+PREMULTIPLIED_OVER = (BLEND_ONE, BLEND_ONE_MINUS_SRC_ALPHA)
+
+
 @dataclass(frozen=True)
 class GLState:
     """Every bit of fixed-function state a draw depends on. Defaults are a plain full-screen
@@ -50,7 +58,7 @@ class GLState:
     cull: Literal["none", "front", "back"] = "none"
     front_face: Literal["ccw", "cw"] = "ccw"
     polygon_offset: tuple[float, float] = (0.0, 0.0)
-    # (source factor, destination factor) as moderngl names them, or None: no blending.
+    # (source factor, destination factor) as GL enums (BLEND_ONE, ...), or None: no blending.
     blend: tuple[int, int] | None = None
     color_mask: tuple[bool, bool, bool, bool] = (True, True, True, True)
     stencil: StencilState | None = None

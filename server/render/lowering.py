@@ -17,12 +17,12 @@ from __future__ import annotations
 from collections.abc import Collection
 from dataclasses import dataclass, field, replace
 
-import moderngl
 import numpy as np
 
 from .camera import CameraMatrices
 from .graph import (
     DTYPE_BYTES,
+    PREMULTIPLIED_OVER,
     Clear,
     Draw,
     Dtype,
@@ -144,7 +144,7 @@ class GraphBuilder:
             # the scene's (multisampled) target, blended source-over per sample, instead of into
             # a layer of its own that is then resolved and laid over the image: one target, one
             # clear, one resolve and one full-screen pass fewer. The image stays 'color'.
-            over = GLState(blend=(moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA))
+            over = GLState(blend=PREMULTIPLIED_OVER)
             for d in layer.draws:
                 draw = self._mesh_draw(d, True)
                 scene.draws.append(replace(draw, state=replace(draw.state, blend=over.blend)))

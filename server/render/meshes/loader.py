@@ -10,7 +10,6 @@ import io
 from pathlib import Path
 
 import numpy as np
-import trimesh
 
 from .builtin import load_builtin
 from .geometry import normalise, weld
@@ -34,6 +33,8 @@ def parse_mesh_bytes(data: bytes, suffix: str, name: str, max_triangles: int) ->
         # Binary data in a text format: trimesh would guess an encoding (through
         # charset_normalizer) and parse noise, or fail on the guess itself.
         raise MeshError(f"{invalid}: it holds binary data, not text")
+    import trimesh  # here, not at the top: built-ins and cached files never need it (~14 MiB)
+
     try:
         scene = trimesh.load(io.BytesIO(data), file_type=suffix, force="scene", process=False)
         parts = scene.dump() if isinstance(scene, trimesh.Scene) else [scene]

@@ -13,7 +13,6 @@ silhouette over a finely tessellated curve keeps its shape with far fewer points
 from __future__ import annotations
 
 import numpy as np
-import shapely
 
 TOLERANCE_PX = 0.25
 
@@ -145,6 +144,8 @@ def _polylines(
         closed.append(is_closed)
     coords = xy[np.asarray(index, dtype=np.int64)]
     ids = np.repeat(np.arange(len(lengths)), lengths)
+    import shapely  # here: only a vector export needs it, not every worker's start
+
     lines = shapely.linestrings(coords, indices=ids)
     simple = shapely.simplify(lines, TOLERANCE_PX, preserve_topology=False)
     points, owner = shapely.get_coordinates(simple, return_index=True)
