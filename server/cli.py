@@ -10,10 +10,13 @@ import math
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import NoReturn
+from typing import TYPE_CHECKING, NoReturn
 
-from .config import REPO_ROOT, Settings, get_settings
-from .preset import Preset
+# Nothing heavy at the top: ``serve`` starts the render workers' fork server before it imports
+# the settings and the web side (main), so that both import at once (cold start, issue 17).
+if TYPE_CHECKING:
+    from .config import Settings
+    from .preset import Preset
 
 
 def _is_loopback(host: str) -> bool:
@@ -26,10 +29,7 @@ def _is_loopback(host: str) -> bool:
 
 
 def cmd_serve(args: argparse.Namespace) -> int:
-    import uvicorn
-
-    from .api.app import create_app
-    from .api.security import http_protocol
+    from .config import get_settings
 
     overrides: dict[str, object] = {}
     if args.host:
@@ -55,8 +55,17 @@ def cmd_serve(args: argparse.Namespace) -> int:
             "add yours with --allow-host.",
             file=sys.stderr,
         )
+    from .worker.pool import server_pool
+
+    pool = server_pool(settings)
+    pool.launch()  # the first worker starts and warms up while the web side imports
+    import uvicorn
+
+    from .api.app import create_app
+    from .api.security import http_protocol
+
     _log_to_stderr()
-    app = create_app(settings)
+    app = create_app(settings, pool=pool)
     print(f"toonlab: http://{settings.host}:{settings.port}/  (write token: {app.state.token})")
     uvicorn.run(
         app,
@@ -154,7 +163,7 @@ def _read_preset(
     folder), or the one-line reason it cannot be used."""
     from pydantic import ValidationError
 
-    from .preset import clean_errors
+    from .preset import Preset, clean_errors
 
     try:
         if settings is None:
@@ -181,6 +190,7 @@ def _first_error(errors: list[dict]) -> str:
 
 def cmd_render(args: argparse.Namespace) -> int:
     from .atomic import write_atomic
+    from .config import get_settings
     from .worker.protocol import WorkerError
 
     preset = _read_preset(args.preset, args.size)
@@ -349,6 +359,7 @@ def _png_or_raise(result) -> bytes:  # noqa: ANN001 - a batch Result
 
 
 def cmd_regress(args: argparse.Namespace) -> int:
+    from .config import get_settings
     from .preset_store import PresetStore
     from .regress import Regression, write_json, write_junit
 
@@ -427,6 +438,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     from .batch.progress import Progress
     from .batch.sheet import MAX_SHEET_PIXELS, compose, index, sheet_pixels
     from .batch.sweep import MAX_BATCH_CELLS, SweepError, build_axes, cli_axis_spec, make_cells
+    from .config import get_settings
+    from .preset import Preset
     from .render.png import encode_png
 
     settings = get_settings()
@@ -532,6 +545,8 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from .config import REPO_ROOT
+
     parser = _Parser(prog="toonlab", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
@@ -633,6 +648,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    if (sys.argv[1:] if argv is None else argv)[:1] == ["serve"]:
+        from .worker.fork_server import start_fork_server
+
+        start_fork_server()  # its imports run beside this process's (server/worker/fork_server.py)
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args) or 0)

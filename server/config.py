@@ -47,6 +47,12 @@ class Settings(BaseSettings):
     llvmpipe_threads: int | None = Field(
         None, ge=1, le=16, description="llvmpipe rasteriser threads; unset: 4 per core, max 16"
     )
+    warm_preset: str = Field(
+        "cel-two-tone-teapot",
+        description="Preset (a name in presets_dir) the first render worker renders once as it "
+        "starts, so that the page's first frame finds its programs compiled and its mesh loaded "
+        "(TOONLAB_WARM_PRESET; empty: none)",
+    )
     job_deadline_s: float = Field(5.0, gt=0, le=600, description="Per-render deadline")
     sheet_deadline_s: float = Field(
         120.0, gt=0, le=3600, description="Longest a contact sheet may take, all its cells"

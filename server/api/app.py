@@ -15,8 +15,7 @@ from starlette.routing import Route
 from ..atomic import remove_stale_temps
 from ..config import Settings, get_settings
 from ..preset_store import PresetStore
-from ..worker.pool import WorkerPool
-from ..worker.protocol import WorkerConfig
+from ..worker.pool import WorkerPool, server_pool
 from .body_limit import BodyLimit
 from .errors import install_error_handlers
 from .render_service import RenderService
@@ -40,14 +39,11 @@ class RevalidatedStaticFiles(StaticFiles):
 
 def create_app(settings: Settings | None = None, pool: WorkerPool | None = None) -> FastAPI:
     settings = settings or get_settings()
-    pool = pool or WorkerPool(
-        WorkerConfig.from_settings(settings),
-        deadline=settings.job_deadline_s,
-        start_timeout=settings.worker_start_timeout_s,
-    )
+    pool = pool or server_pool(settings)
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        pool.launch()  # the warm-up render (toonlab serve launched it before its imports)
         await asyncio.to_thread(pool.start)
         stop = asyncio.Event()
         watcher = asyncio.create_task(

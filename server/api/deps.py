@@ -1,4 +1,10 @@
-"""Dependencies shared by the routers, as Annotated aliases."""
+"""Dependencies shared by the routers, as Annotated aliases.
+
+Each is ``async def`` though none awaits: FastAPI runs a plain ``def`` dependency in its thread
+pool, a hand-over to a thread and back per dependency per request (three for a render: a
+third of the serving cost measured in bench/README.md, issue 17), for work of a few
+attribute reads.
+"""
 
 from __future__ import annotations
 
@@ -13,19 +19,19 @@ from .render_service import RenderService
 from .security import tokens_match
 
 
-def _settings(request: Request) -> Settings:
+async def _settings(request: Request) -> Settings:
     return request.app.state.settings
 
 
-def _service(request: Request) -> RenderService:
+async def _service(request: Request) -> RenderService:
     return request.app.state.render
 
 
-def _store(request: Request) -> PresetStore:
+async def _store(request: Request) -> PresetStore:
     return request.app.state.store
 
 
-def require_token(
+async def require_token(
     request: Request, x_toonlab_token: Annotated[str | None, Header()] = None
 ) -> None:
     """Every request that changes something carries the per-launch token."""
@@ -35,7 +41,7 @@ def require_token(
         )
 
 
-def require_json(request: Request) -> None:
+async def require_json(request: Request) -> None:
     """JSON bodies only: a cross-site form cannot send one without a CORS preflight."""
     kind = request.headers.get("content-type", "").split(";")[0].strip().lower()
     if kind != "application/json":

@@ -14,7 +14,7 @@ from typing import Any, TypeVar
 
 from ..preset import Preset
 from ..worker.pool import WorkerPool
-from ..worker.protocol import WorkerError
+from ..worker.protocol import WorkerError, render_job
 from .turns import INTERACTIVE, REQUEST, Turns
 
 
@@ -36,10 +36,6 @@ class RenderArgs:
     def job(self) -> dict[str, Any]:
         job = render_job(self.preset.model_dump(mode="json"), self.target, self.time)
         return {**job, "mouse": list(self.mouse), "frame": self.frame}
-
-
-def render_job(body: dict[str, Any], target: str, time: float) -> dict[str, Any]:
-    return {"op": "render", "preset": body, "target": target, "time": time}
 
 
 Args = TypeVar("Args", bound=RenderArgs)

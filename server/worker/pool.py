@@ -1,31 +1,50 @@
 """Starting, calling, killing and replacing render workers (no GL in this module).
 
 One active worker serves jobs one at a time; a spare is kept warm so that a worker killed for a
-runaway shader is replaced at once. Used synchronously by the CLI and through a thread by the
-web app (``asyncio.to_thread``): the event loop never waits on a pipe.
+runaway shader is replaced at once. Workers are forked by the fork server (fork_server.py).
+Used synchronously by the CLI and through a thread by the web app (``asyncio.to_thread``): the
+event loop never waits on a pipe.
+
+Starting: ``launch`` starts the first worker in the background and has it render a warm-up job
+(the page's default preset: its programs compiled, its mesh loaded), so that ``toonlab serve``
+does this while the web process imports; ``start`` waits for it. The spare is started only
+once the active worker has answered a job (or after ``SPARE_DELAY_S``), so that making it does
+not take the CPU from the first frame.
 """
 
 from __future__ import annotations
 
-import multiprocessing as mp
 import threading
 from multiprocessing.connection import Connection
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from .process import worker_main
-from .protocol import WorkerConfig, WorkerCrashed, WorkerError, WorkerTimeout
+from .entry import worker_entry
+from .fork_server import CONTEXT
+from .protocol import (
+    WorkerConfig,
+    WorkerCrashed,
+    WorkerError,
+    WorkerTimeout,
+    recv_message,
+    send_message,
+    warm_job,
+)
 
-SPAWN = mp.get_context("spawn")
+if TYPE_CHECKING:
+    from ..config import Settings
+
+# Longest the spare waits for the active worker's first answer before it is made anyway.
+SPARE_DELAY_S = 1.0
 
 
 class WorkerHandle:
-    """One spawned worker process and the parent's end of its pipe."""
+    """One worker process and the parent's end of its pipe."""
 
     def __init__(self, config: WorkerConfig, start_timeout: float) -> None:
-        parent, child = SPAWN.Pipe(duplex=True)
+        parent, child = CONTEXT.Pipe(duplex=True)
         self.conn: Connection = parent
-        self.process = SPAWN.Process(
-            target=worker_main, args=(child, config), name="toonlab-render", daemon=True
+        self.process = CONTEXT.Process(
+            target=worker_entry, args=(child, config), name="toonlab-render", daemon=True
         )
         self.process.start()
         child.close()
@@ -48,7 +67,7 @@ class WorkerHandle:
 
     def call(self, job: dict[str, Any], deadline: float) -> dict[str, Any]:
         try:
-            self.conn.send(job)
+            send_message(self.conn, job)
             ready = self.conn.poll(deadline)
         except (OSError, EOFError, BrokenPipeError):
             raise WorkerCrashed("crashed", "the render worker died before the job") from None
@@ -60,7 +79,7 @@ class WorkerHandle:
                 "the render worker was stopped and replaced",
             )
         try:
-            return self.conn.recv()
+            return recv_message(self.conn)
         except (EOFError, OSError):
             code = self.process.exitcode
             self.kill()
@@ -84,20 +103,37 @@ class WorkerPool:
         deadline: float = 5.0,
         start_timeout: float = 60.0,
         keep_spare: bool = True,
+        warm_job: dict[str, Any] | None = None,
     ) -> None:
         self.config = config
         self.deadline = deadline
         self.start_timeout = start_timeout
         self.keep_spare = keep_spare
+        self.warm_job = warm_job  # run once by the first worker, its answer dropped
         self._lock = threading.Lock()
         self._spare_lock = threading.Lock()
         self._active: WorkerHandle | None = None
         self._spare: WorkerHandle | None = None
         self._spare_thread: threading.Thread | None = None
+        self._launch_thread: threading.Thread | None = None
+        self._launched: WorkerHandle | None = None
+        # Set when the active worker has answered a job (or is gone, or the pool closes): the
+        # spare may be made now without slowing that worker's first frame.
+        self._answered = threading.Event()
         self.replacements = 0
         self.closed = False
 
     # -- lifecycle ------------------------------------------------------------------------
+
+    def launch(self) -> None:
+        """Start the first worker and its warm-up job in the background; ``start`` (or the
+        first job) waits for them. Does nothing once a worker is active."""
+        with self._lock:
+            if self._active is None and self._launch_thread is None:
+                self._launch_thread = threading.Thread(
+                    target=self._launch, name="toonlab-launch", daemon=True
+                )
+                self._launch_thread.start()
 
     def start(self) -> None:
         with self._lock:
@@ -105,13 +141,15 @@ class WorkerPool:
 
     def close(self) -> None:
         self.closed = True
+        self._answered.set()
         with self._lock:
-            if self._spare_thread is not None:
-                self._spare_thread.join(timeout=self.start_timeout)
-            for handle in (self._active, self._spare):
+            for thread in (self._launch_thread, self._spare_thread):
+                if thread is not None:
+                    thread.join(timeout=self.start_timeout)
+            for handle in (self._active, self._spare, self._launched):
                 if handle is not None:
                     handle.kill()
-            self._active = self._spare = None
+            self._active = self._spare = self._launched = None
 
     @property
     def active_pid(self) -> int | None:
@@ -134,6 +172,7 @@ class WorkerPool:
                 worker = self._ensure_active()
                 try:
                     reply = worker.call(job, limit)
+                    self._answered.set()
                     break
                 except WorkerTimeout:
                     self._discard_active()
@@ -154,7 +193,12 @@ class WorkerPool:
         if self._active is not None and not self._active.alive():
             self._discard_active()
         if self._active is None:
-            self._active = self._take_spare() or WorkerHandle(self.config, self.start_timeout)
+            self._active = (
+                self._take_launched()
+                or self._take_spare()
+                or WorkerHandle(self.config, self.start_timeout)
+            )
+            self._answered.clear()
             self._start_spare()
         return self._active
 
@@ -163,6 +207,31 @@ class WorkerPool:
             self._active.kill()
             self._active = None
             self.replacements += 1
+            self._answered.set()  # its replacement is needed now: make the spare at once
+
+    def _launch(self) -> None:
+        """The launch thread: the first worker, then its warm-up job."""
+        try:
+            handle = WorkerHandle(self.config, self.start_timeout)
+        except WorkerError:
+            return  # start() tries again in the foreground and reports what fails
+        if self.warm_job is not None and not self.closed:
+            try:
+                handle.call(self.warm_job, self.deadline)  # a failed job is still a warm worker
+            except WorkerError:  # past the deadline or crashed: that worker is gone
+                handle.kill()
+                return
+        self._launched = handle
+
+    def _take_launched(self) -> WorkerHandle | None:
+        if self._launch_thread is None:
+            return None
+        self._launch_thread.join()  # bounded: the start timeout, then the job's deadline
+        handle, self._launched, self._launch_thread = self._launched, None, None
+        if handle is not None and not handle.alive():
+            handle.kill()
+            return None
+        return handle
 
     def _take_spare(self) -> WorkerHandle | None:
         if self._spare_thread is not None:
@@ -179,6 +248,9 @@ class WorkerPool:
             return
 
         def run() -> None:
+            self._answered.wait(SPARE_DELAY_S)  # the active worker's first job goes first
+            if self.closed:
+                return
             try:
                 handle = WorkerHandle(self.config, self.start_timeout)
             except WorkerError:
@@ -191,3 +263,14 @@ class WorkerPool:
 
         self._spare_thread = threading.Thread(target=run, name="toonlab-spare", daemon=True)
         self._spare_thread.start()
+
+
+def server_pool(settings: Settings) -> WorkerPool:
+    """The pool ``toonlab serve`` (and the app) runs: the settings' deadline and start timeout,
+    a spare, and the warm-up render of ``settings.warm_preset``."""
+    return WorkerPool(
+        WorkerConfig.from_settings(settings),
+        deadline=settings.job_deadline_s,
+        start_timeout=settings.worker_start_timeout_s,
+        warm_job=warm_job(settings),
+    )

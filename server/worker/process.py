@@ -1,7 +1,8 @@
 """The render worker: the only process that owns a GL context.
 
-Started with multiprocessing's spawn method (never fork: moderngl hangs after fork,
-moderngl#414). It answers one job at a time over a Pipe; a job that overruns its deadline is
+Forked by multiprocessing's fork server (fork_server.py), which has imported the render core
+but never made a GL context (a process that has one cannot be forked: moderngl hangs after
+fork, moderngl#414). It answers one job at a time over a Pipe; a job that overruns its deadline is
 not stopped here but by the parent, which kills this process (only that stops a shader that is
 running on llvmpipe's threads or hanging a GPU).
 """
@@ -31,7 +32,7 @@ from ..render.renderer import DrawRefusedError, Frame, Renderer, TargetError, Un
 from ..render.shader_errors import ShaderBuildError
 from ..render.shader_source import SourceError
 from ..render.vector import VectorLimitError
-from .protocol import WorkerConfig
+from .protocol import WorkerConfig, recv_message, send_message
 from .vector_job import VectorSourceError, vector_job
 
 
@@ -69,7 +70,7 @@ def start_renderer(config: WorkerConfig) -> Renderer:
 
 
 def worker_main(conn: Connection, config: WorkerConfig) -> None:
-    """Entry point of the spawned process."""
+    """What the worker process runs (through entry.py)."""
     try:
         renderer = start_renderer(config)
     except Exception as exc:
@@ -78,12 +79,12 @@ def worker_main(conn: Connection, config: WorkerConfig) -> None:
     conn.send({"ok": True, "ready": True, "pid": os.getpid(), "gl": describe(renderer.ctx)})
     while True:
         try:
-            job = conn.recv()
+            job = recv_message(conn)
         except (EOFError, OSError):
             return
         if job.get("op") == "stop":
             return
-        conn.send(handle(renderer, job, config))
+        send_message(conn, handle(renderer, job, config))
 
 
 def handle(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dict[str, Any]:

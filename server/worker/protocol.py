@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
+from multiprocessing.connection import Connection
 from typing import Any
 
 from ..config import DEFAULT_MAX_VECTOR_EDGES, Settings
@@ -39,6 +41,49 @@ class WorkerConfig:
             s.target_cache_mb * 1024 * 1024,
             s.max_vector_edges,
         )
+
+
+# The top-level key of a message that lists its byte strings sent after it, as they are.
+RAW_KEYS = "_raw"
+
+
+def send_message(conn: Connection, message: dict[str, Any]) -> None:
+    """Send a job or a reply. Its byte strings (a PNG, an SVG, an uploaded mesh) go after it
+    with ``send_bytes``, not inside its pickle: pickling copies them, twice over for the
+    reader, which costs milliseconds per megabyte (bench/README.md, issue 17)."""
+    raw = [k for k, v in message.items() if isinstance(v, bytes | bytearray | memoryview)]
+    if not raw:
+        conn.send(message)
+        return
+    conn.send({**{k: v for k, v in message.items() if k not in raw}, RAW_KEYS: raw})
+    for key in raw:
+        conn.send_bytes(message[key])
+
+
+def recv_message(conn: Connection) -> dict[str, Any]:
+    """Receive what ``send_message`` sent (raises EOFError or OSError as ``recv`` does)."""
+    message = conn.recv()
+    for key in message.pop(RAW_KEYS, ()):
+        message[key] = conn.recv_bytes()
+    return message
+
+
+def render_job(preset: dict[str, Any], target: str = "final", time: float = 0.0) -> dict[str, Any]:
+    """A render job: the preset as JSON data (the worker validates it), the target, the time."""
+    return {"op": "render", "preset": preset, "target": target, "time": time}
+
+
+def warm_job(settings: Settings) -> dict[str, Any] | None:
+    """The render of ``settings.warm_preset`` as it is on disk, or None when there is none or
+    its file cannot be read (a preset that does not validate is still sent: the worker answers
+    an error, and is warm all the same)."""
+    if not settings.warm_preset:
+        return None
+    try:
+        data = json.loads((settings.presets_dir / f"{settings.warm_preset}.json").read_bytes())
+    except (OSError, ValueError):
+        return None
+    return render_job(data) if isinstance(data, dict) else None
 
 
 class WorkerError(Exception):

@@ -1,0 +1,171 @@
+"""How render workers start (issue 17): forked from a fork server that has the render core but no
+GL, the first one warmed with the default preset, the spare made after the first answer, and
+what a worker has not imported until a job needs it."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from server.config import REPO_ROOT
+from server.worker import pool as pool_module
+from server.worker.pool import WorkerPool, server_pool
+from server.worker.protocol import (
+    RAW_KEYS,
+    WorkerConfig,
+    recv_message,
+    render_job,
+    send_message,
+    warm_job,
+)
+
+from .conftest import make_settings
+
+GL_LIBRARIES = ("libEGL", "libGL", "swrast_dri")
+
+
+def parent_of(pid: int) -> int:
+    return int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1])
+
+
+def children_of(pid: int) -> set[int]:
+    out: set[int] = set()
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        out |= {int(c) for c in (task / "children").read_text().split()}
+    return out
+
+
+def maps_gl(pid: int) -> bool:
+    maps = Path(f"/proc/{pid}/maps").read_text()
+    return any(lib in maps for lib in GL_LIBRARIES)
+
+
+def test_workers_are_forked_by_a_fork_server_that_never_loads_gl(tmp_path, monkeypatch):
+    monkeypatch.setattr(pool_module, "SPARE_DELAY_S", 0.0)
+    pool = WorkerPool(WorkerConfig.from_settings(make_settings(tmp_path)), deadline=10)
+    pool.start()
+    try:
+        assert pool.call({"op": "gl"})["gl"]["renderer"]
+        active = pool.active_pid
+        assert active is not None
+        server = parent_of(active)
+        assert server != os.getpid()
+        cmdline = Path(f"/proc/{server}/cmdline").read_bytes()
+        assert b"multiprocessing.forkserver" in cmdline
+        assert maps_gl(active)  # the worker made its context
+        assert not maps_gl(server)  # the process it was forked from never did
+        assert pool._spare_thread is not None
+        pool._spare_thread.join(30)
+        assert pool._spare is not None and parent_of(pool._spare.pid) == server
+    finally:
+        pool.close()
+
+
+def test_the_first_worker_renders_the_warm_preset_before_the_first_job(tmp_path):
+    settings = make_settings(tmp_path)
+    job = warm_job(settings)
+    assert job is not None and job["preset"]["name"] == settings.warm_preset
+    pool = server_pool(settings)
+    pool.launch()
+    pool.start()
+    try:
+        reply = pool.call(job)
+        # Its programs were compiled, its mesh uploaded and its targets made by the warm-up.
+        assert reply["built"] == {
+            "programs_compiled": 0,
+            "meshes_uploaded": 0,
+            "textures_uploaded": 0,
+            "framebuffers_created": 0,
+        }
+    finally:
+        pool.close()
+
+
+def test_no_warm_up_without_a_warm_preset(tmp_path):
+    settings = make_settings(tmp_path, warm_preset="")
+    assert warm_job(settings) is None
+    assert warm_job(make_settings(tmp_path, warm_preset="no-such-preset")) is None
+    pool = server_pool(settings)
+    pool.launch()
+    pool.start()
+    try:
+        reply = pool.call(render_job({"size": [32, 32]}))
+        assert reply["built"]["programs_compiled"] > 0
+    finally:
+        pool.close()
+
+
+def test_a_broken_warm_preset_still_starts_the_server(tmp_path):
+    settings = make_settings(tmp_path)
+    (settings.presets_dir / f"{settings.warm_preset}.json").write_text('{"size": "big"}')
+    pool = server_pool(settings)
+    pool.launch()
+    pool.start()
+    try:
+        assert pool.call(render_job({"size": [32, 32]}))["ok"]
+    finally:
+        pool.close()
+
+
+def test_the_spare_is_made_only_after_the_first_answer(tmp_path, monkeypatch):
+    monkeypatch.setattr(pool_module, "SPARE_DELAY_S", 60.0)
+    pool = WorkerPool(WorkerConfig.from_settings(make_settings(tmp_path)), deadline=10)
+    pool.start()
+    try:
+        server = parent_of(pool.active_pid or 0)
+        assert children_of(server) == {pool.active_pid}  # no spare yet, the first frame goes first
+        pool.call({"op": "gl"})
+        assert pool._spare_thread is not None
+        pool._spare_thread.join(30)
+        assert pool._spare is not None
+        assert children_of(server) == {pool.active_pid, pool._spare.pid}
+    finally:
+        pool.close()
+
+
+@pytest.mark.parametrize(
+    ("module", "unwanted"),
+    [
+        # The web process: no render core at all (it would hold it for nothing).
+        ("server.api.app", ("server.worker.process", "server.render.renderer", "moderngl")),
+        # A worker: the mesh parser and the vector export's geometry library only on demand.
+        ("server.worker.process", ("trimesh", "shapely")),
+    ],
+)
+def test_what_a_process_does_not_import(module, unwanted):
+    script = (
+        f"import sys; sys.path.insert(0, {str(REPO_ROOT)!r}); import {module}; "
+        f"print([m for m in {list(unwanted)!r} if m in sys.modules])"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, timeout=120, cwd=REPO_ROOT
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().splitlines()[-1] == "[]"
+
+
+def test_byte_strings_cross_the_pipe_after_their_message_not_pickled_in_it():
+    import multiprocessing as mp
+    import threading
+
+    a, b = mp.Pipe()
+    png = bytes(range(256)) * 4000  # a megabyte: more than the pipe holds, so sent from a thread
+    message = {"ok": True, "png": png, "data": b"", "width": 3}
+
+    def send_twice() -> None:
+        send_message(a, message)
+        send_message(a, message)
+        send_message(a, {"op": "gl"})
+
+    sender = threading.Thread(target=send_twice)
+    sender.start()
+    header = b.recv()  # what the pickle held
+    assert header == {"ok": True, "width": 3, RAW_KEYS: ["png", "data"]}
+    assert b.recv_bytes() == png and b.recv_bytes() == b""
+    assert recv_message(b) == message
+    assert recv_message(b) == {"op": "gl"}  # nothing raw: one plain message
+    sender.join()
