@@ -1,17 +1,27 @@
-"""Foundation benchmark: the in-process floor against POST /api/render through the server.
+"""The in-process floor against POST /api/render through the server, and where the difference goes.
 
-Reference scene (bench/reference.py): the default preset, two-tone cel at 512x512 with 4x MSAA,
-the Utah teapot at detail 32 (65,280 triangles); --samples 1 measures it without MSAA.
-Prints the floor (render + readback + PNG encode in one process, no server), the median
-latency of POST /api/render through a running `toonlab serve`, their ratio, the peak memory
-(VmHWM) of the server and its worker processes, and the PNG encoder's speed against size at
-each zlib level. Run: .venv/bin/python bench/render_latency.py [--runs N]
+Scenes: ``torus`` (issue 17's: the default preset's two-tone cel on the built-in torus at detail
+128, 65,536 triangles, 512x512, 1 sample) or ``teapot`` (bench/reference.py: the default preset
+with the teapot at detail 32, 65,280 triangles, 4x MSAA unless --samples).
+
+The floor is one process doing what a request needs: render + readback + Pillow PNG (level 1).
+The server is a running `toonlab serve` asked by one client, one request at a time. The two are
+measured in alternating rounds (this machine is shared: both see the same background).
+
+Printed: each round's medians and ratio; the pooled medians, p95 and ratio; the split of a
+request (the worker's render and encode from its headers against the floor's own, the worker
+round trip: pipe, pickling, the thread hop; HTTP, routing and validation with the client); CPU
+time per frame of the floor against each server process and the client (what a loaded machine
+cannot hide); each server process's memory after the run (PSS, PSS of anonymous memory, peak
+RSS); the PNG encoder at each zlib level on the frame.
+Run: .venv/bin/python bench/render_latency.py [--scene torus|teapot] [--runs N --rounds R]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import sys
 import tempfile
@@ -23,40 +33,85 @@ import httpx
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from bench.reference import reference_preset  # noqa: E402
+from bench.processes import cpu_ms, descendants, memory, roles  # noqa: E402
+from bench.reference import in_process_renderer, reference_preset  # noqa: E402
 from server.devserver import dev_server  # noqa: E402
-from server.pipeline import build_graph  # noqa: E402
 from server.preset import Preset  # noqa: E402
 
-REFERENCE: dict = reference_preset()
+
+def scene(name: str, samples: int | None) -> dict:
+    if name == "teapot":
+        return reference_preset(samples)
+    data = reference_preset(samples or 1)
+    data["description"] = "issue 17's scene: two-tone cel, the torus at detail 128, 512x512"
+    data["scene"]["mesh"] = {**data["scene"]["mesh"], "source": "builtin:torus", "detail": 128}
+    return data
 
 
-def floor(runs: int) -> tuple[list[float], int, bytes]:
-    from server.render.gl_context import create_context
+def median(xs: list[float]) -> float:
+    return statistics.median(xs)
+
+
+def p95(xs: list[float]) -> float:
+    return sorted(xs)[int(0.95 * (len(xs) - 1))]
+
+
+def floor(renderer, preset: Preset, runs: int, parts: dict[str, list[float]]) -> list[float]:  # noqa: ANN001
     from server.render.png import encode_png
-    from server.render.renderer import Renderer
 
-    ctx = create_context()
-    renderer = Renderer(
-        ctx, ROOT / "shaders", ROOT / "meshes", ROOT / "var" / "uploads", planner=build_graph
-    )
-    preset = Preset.model_validate(REFERENCE)
-    mesh = renderer.mesh(preset.scene.mesh.source, preset.scene.mesh.detail)
-    png = b""
     for _ in range(3):  # warm: compile, upload, allocate
-        png = encode_png(renderer.render(preset).pixels)
+        encode_png(renderer.render(preset).pixels)
     times = []
+    cpu = time.process_time()
     for _ in range(runs):
         start = time.perf_counter()
-        png = encode_png(renderer.render(preset).pixels)
-        times.append((time.perf_counter() - start) * 1000)
-    return times, mesh.triangle_count, png
+        frame = renderer.render(preset)
+        encoded = time.perf_counter()
+        encode_png(frame.pixels)
+        end = time.perf_counter()
+        times.append((end - start) * 1000)
+        parts.setdefault("render", []).append(frame.render_ms)
+        parts.setdefault("encode", []).append((end - encoded) * 1000)
+    parts.setdefault("cpu", []).append((time.process_time() - cpu) * 1000 / runs)
+    return times
 
 
-def encoder_table(png: bytes) -> list[tuple[int, float, int]]:
-    from server.render.png import decode_png, encode_png
+def through_server(
+    body: dict, runs: int, parts: dict[str, list[float]], memory_out: dict[str, object]
+) -> list[float]:
+    with (
+        tempfile.TemporaryDirectory() as tmp,
+        dev_server({}, Path(tmp) / "server.log") as dev,
+        httpx.Client(base_url=dev.url, timeout=30) as client,
+    ):
+        for _ in range(3):
+            client.post("/api/render", json=body).raise_for_status()
+        pids = [dev.process.pid, *descendants(dev.process.pid)]
+        active = client.get("/healthz").json()["worker_pid"]
+        cpu_before = {pid: cpu_ms(pid) for pid in pids}
+        client_cpu = time.process_time()
+        times = []
+        for _ in range(runs):
+            start = time.perf_counter()
+            reply = client.post("/api/render", json=body)
+            reply.raise_for_status()
+            times.append((time.perf_counter() - start) * 1000)
+            for key in ("render", "encode", "roundtrip"):
+                parts.setdefault(key, []).append(float(reply.headers[f"x-{key}-ms"]))
+        parts.setdefault("cpu client", []).append((time.process_time() - client_cpu) * 1000 / runs)
+        named = roles(dev.process.pid, active)
+        for role, pid in named.items():
+            if pid in cpu_before:
+                used = (cpu_ms(pid) - cpu_before[pid]) / runs
+                parts.setdefault(f"cpu {role}", []).append(used)
+        memory_out.clear()
+        memory_out.update({role: memory(pid) for role, pid in named.items()})
+        return times
 
-    pixels = decode_png(png)
+
+def encoder_table(pixels) -> list[tuple[int, float, int]]:  # noqa: ANN001
+    from server.render.png import encode_png
+
     rows = []
     for level in (0, 1, 3, 6, 9):
         times = []
@@ -64,105 +119,68 @@ def encoder_table(png: bytes) -> list[tuple[int, float, int]]:
             start = time.perf_counter()
             data = encode_png(pixels, level)
             times.append((time.perf_counter() - start) * 1000)
-        rows.append((level, statistics.median(times), len(data)))
+        rows.append((level, median(times), len(data)))
     return rows
 
 
-def peak_kib(pid: int) -> int:
-    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
-        if line.startswith("VmHWM:"):
-            return int(line.split()[1])
-    return 0
-
-
-def children(pid: int) -> list[int]:
-    out = []
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit():
-            try:
-                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
-            except OSError:
-                continue
-            if int(fields[1]) == pid:
-                out.append(int(entry.name))
-    return out
-
-
-def through_server(runs: int, parts: dict[str, list[float]]) -> tuple[list[float], dict[str, int]]:
-    with (
-        tempfile.TemporaryDirectory() as tmp,
-        dev_server({}, Path(tmp) / "server.log") as dev,
-        httpx.Client(base_url=dev.url, timeout=30) as client,
-    ):
-        for _ in range(3):
-            client.post("/api/render", json=REFERENCE).raise_for_status()
-        times = []
-        for _ in range(runs):
-            start = time.perf_counter()
-            reply = client.post("/api/render", json=REFERENCE)
-            reply.raise_for_status()
-            times.append((time.perf_counter() - start) * 1000)
-            for key in ("x-render-ms", "x-encode-ms", "x-roundtrip-ms"):
-                parts.setdefault(key, []).append(float(reply.headers[key]))
-        memory = {"server": peak_kib(dev.process.pid)}
-        for i, child in enumerate(children(dev.process.pid)):
-            cmdline = Path(f"/proc/{child}/cmdline").read_bytes()
-            role = "resource tracker" if b"resource_tracker" in cmdline else "render worker"
-            memory[f"{role} #{i}"] = peak_kib(child)
-        return times, memory
-
-
 def main() -> None:
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--runs", type=int, default=40, help="requests per round")
-    parser.add_argument(
-        "--rounds",
-        type=int,
-        default=3,
-        help="floor and server measured alternately, this many times",
-    )
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--scene", choices=("torus", "teapot"), default="torus")
+    parser.add_argument("--runs", type=int, default=40, help="frames per round, each side")
+    parser.add_argument("--rounds", type=int, default=3, help="alternating rounds")
     parser.add_argument("--samples", type=int, choices=(1, 2, 4, 8), help="override MSAA")
     args = parser.parse_args()
-    if args.samples:
-        REFERENCE["samples"] = args.samples
+    body = scene(args.scene, args.samples)
+    preset = Preset.model_validate(body)
+    renderer = in_process_renderer()
+    triangles = renderer.mesh(preset.scene.mesh.source, preset.scene.mesh.detail).triangle_count
     floor_ms: list[float] = []
     server_ms: list[float] = []
-    parts: dict[str, list[float]] = {}
-    # This machine is noisy (2 shared cores): alternate the two so that both see the same
-    # background, and report each round's ratio beside the pooled one.
+    fparts: dict[str, list[float]] = {}
+    sparts: dict[str, list[float]] = {}
+    mem: dict[str, object] = {}
     for round_no in range(1, args.rounds + 1):
-        f, triangles, png = floor(args.runs)
-        srv, memory = through_server(args.runs, parts)
+        f = floor(renderer, preset, args.runs, fparts)
+        s = through_server(body, args.runs, sparts, mem)
         floor_ms += f
-        server_ms += srv
+        server_ms += s
         print(
-            f"round {round_no}: floor {statistics.median(f):.1f} ms, server "
-            f"{statistics.median(srv):.1f} ms, ratio "
-            f"{statistics.median(srv) / statistics.median(f):.2f}x"
+            f"round {round_no}: floor {median(f):.1f} ms, server {median(s):.1f} ms, "
+            f"ratio {median(s) / median(f):.2f}x",
+            flush=True,
         )
-    f_med, s_med = statistics.median(floor_ms), statistics.median(server_ms)
-    p95 = lambda xs: sorted(xs)[int(0.95 * (len(xs) - 1))]  # noqa: E731
+    f_med, s_med = median(floor_ms), median(server_ms)
+    fm = {k: median(v) for k, v in fparts.items()}
+    sm = {k: median(v) for k, v in sparts.items()}
     print(
-        f"reference scene: two-tone cel, 512x512, {REFERENCE['samples']}x MSAA, teapot "
-        f"{triangles} triangles, "
-        f"{args.runs} requests x {args.rounds} rounds each"
+        f"\nscene {args.scene}: two-tone cel, {preset.width}x{preset.height}, "
+        f"{preset.samples}x MSAA, {triangles} triangles; {args.runs} frames x {args.rounds} "
+        "rounds each side"
     )
-    print(f"in-process floor (render+readback+PNG): median {f_med:.1f} ms, p95 {p95(floor_ms):.1f}")
-    print(
-        f"POST /api/render via server:            median {s_med:.1f} ms, p95 {p95(server_ms):.1f}"
-    )
-    print(f"ratio server/floor: {s_med / f_med:.2f}x  (target <= 1.3x)")
-    med = {k: statistics.median(v) for k, v in parts.items()}
-    print(
-        f"  of which: worker render {med['x-render-ms']:.1f} + encode {med['x-encode-ms']:.1f} ms; "
-        f"worker round trip (pipe, thread hop) "
-        f"{med['x-roundtrip-ms'] - med['x-render-ms'] - med['x-encode-ms']:.1f} ms; "
-        f"HTTP, routing, validation {s_med - med['x-roundtrip-ms']:.1f} ms"
-    )
-    print("peak memory (VmHWM): " + ", ".join(f"{k} {v / 1024:.0f} MiB" for k, v in memory.items()))
-    print("PNG encoder (Pillow zlib) on the reference frame:")
-    for level, ms, size in encoder_table(png):
+    print(f"in-process floor (render+readback+PNG): {f_med:.1f} ms, p95 {p95(floor_ms):.1f}")
+    print(f"POST /api/render via the server:         {s_med:.1f} ms, p95 {p95(server_ms):.1f}")
+    print(f"ratio server/floor: {s_med / f_med:.2f}x  (goal <= 1.10x)")
+    pipe = sm["roundtrip"] - sm["render"] - sm["encode"]
+    http = s_med - sm["roundtrip"]
+    print("where a request's time goes (medians, ms):")
+    print(f"  render + readback  floor {fm['render']:6.2f}   in the worker {sm['render']:6.2f}")
+    print(f"  PNG encode         floor {fm['encode']:6.2f}   in the worker {sm['encode']:6.2f}")
+    print(f"  worker round trip (pipe, pickling, the worker's own decode, thread hop) {pipe:6.2f}")
+    print(f"  HTTP, routing, validation, the response, the client              {http:6.2f}")
+    print(f"  total over the floor {s_med - f_med:+.2f}")
+    print("CPU time per frame (ms):")
+    print(f"  floor process {fm['cpu']:.2f}")
+    cpu_rows = {k.removeprefix("cpu "): v for k, v in sm.items() if k.startswith("cpu ")}
+    print("  server: " + ", ".join(f"{k} {v:.2f}" for k, v in cpu_rows.items()))
+    print(f"  server all processes {sum(v for k, v in cpu_rows.items() if k != 'client'):.2f}")
+    print("server processes after the last round (MiB):")
+    for role, m in mem.items():
+        print(f"  {role:18} PSS {m.pss:6.1f}  anon {m.pss_anon:6.1f}  peak RSS {m.hwm:6.1f}")
+    print(f"  total PSS {sum(m.pss for m in mem.values()):.1f}")
+    print("PNG encoder (Pillow zlib) on the frame:")
+    for level, ms, size in encoder_table(renderer.render(preset).pixels):
         print(f"  level {level}: {ms:6.2f} ms  {size / 1024:7.1f} KiB")
+    print(f"load average {os.getloadavg()[0]:.1f}")
     print(json.dumps({"floor_ms": f_med, "server_ms": s_med, "ratio": s_med / f_med}))
 
 

@@ -1,0 +1,164 @@
+"""Cold start: ``toonlab serve`` launched → the default preset's first frame received.
+
+End to end (``--rounds`` launches, alternating with the phases below): the time from starting
+the server process to `/healthz` answering, and to the first ``POST /api/render`` of the
+default preset (the file in presets/, as the page asks for it) answering its PNG; the worker's
+``X-Render-Ms`` of that frame, and of a second one (compiled, uploaded: what the first paid
+for is the difference).
+
+Phases, each in a fresh Python process (wall and CPU ms, as a worker pays them one after the
+other): importing the web side (``server.api.app``), importing the worker side
+(``server.worker.process``), making the EGL context, the render core on it, the default
+preset's first frame split into the mesh (built or read from the mesh disk cache) and the rest
+(programs compiled, targets made, the frame drawn and read back), and a second frame.
+Run: .venv/bin/python bench/cold_start.py [--rounds 5]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import httpx
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from server.devserver import free_port  # noqa: E402
+
+DEFAULT = ROOT / "presets" / "cel-two-tone-teapot.json"
+
+# The phases as one worker pays them, timed inside a fresh interpreter (printed as JSON).
+PHASES = r"""
+import json, sys, time
+from pathlib import Path
+sys.path.insert(0, sys.argv[1])
+out = {}
+def mark(name, t0, c0):
+    out[name] = [(time.perf_counter() - t0) * 1000, (time.process_time() - c0) * 1000]
+    return time.perf_counter(), time.process_time()
+t, c = time.perf_counter(), time.process_time()
+import server.api.app  # noqa: F401  (the web process's imports, for comparison)
+t, c = mark("web imports", t, c)
+import server.worker.process as process
+t, c = mark("worker imports", t, c)
+from server.config import get_settings
+from server.preset import Preset
+from server.render.gl_context import create_context
+from server.worker.protocol import WorkerConfig
+config = WorkerConfig.from_settings(get_settings())
+ctx = create_context(config.egl_device, config.llvmpipe_threads)
+t, c = mark("EGL context", t, c)
+from server.render.meshes import disk_cache
+from server.render.renderer import Renderer
+from server.pipeline import build_graph
+disk_cache.configure(Path(config.cache_dir, "meshes"))
+renderer = Renderer(ctx, Path(config.shaders_dir), Path(config.meshes_dir),
+                    Path(config.uploads_dir), config.max_triangles, Path(config.textures_dir),
+                    planner=build_graph, target_cache_bytes=config.target_cache_bytes)
+t, c = mark("render core", t, c)
+preset = Preset.model_validate(json.loads(Path(sys.argv[2]).read_text()))
+renderer.mesh(preset.scene.mesh.source, preset.scene.mesh.detail)
+t, c = mark("first mesh", t, c)
+frame = renderer.render(preset)
+process.encode_png(frame.pixels)
+t, c = mark("first frame (compile, targets, draw, PNG)", t, c)
+frame = renderer.render(preset)
+process.encode_png(frame.pixels)
+t, c = mark("second frame", t, c)
+print(json.dumps(out))
+"""
+
+
+def phases() -> dict[str, list[float]]:
+    done = subprocess.run(
+        [sys.executable, "-c", PHASES, str(ROOT), str(DEFAULT)],
+        capture_output=True,
+        text=True,
+        check=True,
+        cwd=ROOT,
+    )
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def end_to_end(tmp: Path) -> dict[str, float]:
+    """Launch the server, wait for /healthz, ask for the default preset's frame."""
+    port = free_port()
+    env = {k: v for k, v in os.environ.items() if not k.startswith("TOONLAB_")}
+    env["PYTHONPATH"] = str(ROOT)
+    body = DEFAULT.read_bytes()
+    url = f"http://127.0.0.1:{port}"
+    with (tmp / "server.log").open("ab") as log:
+        start = time.perf_counter()
+        server = subprocess.Popen(
+            [sys.executable, "-m", "server.cli", "serve", "--port", str(port)],
+            cwd=ROOT,
+            env=env,
+            stdout=log,
+            stderr=subprocess.STDOUT,
+        )
+    try:
+        with httpx.Client(base_url=url, timeout=60) as client:
+            while True:
+                try:
+                    if client.get("/healthz").status_code == 200:
+                        break
+                except httpx.TransportError:
+                    time.sleep(0.01)
+            healthy = time.perf_counter()
+            reply = client.post(
+                "/api/render", content=body, headers={"content-type": "application/json"}
+            )
+            reply.raise_for_status()
+            first = time.perf_counter()
+            second = client.post(
+                "/api/render", content=body, headers={"content-type": "application/json"}
+            )
+            second.raise_for_status()
+        return {
+            "healthz": (healthy - start) * 1000,
+            "first frame": (first - start) * 1000,
+            "first frame after healthz": (first - healthy) * 1000,
+            "its X-Render-Ms": float(reply.headers["x-render-ms"]),
+            "second X-Render-Ms": float(second.headers["x-render-ms"]),
+        }
+    finally:
+        server.terminate()
+        server.wait(timeout=30)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--rounds", type=int, default=5)
+    args = parser.parse_args()
+    e2e: dict[str, list[float]] = {}
+    phase: dict[str, list[list[float]]] = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        end_to_end(Path(tmp))  # once first: the mesh disk cache and the OS's file cache
+        for round_no in range(1, args.rounds + 1):
+            # Alternating, so that a busy moment slows both alike.
+            for k, v in end_to_end(Path(tmp)).items():
+                e2e.setdefault(k, []).append(v)
+            for k, v in phases().items():
+                phase.setdefault(k, []).append(v)
+            print(f"round {round_no}: first frame {e2e['first frame'][-1]:.0f} ms", flush=True)
+    print(f"\nlaunch → default preset's first frame ({args.rounds} launches, median, range):")
+    for k, v in e2e.items():
+        print(f"  {k:28} {statistics.median(v):7.0f} ms  ({min(v):.0f}–{max(v):.0f})")
+    print("\nphases in a fresh process (median wall ms, CPU ms):")
+    for k, v in phase.items():
+        wall = statistics.median(x[0] for x in v)
+        cpu = statistics.median(x[1] for x in v)
+        print(f"  {k:44} {wall:7.0f} {cpu:7.0f}")
+    print(f"load average: {os.getloadavg()[0]:.1f}")
+
+
+if __name__ == "__main__":
+    main()
