@@ -11,6 +11,8 @@ other): importing the web side (``server.api.app``), importing the worker side
 (``server.worker.process``), making the EGL context, the render core on it, the default
 preset's first frame split into the mesh (built or read from the mesh disk cache) and the rest
 (programs compiled, targets made, the frame drawn and read back), and a second frame.
+Then the footprint: every process of the server, PSS, a few seconds after the second frame
+(the spare made by then).
 Run: .venv/bin/python bench/cold_start.py [--rounds 5]
 """
 
@@ -31,7 +33,10 @@ import httpx
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from bench.processes import memory, roles  # noqa: E402
 from server.devserver import free_port  # noqa: E402
+
+SETTLE_S = 4.0  # after the second frame, before the footprint is read
 
 DEFAULT = ROOT / "presets" / "cel-two-tone-teapot.json"
 
@@ -88,7 +93,7 @@ def phases() -> dict[str, list[float]]:
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
-def end_to_end(tmp: Path) -> dict[str, float]:
+def end_to_end(tmp: Path, footprint: dict[str, float]) -> dict[str, float]:
     """Launch the server, wait for /healthz, ask for the default preset's frame."""
     port = free_port()
     env = {k: v for k, v in os.environ.items() if not k.startswith("TOONLAB_")}
@@ -122,6 +127,14 @@ def end_to_end(tmp: Path) -> dict[str, float]:
                 "/api/render", content=body, headers={"content-type": "application/json"}
             )
             second.raise_for_status()
+            # Footprint after start: the spare is made once the first frame is answered; give
+            # it time to start, then add up every process of the server (PSS: shared pages
+            # split among the processes that map them, so the sum is what the server costs).
+            time.sleep(SETTLE_S)
+            active = client.get("/healthz").json()["worker_pid"]
+            named = roles(server.pid, active)
+            for role, pid in named.items():
+                footprint[role] = memory(pid).pss
         return {
             "healthz": (healthy - start) * 1000,
             "first frame": (first - start) * 1000,
@@ -140,12 +153,17 @@ def main() -> None:
     args = parser.parse_args()
     e2e: dict[str, list[float]] = {}
     phase: dict[str, list[list[float]]] = {}
+    pss: dict[str, list[float]] = {}
     with tempfile.TemporaryDirectory() as tmp:
-        end_to_end(Path(tmp))  # once first: the mesh disk cache and the OS's file cache
+        end_to_end(Path(tmp), {})  # once first: the mesh disk cache and the OS's file cache
         for round_no in range(1, args.rounds + 1):
             # Alternating, so that a busy moment slows both alike.
-            for k, v in end_to_end(Path(tmp)).items():
+            footprint: dict[str, float] = {}
+            for k, v in end_to_end(Path(tmp), footprint).items():
                 e2e.setdefault(k, []).append(v)
+            for k, v in footprint.items():
+                pss.setdefault(k, []).append(v)
+            pss.setdefault("total", []).append(sum(footprint.values()))
             for k, v in phases().items():
                 phase.setdefault(k, []).append(v)
             print(f"round {round_no}: first frame {e2e['first frame'][-1]:.0f} ms", flush=True)
@@ -157,6 +175,9 @@ def main() -> None:
         wall = statistics.median(x[0] for x in v)
         cpu = statistics.median(x[1] for x in v)
         print(f"  {k:44} {wall:7.0f} {cpu:7.0f}")
+    print(f"\nfootprint {SETTLE_S:.0f} s after the second frame (PSS MiB, median, range):")
+    for k, v in pss.items():
+        print(f"  {k:28} {statistics.median(v):7.1f}  ({min(v):.1f}–{max(v):.1f})")
     print(f"load average: {os.getloadavg()[0]:.1f}")
 
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -117,12 +118,16 @@ def test_the_spare_is_made_only_after_the_first_answer(tmp_path, monkeypatch):
     pool.start()
     try:
         server = parent_of(pool.active_pid or 0)
-        assert children_of(server) == {pool.active_pid}  # no spare yet, the first frame goes first
+        # The fork server is the test process's: other tests' pools have workers there too.
+        others = children_of(server) - {pool.active_pid}
+        time.sleep(0.5)
+        assert pool._spare is None  # no spare yet, the first frame goes first
+        assert children_of(server) - others == {pool.active_pid}
         pool.call({"op": "gl"})
         assert pool._spare_thread is not None
         pool._spare_thread.join(30)
         assert pool._spare is not None
-        assert children_of(server) == {pool.active_pid, pool._spare.pid}
+        assert children_of(server) - others == {pool.active_pid, pool._spare.pid}
     finally:
         pool.close()
 
