@@ -174,3 +174,25 @@ def test_byte_strings_cross_the_pipe_after_their_message_not_pickled_in_it():
     assert recv_message(b) == message
     assert recv_message(b) == {"op": "gl"}  # nothing raw: one plain message
     sender.join()
+
+
+def test_the_spare_is_dormant_until_it_takes_over(tmp_path, monkeypatch):
+    """No GL context in the spare (most of a worker's memory), one as soon as it is active."""
+    monkeypatch.setattr(pool_module, "SPARE_DELAY_S", 0.0)
+    pool = WorkerPool(WorkerConfig.from_settings(make_settings(tmp_path)), deadline=10)
+    pool.start()
+    try:
+        pool.call({"op": "gl"})
+        assert pool._spare_thread is not None
+        pool._spare_thread.join(30)
+        spare = pool._spare
+        assert spare is not None and spare.dormant and not maps_gl(spare.pid)
+        first = pool.active_pid
+        assert first is not None
+        os.kill(first, 9)
+        reply = pool.call(render_job({"size": [32, 32]}))
+        assert reply["ok"] and reply["png"].startswith(b"\x89PNG")
+        assert pool.active_pid == spare.pid and not spare.dormant and maps_gl(spare.pid)
+        assert pool.gl_info["renderer"] == spare.gl["renderer"]
+    finally:
+        pool.close()

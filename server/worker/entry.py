@@ -15,7 +15,7 @@ if TYPE_CHECKING:
     from .protocol import WorkerConfig
 
 
-def worker_entry(conn: Connection, config: WorkerConfig) -> None:
+def worker_entry(conn: Connection, config: WorkerConfig, dormant: bool = False) -> None:
     from .process import worker_main
 
-    worker_main(conn, config)
+    worker_main(conn, config, dormant)

@@ -1,7 +1,9 @@
 """Starting, calling, killing and replacing render workers (no GL in this module).
 
-One active worker serves jobs one at a time; a spare is kept warm so that a worker killed for a
-runaway shader is replaced at once. Workers are forked by the fork server (fork_server.py).
+One active worker serves jobs one at a time; a spare is kept ready so that a worker killed for a
+runaway shader is replaced at once. The spare is dormant: forked, its imports done, but no GL
+context until it takes over (a context is most of a worker's memory; making one takes tens of
+milliseconds, bench/README.md). Workers are forked by the fork server (fork_server.py).
 Used synchronously by the CLI and through a thread by the web app (``asyncio.to_thread``): the
 event loop never waits on a pipe.
 
@@ -40,27 +42,53 @@ SPARE_DELAY_S = 1.0
 class WorkerHandle:
     """One worker process and the parent's end of its pipe."""
 
-    def __init__(self, config: WorkerConfig, start_timeout: float) -> None:
+    def __init__(self, config: WorkerConfig, start_timeout: float, dormant: bool = False) -> None:
         parent, child = CONTEXT.Pipe(duplex=True)
         self.conn: Connection = parent
+        self.start_timeout = start_timeout
         self.process = CONTEXT.Process(
-            target=worker_entry, args=(child, config), name="toonlab-render", daemon=True
+            target=worker_entry,
+            args=(child, config, dormant),
+            name="toonlab-render",
+            daemon=True,
         )
         self.process.start()
         child.close()
-        if not parent.poll(start_timeout):
-            self.kill()
-            raise WorkerError("startup", f"render worker did not start in {start_timeout:.0f} s")
+        self.gl: dict[str, Any] = {}
+        hello = self._hello()
+        self.pid: int = hello["pid"]
+        self.dormant = bool(hello.get("dormant"))
+        if not self.dormant:
+            self.gl = hello["gl"]
+
+    def _hello(self) -> dict[str, Any]:
+        """The worker's first word: ready (with its GL), dormant, or why it could not start."""
         try:
-            hello = parent.recv()
+            if not self.conn.poll(self.start_timeout):
+                self.kill()
+                raise WorkerError(
+                    "startup", f"render worker did not start in {self.start_timeout:.0f} s"
+                )
+            hello = self.conn.recv()
         except (EOFError, OSError):
             self.kill()
             raise WorkerError("startup", "render worker exited while starting") from None
         if not hello.get("ok"):
             self.kill()
             raise WorkerError("startup", hello.get("detail"))
-        self.gl: dict[str, Any] = hello["gl"]
-        self.pid: int = hello["pid"]
+        return hello
+
+    def wake(self) -> None:
+        """A dormant worker makes its GL context and render core now (raises WorkerError)."""
+        if not self.dormant:
+            return
+        try:
+            self.conn.send({"op": "wake"})
+        except (OSError, EOFError, BrokenPipeError):
+            self.kill()
+            raise WorkerError("startup", "the spare render worker died before it woke") from None
+        self.gl = self._hello()["gl"]
+        self.dormant = False
 
     def alive(self) -> bool:
         return self.process.is_alive()
@@ -241,6 +269,11 @@ class WorkerPool:
         if spare is not None and not spare.alive():
             spare.kill()
             return None
+        if spare is not None:
+            try:
+                spare.wake()
+            except WorkerError:
+                return None
         return spare
 
     def _start_spare(self) -> None:
@@ -252,7 +285,7 @@ class WorkerPool:
             if self.closed:
                 return
             try:
-                handle = WorkerHandle(self.config, self.start_timeout)
+                handle = WorkerHandle(self.config, self.start_timeout, dormant=True)
             except WorkerError:
                 return
             with self._spare_lock:

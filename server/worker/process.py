@@ -69,8 +69,17 @@ def start_renderer(config: WorkerConfig) -> Renderer:
     )
 
 
-def worker_main(conn: Connection, config: WorkerConfig) -> None:
-    """What the worker process runs (through entry.py)."""
+def worker_main(conn: Connection, config: WorkerConfig, dormant: bool = False) -> None:
+    """What the worker process runs (through entry.py). A dormant worker (the warm spare) says
+    it is there and waits for ``wake`` before it makes its GL context: a context is most of a
+    worker's memory (bench/README.md, issue 17), and making one takes tens of milliseconds."""
+    if dormant:
+        conn.send({"ok": True, "dormant": True, "pid": os.getpid()})
+        try:
+            if conn.recv().get("op") != "wake":
+                return
+        except (EOFError, OSError):
+            return
     try:
         renderer = start_renderer(config)
     except Exception as exc:
