@@ -111,6 +111,16 @@ case "$cmd" in
     ensure_browser
     ensure_venv test
     "$VENV/bin/ruff" check server tests bench
+    # One test process per core (2 to 4): most tests wait on a browser, a worker or a socket, so
+    # two processes on two cores take the suite from ~10.5 to ~7 minutes (bench/README.md).
+    # A test file stays in one process (--dist loadfile: its module fixtures are made once).
+    # TOONLAB_TEST_PROCESSES=0 runs it in this process alone.
+    workers=${TOONLAB_TEST_PROCESSES:-$(nproc)}
+    if [ "$workers" -gt 0 ]; then
+      [ "$workers" -lt 2 ] && workers=2
+      [ "$workers" -gt 4 ] && workers=4
+      set -- -n "$workers" --dist loadfile "$@"
+    fi
     # pytest exits 5 when it collected no test: that is a failure here, as is any other non-zero.
     exec "$VENV/bin/python" -m pytest "$@"
     ;;

@@ -28,9 +28,10 @@ from .helpers import TOKEN
 BASE_URL = "http://127.0.0.1:8000"
 TINY = 64
 TARGETS = ("final", "color", "normal", "depth")
-# About 2,100 cases in all (9 operations with inputs x 2 modes x 120, and one case each for the
-# 8 without): under a minute of CPU on 2 cores.
-EXAMPLES = {GenerationMode.POSITIVE: 120, GenerationMode.NEGATIVE: 120}
+# About 1,100 cases in all (9 operations with inputs x 2 modes x 60, and one case each for the
+# 8 without): about 50 s on this 2-core machine (120 each took 106 s, the suite's largest file;
+# the seed is fixed, so the cases are the same on every run).
+EXAMPLES = {GenerationMode.POSITIVE: 60, GenerationMode.NEGATIVE: 60}
 CHECKS = [status_code_conformance, content_type_conformance, response_schema_conformance]
 
 
