@@ -163,6 +163,17 @@ def test_deleting_presets_with_the_watcher_on_never_asks_for_them_again(page, se
     assert page.console_errors == []
 
 
+# True once the preset's thumbnail has loaded (made eager, so that one out of view loads too).
+THUMB_LOADED = """(n) => {
+  const img = [...document.querySelectorAll("img")].find(
+    (i) => (i.dataset.src || "").includes(`/api/presets/${n}.png`));
+  if (!img) return false;
+  if (!img.getAttribute("src")) img.src = img.dataset.src;
+  img.loading = "eager";
+  return img.complete && img.naturalWidth > 0;
+}"""
+
+
 def test_the_open_preset_deleted_on_disk_is_not_fetched_and_stays_open(page, server) -> None:
     name = "zz-deleted-outside"
     body = json.loads((server.presets_dir / "cel-two-tone-teapot.json").read_text())
@@ -170,6 +181,11 @@ def test_the_open_preset_deleted_on_disk_is_not_fetched_and_stays_open(page, ser
     path.write_text(json.dumps({**body, "name": name}))
     open_app(page, server, name)
     page.evaluate(WATCH_CHANGES)
+    # Its thumbnail is asked for while the file exists (after the first frame, lazily): let
+    # that request finish first, or it races the deletion below and may come back a 404
+    # that says nothing about the page (seen under load, two test processes on two cores).
+    page.wait_for_function("() => window.toonlab.actions.browser.thumbs")
+    page.wait_for_function(THUMB_LOADED, arg=name)
     not_found = _not_found(page)
     path.unlink()
     page.wait_for_function("(n) => window.__changes.includes(n)", arg=name)
