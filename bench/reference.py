@@ -24,9 +24,11 @@ def reference_preset(samples: int | None = None) -> dict:
 def in_process_renderer():  # noqa: ANN201  (a Renderer; GL is imported only when called)
     """A render core on this process's own EGL context, as the worker builds it."""
     from server.pipeline import build_graph
+    from server.render import malloc_tuning
     from server.render.gl_context import create_context
     from server.render.renderer import Renderer
 
+    malloc_tuning.tune()  # as the worker does (server/worker/process.py start_renderer)
     ctx = create_context()
     return Renderer(
         ctx, REPO / "shaders", REPO / "meshes", REPO / "var" / "uploads", planner=build_graph

@@ -196,3 +196,36 @@ def test_the_spare_is_dormant_until_it_takes_over(tmp_path, monkeypatch):
         assert pool.gl_info["renderer"] == spare.gl["renderer"]
     finally:
         pool.close()
+
+
+def rss_anon_mib(pid: int) -> float:
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("RssAnon:"):
+            return int(line.split()[1]) / 1024
+    raise AssertionError("no RssAnon")
+
+
+def test_an_idle_worker_gives_back_the_heap_it_keeps_between_frames(tmp_path):
+    """Between frames a worker keeps freed heap (render/malloc_tuning.py: re-faulting it each
+    frame doubled a draw's time); once idle it hands it back."""
+    from server.worker.process import IDLE_TRIM_S
+
+    pool = WorkerPool(
+        WorkerConfig.from_settings(make_settings(tmp_path)), deadline=30, keep_spare=False
+    )
+    pool.start()
+    try:
+        # A 147 k-triangle torus: llvmpipe's vertex buffers are tens of MiB a frame.
+        job = render_job(
+            {"size": [512, 512], "scene": {"mesh": {"source": "builtin:torus", "detail": 192}}}
+        )
+        for _ in range(3):
+            assert pool.call(job)["ok"]
+        pid = pool.active_pid or 0
+        busy = rss_anon_mib(pid)
+        time.sleep(IDLE_TRIM_S + 1.0)
+        idle = rss_anon_mib(pid)
+        assert busy - idle > 10.0, (busy, idle)
+        assert pool.call(job)["ok"]  # and it renders on
+    finally:
+        pool.close()

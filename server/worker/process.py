@@ -20,6 +20,7 @@ from pydantic import ValidationError
 
 from ..pipeline import build_graph
 from ..preset import MeshSpec, Preset, clean_errors
+from ..render import malloc_tuning
 from ..render.camera import camera_matrices
 from ..render.gl_context import create_context, describe
 from ..render.images import ImageError, load_user_image
@@ -55,6 +56,7 @@ USER_ERRORS: tuple[tuple[type[Exception], str], ...] = (
 def start_renderer(config: WorkerConfig) -> Renderer:
     """This process's GL context and the render core on it (the spawned worker's, and each Ray
     actor's: server/batch/ray_backend.py). Raises when no context can be made."""
+    malloc_tuning.tune()  # before the context: llvmpipe's frames allocate under these settings
     ctx = create_context(config.egl_device, config.llvmpipe_threads)
     disk_cache.configure(Path(config.cache_dir, "meshes") if config.cache_dir else None)
     return Renderer(
@@ -67,6 +69,11 @@ def start_renderer(config: WorkerConfig) -> Renderer:
         planner=build_graph,
         target_cache_bytes=config.target_cache_bytes,
     )
+
+
+# After this long without a job a worker gives back the freed heap it keeps for the next frame
+# (render/malloc_tuning.py): an idle server holds its programs and meshes, not a frame's buffers.
+IDLE_TRIM_S = 2.0
 
 
 def worker_main(conn: Connection, config: WorkerConfig, dormant: bool = False) -> None:
@@ -86,9 +93,14 @@ def worker_main(conn: Connection, config: WorkerConfig, dormant: bool = False) -
         conn.send({"ok": False, "kind": "startup", "detail": str(exc)})
         return
     conn.send({"ok": True, "ready": True, "pid": os.getpid(), "gl": describe(renderer.ctx)})
+    trimmed = False
     while True:
         try:
+            if not trimmed and not conn.poll(IDLE_TRIM_S):
+                malloc_tuning.trim()  # idle: what the next frame would reuse goes back
+                trimmed = True
             job = recv_message(conn)
+            trimmed = False
         except (EOFError, OSError):
             return
         if job.get("op") == "stop":
