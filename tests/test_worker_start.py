@@ -17,6 +17,7 @@ from server.worker import pool as pool_module
 from server.worker.pool import WorkerPool, server_pool
 from server.worker.protocol import (
     RAW_KEYS,
+    RAW_MIN_BYTES,
     WorkerConfig,
     recv_message,
     render_job,
@@ -159,20 +160,22 @@ def test_byte_strings_cross_the_pipe_after_their_message_not_pickled_in_it():
 
     a, b = mp.Pipe()
     png = bytes(range(256)) * 4000  # a megabyte: more than the pipe holds, so sent from a thread
-    message = {"ok": True, "png": png, "data": b"", "width": 3}
+    svg = png[: RAW_MIN_BYTES + 1]
+    message = {"ok": True, "png": png, "svg": svg, "data": b"small", "width": 3}
 
     def send_twice() -> None:
         send_message(a, message)
         send_message(a, message)
-        send_message(a, {"op": "gl"})
+        send_message(a, {"op": "gl", "png": b"\x89PNG small"})
 
     sender = threading.Thread(target=send_twice)
     sender.start()
-    header = b.recv()  # what the pickle held
-    assert header == {"ok": True, "width": 3, RAW_KEYS: ["png", "data"]}
-    assert b.recv_bytes() == png and b.recv_bytes() == b""
+    header = b.recv()  # what the pickle held: small byte strings stay in it
+    assert header == {"ok": True, "width": 3, "data": b"small", RAW_KEYS: ["png", "svg"]}
+    assert b.recv_bytes() == png and b.recv_bytes() == svg
     assert recv_message(b) == message
-    assert recv_message(b) == {"op": "gl"}  # nothing raw: one plain message
+    # Nothing large: one plain message.
+    assert b.recv() == {"op": "gl", "png": b"\x89PNG small"}
     sender.join()
 
 

@@ -45,13 +45,21 @@ class WorkerConfig:
 
 # The top-level key of a message that lists its byte strings sent after it, as they are.
 RAW_KEYS = "_raw"
+# Byte strings from this size on are sent raw (below, inside the pickle).
+RAW_MIN_BYTES = 256 * 1024
 
 
 def send_message(conn: Connection, message: dict[str, Any]) -> None:
     """Send a job or a reply. Its byte strings (a PNG, an SVG, an uploaded mesh) go after it
     with ``send_bytes``, not inside its pickle: pickling copies them, twice over for the
-    reader, which costs milliseconds per megabyte (bench/README.md, issue 17)."""
-    raw = [k for k, v in message.items() if isinstance(v, bytes | bytearray | memoryview)]
+    reader, which costs milliseconds per megabyte (bench/README.md, issue 17). Only large
+    ones: each goes in a message of its own, and for a few KiB (a toon PNG at 512² is ~7 KiB)
+    the extra send and receive cost more than the copy."""
+    raw = [
+        k
+        for k, v in message.items()
+        if isinstance(v, bytes | bytearray | memoryview) and len(v) >= RAW_MIN_BYTES
+    ]
     if not raw:
         conn.send(message)
         return
