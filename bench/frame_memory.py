@@ -36,6 +36,11 @@ from server.render.renderer import Renderer
 import server.pipeline as pipeline
 build = getattr(pipeline, "build_graph", None) or getattr(pipeline, "plan_frame")
 repo = Path(sys.argv[1]); mode = sys.argv[2]; size = int(sys.argv[3]); samples = int(sys.argv[4])
+try:  # as the worker does (render/malloc_tuning.py), where the checkout has it
+    from server.render import malloc_tuning
+    malloc_tuning.tune()
+except ImportError:
+    pass
 ctx = create_context()
 r = Renderer(ctx, repo / "shaders", repo / "meshes", Path("/tmp/toonlab-bench-up"), planner=build)
 def rss():
