@@ -98,18 +98,27 @@ ensure_browser() {
   apt_install "${BROWSER_PACKAGES[@]}" || { say "install chromium (apt-get install chromium)"; exit 1; }
 }
 
+# Our modules' bytecode, written now: where PYTHONDONTWRITEBYTECODE is set (as on this project's
+# build machines) every start would compile them again (~60 ms of the server's start, and as
+# much for each process the tests launch); compileall writes only what changed.
+compile_sources() {
+  "$VENV/bin/python" -m compileall -q server >/dev/null || true
+}
+
 cmd=${1:-}
 shift || true
 case "$cmd" in
   serve)
     ensure_egl
     ensure_venv base
+    compile_sources
     exec "$VENV/bin/toonlab" serve "$@"
     ;;
   test)
     ensure_egl
     ensure_browser
     ensure_venv test
+    compile_sources
     "$VENV/bin/ruff" check server tests bench
     # One test process per core (2 to 4): most tests wait on a browser, a worker or a socket, so
     # two processes on two cores take the suite from ~10.5 to ~7 minutes (bench/README.md).
