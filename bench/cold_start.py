@@ -34,7 +34,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from bench.processes import memory, roles  # noqa: E402
-from server.devserver import free_port  # noqa: E402
+from server.devserver import free_port, launch  # noqa: E402
 
 SETTLE_S = 4.0  # after the second frame, before the footprint is read
 
@@ -96,19 +96,10 @@ def phases() -> dict[str, list[float]]:
 def end_to_end(tmp: Path, footprint: dict[str, float]) -> dict[str, float]:
     """Launch the server, wait for /healthz, ask for the default preset's frame."""
     port = free_port()
-    env = {k: v for k, v in os.environ.items() if not k.startswith("TOONLAB_")}
-    env["PYTHONPATH"] = str(ROOT)
     body = DEFAULT.read_bytes()
     url = f"http://127.0.0.1:{port}"
-    with (tmp / "server.log").open("ab") as log:
-        start = time.perf_counter()
-        server = subprocess.Popen(
-            [sys.executable, "-m", "server.cli", "serve", "--port", str(port)],
-            cwd=ROOT,
-            env=env,
-            stdout=log,
-            stderr=subprocess.STDOUT,
-        )
+    start = time.perf_counter()
+    server = launch({}, tmp / "server.log", port)
     try:
         with httpx.Client(base_url=url, timeout=60) as client:
             while True:

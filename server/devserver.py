@@ -44,6 +44,22 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+def launch(env: Mapping[str, str], log: Path, port: int) -> subprocess.Popen[bytes]:
+    """Start ``toonlab serve`` on ``port`` with ``env`` (TOONLAB_* settings) on top of this
+    environment less its own TOONLAB_* variables, its output appended to ``log``."""
+    full = {k: v for k, v in os.environ.items() if not k.startswith("TOONLAB_")}
+    full.update(PYTHONPATH=str(REPO_ROOT), **env)
+    log.parent.mkdir(parents=True, exist_ok=True)
+    with log.open("ab") as out:
+        return subprocess.Popen(
+            [sys.executable, "-m", "server.cli", "serve", "--port", str(port)],
+            cwd=REPO_ROOT,
+            env=full,
+            stdout=out,
+            stderr=subprocess.STDOUT,
+        )
+
+
 @contextmanager
 def dev_server(
     env: Mapping[str, str], log: Path, start_timeout: float = 90.0
@@ -52,17 +68,7 @@ def dev_server(
     TOONLAB_* variables; its output goes to ``log``. Raises RuntimeError, with the log's tail,
     when it exits or does not answer /healthz in time; stops it on exit."""
     port = free_port()
-    full = {k: v for k, v in os.environ.items() if not k.startswith("TOONLAB_")}
-    full.update(PYTHONPATH=str(REPO_ROOT), **env)
-    log.parent.mkdir(parents=True, exist_ok=True)
-    with log.open("wb") as out:
-        process = subprocess.Popen(
-            [sys.executable, "-m", "server.cli", "serve", "--port", str(port)],
-            cwd=REPO_ROOT,
-            env=full,
-            stdout=out,
-            stderr=subprocess.STDOUT,
-        )
+    process = launch(env, log, port)
     url = f"http://127.0.0.1:{port}"
     try:
         deadline = time.monotonic() + start_timeout

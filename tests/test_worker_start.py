@@ -8,7 +8,10 @@ import os
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -46,11 +49,20 @@ def maps_gl(pid: int) -> bool:
     return any(lib in maps for lib in GL_LIBRARIES)
 
 
-def test_workers_are_forked_by_a_fork_server_that_never_loads_gl(tmp_path, monkeypatch):
-    monkeypatch.setattr(pool_module, "SPARE_DELAY_S", 0.0)
-    pool = WorkerPool(WorkerConfig.from_settings(make_settings(tmp_path)), deadline=10)
+@contextmanager
+def started_pool(tmp_path: Path, **kwargs: Any) -> Iterator[WorkerPool]:
+    """A pool on the test settings, started (its first worker ready), closed after."""
+    pool = WorkerPool(WorkerConfig.from_settings(make_settings(tmp_path)), **kwargs)
     pool.start()
     try:
+        yield pool
+    finally:
+        pool.close()
+
+
+def test_workers_are_forked_by_a_fork_server_that_never_loads_gl(tmp_path, monkeypatch):
+    monkeypatch.setattr(pool_module, "SPARE_DELAY_S", 0.0)
+    with started_pool(tmp_path, deadline=10) as pool:
         assert pool.call({"op": "gl"})["gl"]["renderer"]
         active = pool.active_pid
         assert active is not None
@@ -63,8 +75,6 @@ def test_workers_are_forked_by_a_fork_server_that_never_loads_gl(tmp_path, monke
         assert pool._spare_thread is not None
         pool._spare_thread.join(30)
         assert pool._spare is not None and parent_of(pool._spare.pid) == server
-    finally:
-        pool.close()
 
 
 def test_the_first_worker_renders_the_warm_preset_before_the_first_job(tmp_path):
@@ -115,9 +125,7 @@ def test_a_broken_warm_preset_still_starts_the_server(tmp_path):
 
 def test_the_spare_is_made_only_after_the_first_answer(tmp_path, monkeypatch):
     monkeypatch.setattr(pool_module, "SPARE_DELAY_S", 60.0)
-    pool = WorkerPool(WorkerConfig.from_settings(make_settings(tmp_path)), deadline=10)
-    pool.start()
-    try:
+    with started_pool(tmp_path, deadline=10) as pool:
         server = parent_of(pool.active_pid or 0)
         # The fork server is the test process's: other tests' pools have workers there too.
         others = children_of(server) - {pool.active_pid}
@@ -129,8 +137,6 @@ def test_the_spare_is_made_only_after_the_first_answer(tmp_path, monkeypatch):
         pool._spare_thread.join(30)
         assert pool._spare is not None
         assert children_of(server) - others == {pool.active_pid, pool._spare.pid}
-    finally:
-        pool.close()
 
 
 @pytest.mark.parametrize(
@@ -182,9 +188,7 @@ def test_byte_strings_cross_the_pipe_after_their_message_not_pickled_in_it():
 def test_the_spare_is_dormant_until_it_takes_over(tmp_path, monkeypatch):
     """No GL context in the spare (most of a worker's memory), one as soon as it is active."""
     monkeypatch.setattr(pool_module, "SPARE_DELAY_S", 0.0)
-    pool = WorkerPool(WorkerConfig.from_settings(make_settings(tmp_path)), deadline=10)
-    pool.start()
-    try:
+    with started_pool(tmp_path, deadline=10) as pool:
         pool.call({"op": "gl"})
         assert pool._spare_thread is not None
         pool._spare_thread.join(30)
@@ -197,8 +201,6 @@ def test_the_spare_is_dormant_until_it_takes_over(tmp_path, monkeypatch):
         assert reply["ok"] and reply["png"].startswith(b"\x89PNG")
         assert pool.active_pid == spare.pid and not spare.dormant and maps_gl(spare.pid)
         assert pool.gl_info["renderer"] == spare.gl["renderer"]
-    finally:
-        pool.close()
 
 
 def rss_anon_mib(pid: int) -> float:
@@ -213,11 +215,7 @@ def test_an_idle_worker_gives_back_the_heap_it_keeps_between_frames(tmp_path):
     frame doubled a draw's time); once idle it hands it back."""
     from server.worker.process import IDLE_TRIM_S
 
-    pool = WorkerPool(
-        WorkerConfig.from_settings(make_settings(tmp_path)), deadline=30, keep_spare=False
-    )
-    pool.start()
-    try:
+    with started_pool(tmp_path, deadline=30, keep_spare=False) as pool:
         # A 147 k-triangle torus: llvmpipe's vertex buffers are tens of MiB a frame.
         job = render_job(
             {"size": [512, 512], "scene": {"mesh": {"source": "builtin:torus", "detail": 192}}}
@@ -230,5 +228,3 @@ def test_an_idle_worker_gives_back_the_heap_it_keeps_between_frames(tmp_path):
         idle = rss_anon_mib(pid)
         assert busy - idle > 10.0, (busy, idle)
         assert pool.call(job)["ok"]  # and it renders on
-    finally:
-        pool.close()
