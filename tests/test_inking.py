@@ -153,6 +153,31 @@ def test_sobel_passes_match_numpy_on_the_same_gbuffer(renderer) -> None:
     assert np.array_equal((edges[..., 2] > 0.5)[decided], mask[decided])
 
 
+def test_sobel_composite_inks_exactly_where_the_edges_target_says(renderer) -> None:
+    """The composite computes the mask itself (one pass, edges/sobel.glsl); the inspector's
+    sobel.edges target computes it too: the final image must be the image inked exactly where
+    that target's mask is set, on a mesh with creases and silhouettes, MSAA on and off."""
+    for samples in (1, 4):
+        preset = Preset.model_validate(
+            {
+                "size": [160, 120],
+                "samples": samples,
+                "scene": {
+                    "mesh": "builtin:part",
+                    "camera": {"type": "perspective", "eye": [1.6, 1.4, 2.4]},
+                },
+                "edges": [{"technique": "sobel", "params": {"color": "#ff0000"}}],
+            }
+        )
+        final = renderer.render(preset, "final", keep=("sobel.edges", "color")).pixels
+        mask = renderer.read_float(renderer.last_targets["sobel.edges"])[..., 2] > 0.5
+        image = renderer.render(preset, "color").pixels
+        assert 200 < mask.sum() < mask.size // 4  # edges, not everything
+        expected = image.copy()
+        expected[mask] = (255, 0, 0)
+        assert np.array_equal(final, expected), (samples, int((final != expected).any(-1).sum()))
+
+
 def test_sobel_switched_off_leaves_the_image(renderer) -> None:
     off = sphere_with([{"technique": "sobel", "params": {"enabled": False}}])
     none = sphere_with([])

@@ -1,6 +1,7 @@
 """Silhouette method 5, image processing (Card and Mitchell 2002): the G-buffer (view-space
-normal in RGB, linear depth in A, rendered to a float texture) through a separable Sobel
-filter, one pass a texture, and the edges composited over the scene.
+normal in RGB, linear depth in A, rendered to a float texture) through the Sobel filter and
+the edges composited over the scene, in one full-screen pass (the separable filter's two steps
+are targets of their own for the inspector, drawn only when asked for).
 
 Discontinuities of the normal (creases, and silhouettes against the background) and of the
 depth (silhouettes over the object itself) have separate thresholds; each detector and the
@@ -25,7 +26,7 @@ from .inking import ink_field
 from .schema_rules import active_when
 
 FULLSCREEN = "post/fullscreen.vert"
-FILES = ("edges/sobel_horizontal.frag", "edges/sobel_vertical.frag", "edges/sobel_composite.frag")
+FILES = ("edges/sobel_horizontal.frag", "edges/sobel_edges.frag", "edges/sobel_composite.frag")
 
 
 class SobelParams(BaseModel):
@@ -60,7 +61,16 @@ class SobelParams(BaseModel):
 
 
 def build(params: SobelParams, scene: SceneInfo) -> list[ScreenPass]:
+    thresholds = {
+        "u_normal_threshold": params.normal_threshold,
+        "u_depth_threshold": params.depth_threshold,
+        "u_use_normal": params.use_normal,
+        "u_use_depth": params.use_depth,
+    }
     return [
+        # The two steps, for the inspector: nothing reads them, so the frame graph draws them
+        # only when one is asked for (the composite computes the same mask itself, in one pass:
+        # three full-screen float passes were most of Sobel's cost on llvmpipe).
         ScreenPass(
             "sobel.horizontal",
             ProgramSpec(FULLSCREEN, FILES[0]),
@@ -71,20 +81,15 @@ def build(params: SobelParams, scene: SceneInfo) -> list[ScreenPass]:
         ScreenPass(
             "sobel.edges",
             ProgramSpec(FULLSCREEN, FILES[1]),
-            inputs={"u_horizontal": "sobel.horizontal"},
-            uniforms={
-                "u_normal_threshold": params.normal_threshold,
-                "u_depth_threshold": params.depth_threshold,
-                "u_use_normal": params.use_normal,
-                "u_use_depth": params.use_depth,
-            },
+            inputs={"u_gbuffer": GBUFFER},
+            uniforms=thresholds,
             dtype="f4",
         ),
         ScreenPass(
             "sobel",
             ProgramSpec(FULLSCREEN, FILES[2]),
-            inputs={"u_image": IMAGE, "u_edges": "sobel.edges"},
-            uniforms={"u_ink": rgb(params.color), "u_enabled": params.enabled},
+            inputs={"u_image": IMAGE, "u_gbuffer": GBUFFER},
+            uniforms={**thresholds, "u_ink": rgb(params.color), "u_enabled": params.enabled},
             advances=True,
         ),
     ]
@@ -98,7 +103,7 @@ register(
         description=__doc__ or "",
         params=SobelParams,
         build=build,
-        shader_files=(FULLSCREEN, *FILES),
+        shader_files=(FULLSCREEN, *FILES, "edges/sobel.glsl"),
         targets=("sobel.horizontal", "sobel.edges", "sobel"),
     )
 )
