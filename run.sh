@@ -124,7 +124,16 @@ case "$cmd" in
     # two processes on two cores take the suite from ~10.5 to ~7 minutes (bench/README.md).
     # A test file stays in one process (--dist loadfile: its module fixtures are made once).
     # TOONLAB_TEST_PROCESSES=0 runs it in this process alone.
+    # Arguments that choose for themselves (-n, no xdist, a debugger) are left alone.
     workers=${TOONLAB_TEST_PROCESSES:-$(nproc)}
+    case "$workers" in
+      ''|*[!0-9]*) say "TOONLAB_TEST_PROCESSES must be a number (0: one process)"; exit 2 ;;
+    esac
+    for arg in "$@"; do
+      case "$arg" in
+        -n|-n*|--numprocesses*|no:xdist|--pdb|--trace) workers=0 ;;
+      esac
+    done
     if [ "$workers" -gt 0 ]; then
       [ "$workers" -lt 2 ] && workers=2
       [ "$workers" -gt 4 ] && workers=4

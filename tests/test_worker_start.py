@@ -228,3 +228,49 @@ def test_an_idle_worker_gives_back_the_heap_it_keeps_between_frames(tmp_path):
         idle = rss_anon_mib(pid)
         assert busy - idle > 10.0, (busy, idle)
         assert pool.call(job)["ok"]  # and it renders on
+
+
+def llvmpipe_threads(pid: int) -> int:
+    tasks = Path(f"/proc/{pid}/task").iterdir()
+    return sum((t / "comm").read_text().startswith("llvmpipe-") for t in tasks)
+
+
+def test_a_worker_has_the_environment_of_the_moment_it_was_asked_for(tmp_path, monkeypatch):
+    """Forked workers would otherwise have the fork server's environment from when it started:
+    what llvmpipe and Mesa read must be the parent's now."""
+    with started_pool(tmp_path, deadline=10, keep_spare=False):
+        pass  # the fork server is up (it may have been already)
+    monkeypatch.setenv("LP_NUM_THREADS", "3")
+    with started_pool(tmp_path, deadline=10, keep_spare=False) as pool:
+        assert llvmpipe_threads(pool.active_pid or 0) == 3
+
+
+def render_workers() -> set[int]:
+    import multiprocessing as mp
+
+    return {p.pid for p in mp.active_children() if p.name == "toonlab-render" and p.pid}
+
+
+def test_closing_during_the_warm_up_leaves_no_worker_behind(tmp_path):
+    before = render_workers()
+    pool = WorkerPool(
+        WorkerConfig.from_settings(make_settings(tmp_path)),
+        deadline=30,
+        start_timeout=3,
+        warm_job={"op": "sleep", "seconds": 4},  # past the start timeout
+    )
+    pool.launch()
+    time.sleep(1.0)
+    pool.close()
+    time.sleep(0.5)
+    assert pool._launched is None
+    assert pool._launch_thread is not None and not pool._launch_thread.is_alive()
+    assert render_workers() - before == set()
+
+
+def test_a_message_may_not_carry_the_protocols_own_key():
+    import multiprocessing as mp
+
+    a, _ = mp.Pipe()
+    with pytest.raises(ValueError, match="_raw"):
+        send_message(a, {"op": "render", RAW_KEYS: ["png"]})

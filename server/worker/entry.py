@@ -15,7 +15,17 @@ if TYPE_CHECKING:
     from .protocol import WorkerConfig
 
 
-def worker_entry(conn: Connection, config: WorkerConfig, dormant: bool = False) -> None:
+def worker_entry(
+    conn: Connection, config: WorkerConfig, environ: dict[str, str], dormant: bool = False
+) -> None:
+    """``environ``: the parent's environment when it asked for this worker. A forked process
+    has the fork server's, as it was when that started; what Mesa, EGL and llvmpipe read
+    (``LP_NUM_THREADS``, ``MESA_*``, ``GALLIUM_DRIVER``, …) must be the parent's now, and none
+    of them has been read yet: the fork server never loads GL."""
+    import os
+
+    os.environ.clear()
+    os.environ.update(environ)
     from .process import worker_main
 
     worker_main(conn, config, dormant)

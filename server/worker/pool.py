@@ -16,6 +16,7 @@ not take the CPU from the first frame.
 
 from __future__ import annotations
 
+import os
 import threading
 from multiprocessing.connection import Connection
 from typing import TYPE_CHECKING, Any
@@ -48,7 +49,7 @@ class WorkerHandle:
         self.start_timeout = start_timeout
         self.process = CONTEXT.Process(
             target=worker_entry,
-            args=(child, config, dormant),
+            args=(child, config, dict(os.environ), dormant),
             name="toonlab-render",
             daemon=True,
         )
@@ -145,6 +146,7 @@ class WorkerPool:
         self._spare_thread: threading.Thread | None = None
         self._launch_thread: threading.Thread | None = None
         self._launched: WorkerHandle | None = None
+        self._launch_lock = threading.Lock()  # _launched between the launch thread and close
         # Set when the active worker has answered a job (or is gone, or the pool closes): the
         # spare may be made now without slowing that worker's first frame.
         self._answered = threading.Event()
@@ -171,13 +173,16 @@ class WorkerPool:
         self.closed = True
         self._answered.set()
         with self._lock:
-            for thread in (self._launch_thread, self._spare_thread):
-                if thread is not None:
-                    thread.join(timeout=self.start_timeout)
-            for handle in (self._active, self._spare, self._launched):
+            if self._launch_thread is not None:  # a start, then at most the warm job's deadline
+                self._launch_thread.join(timeout=self.start_timeout + self.deadline)
+            if self._spare_thread is not None:
+                self._spare_thread.join(timeout=self.start_timeout)
+            with self._launch_lock:  # a launch that ends after this kills its own worker
+                launched, self._launched = self._launched, None
+            for handle in (self._active, self._spare, launched):
                 if handle is not None:
                     handle.kill()
-            self._active = self._spare = self._launched = None
+            self._active = self._spare = None
 
     @property
     def active_pid(self) -> int | None:
@@ -249,7 +254,11 @@ class WorkerPool:
             except WorkerError:  # past the deadline or crashed: that worker is gone
                 handle.kill()
                 return
-        self._launched = handle
+        with self._launch_lock:
+            if self.closed:  # close() has run or is running: nobody will take this worker
+                handle.kill()
+                return
+            self._launched = handle
 
     def _take_launched(self) -> WorkerHandle | None:
         if self._launch_thread is None:

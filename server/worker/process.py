@@ -56,7 +56,6 @@ USER_ERRORS: tuple[tuple[type[Exception], str], ...] = (
 def start_renderer(config: WorkerConfig) -> Renderer:
     """This process's GL context and the render core on it (the spawned worker's, and each Ray
     actor's: server/batch/ray_backend.py). Raises when no context can be made."""
-    malloc_tuning.tune()  # before the context: llvmpipe's frames allocate under these settings
     ctx = create_context(config.egl_device, config.llvmpipe_threads)
     disk_cache.configure(Path(config.cache_dir, "meshes") if config.cache_dir else None)
     return Renderer(
@@ -81,12 +80,15 @@ def worker_main(conn: Connection, config: WorkerConfig, dormant: bool = False) -
     it is there and waits for ``wake`` before it makes its GL context: a context is most of a
     worker's memory (bench/README.md, issue 17), and making one takes tens of milliseconds."""
     if dormant:
-        conn.send({"ok": True, "dormant": True, "pid": os.getpid()})
         try:
+            conn.send({"ok": True, "dormant": True, "pid": os.getpid()})
             if conn.recv().get("op") != "wake":
                 return
-        except (EOFError, OSError):
+        except (EOFError, OSError):  # the parent is gone
             return
+    # Before the context: llvmpipe's frames allocate under these settings. Here, not in
+    # start_renderer: this loop trims what they keep when idle (a Ray actor has no such loop).
+    malloc_tuning.tune()
     try:
         renderer = start_renderer(config)
     except Exception as exc:

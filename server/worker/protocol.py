@@ -55,10 +55,12 @@ def send_message(conn: Connection, message: dict[str, Any]) -> None:
     reader, which costs milliseconds per megabyte (bench/README.md, issue 17). Only large
     ones: each goes in a message of its own, and for a few KiB (a toon PNG at 512² is ~7 KiB)
     the extra send and receive cost more than the copy."""
+    if RAW_KEYS in message:
+        raise ValueError(f"{RAW_KEYS!r} is the protocol's own key")
     raw = [
         k
         for k, v in message.items()
-        if isinstance(v, bytes | bytearray | memoryview) and len(v) >= RAW_MIN_BYTES
+        if isinstance(v, bytes | bytearray) and len(v) >= RAW_MIN_BYTES
     ]
     if not raw:
         conn.send(message)
