@@ -11,6 +11,7 @@ import pytest
 from fastapi.testclient import TestClient
 
 from server.pipeline import build_graph
+from server.render.executor import needed
 from server.preset import Preset
 from server.render.plan import SceneInfo
 from server.render.png import decode_png
@@ -40,12 +41,17 @@ def inked_and_posted(size: int = 64) -> Preset:
 def test_every_pass_has_a_gpu_time_named_by_its_target(renderer):
     p = inked_and_posted()
     graph = build_graph(p, SceneInfo(1, p.width, p.height, samples=p.samples))
-    # After the base nodes (color, gbuffer, depth), a node per pass, reported under the
-    # technique's target it belongs to (a layer's composite under the layer's name).
-    names = list(dict.fromkeys(n.timing or n.target for n in graph.nodes[3:]))
-    assert len(names) >= 4  # sobel's three and the two post passes at least
+    # After the base nodes (color, gbuffer, depth), a node per pass the final frame needs,
+    # reported under the technique's target it belongs to (a layer's composite under the
+    # layer's name); sobel's two inspector steps are drawn only when asked for.
+    run = needed(graph, ["final"])
+    names = list(dict.fromkeys(n.timing or n.target for n in run if n in graph.nodes[3:]))
+    assert names[0] == "sobel" and "sobel.edges" not in names and len(names) >= 3
     frame = renderer.render(p)
     assert [entry["name"] for entry in frame.passes] == ["color", "gbuffer", *names]
+    # Asking for a step runs what it needs.
+    frame = renderer.render(p, target="sobel.edges")
+    assert [entry["name"] for entry in frame.passes] == ["gbuffer", "sobel.edges"]
     for entry in frame.passes:
         assert isinstance(entry["ms"], float) and entry["ms"] >= 0.0, entry
     # An intermediate target runs only what it needs: the G-buffer alone for the normals.

@@ -226,7 +226,9 @@ def test_an_idle_worker_gives_back_the_heap_it_keeps_between_frames(tmp_path):
         busy = rss_anon_mib(pid)
         time.sleep(IDLE_TRIM_S + 1.0)
         idle = rss_anon_mib(pid)
-        assert busy - idle > 10.0, (busy, idle)
+        # Without the idle trim the two are equal to the page (seen: 104.7 and 104.7 MiB);
+        # with it 35 MiB came back alone, 6.7 MiB beside the rest of the suite.
+        assert busy - idle > 2.0, (busy, idle)
         assert pool.call(job)["ok"]  # and it renders on
 
 
