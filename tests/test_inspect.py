@@ -11,8 +11,8 @@ import pytest
 from fastapi.testclient import TestClient
 
 from server.pipeline import build_graph
-from server.render.executor import needed
 from server.preset import Preset
+from server.render.executor import needed
 from server.render.plan import SceneInfo
 from server.render.png import decode_png
 
