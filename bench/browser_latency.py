@@ -157,19 +157,26 @@ DRAG = (
 )
 
 
+def open_live_page(p, url: str):  # noqa: ANN001, ANN201  (Playwright objects)
+    """Chromium at 1280x800 on the reference preset, once its preview is live and the
+    thumbnails and first builds are done: (browser, page)."""
+    browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True)
+    page = browser.new_page(viewport={"width": 1280, "height": 800})
+    page.goto(f"{url}/#{NAME}")
+    page.wait_for_function(
+        "() => window.toonlab && window.toonlab.doc.name === '" + NAME + "'"
+        " && document.querySelector('#preview').dataset.state === 'live'",
+        timeout=60_000,
+    )
+    page.wait_for_timeout(1500)  # thumbnails and the first builds
+    return browser, page
+
+
 def measure_browser(url: str, changes: int, drag_seconds: float) -> dict:
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True)
-        page = browser.new_page(viewport={"width": 1280, "height": 800})
-        page.goto(f"{url}/#{NAME}")
-        page.wait_for_function(
-            "() => window.toonlab && window.toonlab.doc.name === '" + NAME + "'"
-            " && document.querySelector('#preview').dataset.state === 'live'",
-            timeout=60_000,
-        )
-        page.wait_for_timeout(1500)  # thumbnails and the first builds
+        browser, page = open_live_page(p, url)
         for i in range(5):  # warm-up
             page.evaluate(ONE_CHANGE, 0.31 + i * 0.01)
         samples = []

@@ -29,8 +29,8 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
-from bench.browser_latency import DRAG, NAME, server_env  # noqa: E402
-from server.devserver import CHROMIUM, CHROMIUM_ARGS, dev_server  # noqa: E402
+from bench.browser_latency import DRAG, open_live_page, server_env  # noqa: E402
+from server.devserver import dev_server  # noqa: E402
 
 METRICS = (
     "TaskDuration",
@@ -113,15 +113,7 @@ def profile_drag(url: str, seconds: float, rounds: int, top: int) -> list[dict]:
 
     results = []
     with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True)
-        page = browser.new_page(viewport={"width": 1280, "height": 800})
-        page.goto(f"{url}/#{NAME}")
-        page.wait_for_function(
-            "() => window.toonlab && window.toonlab.doc.name === '" + NAME + "'"
-            " && document.querySelector('#preview').dataset.state === 'live'",
-            timeout=60_000,
-        )
-        page.wait_for_timeout(1500)
+        browser, page = open_live_page(p, url)
         cdp = page.context.new_cdp_session(page)
         cdp.send("Performance.enable")
         cdp.send("Profiler.enable")
