@@ -54,7 +54,7 @@ USER_ERRORS: tuple[tuple[type[Exception], str], ...] = (
 
 
 def start_renderer(config: WorkerConfig) -> Renderer:
-    """This process's GL context and the render core on it (the spawned worker's, and each Ray
+    """This process's GL context and the render core on it (the forked worker's, and each Ray
     actor's: server/batch/ray_backend.py). Raises when no context can be made."""
     ctx = create_context(config.egl_device, config.llvmpipe_threads)
     disk_cache.configure(Path(config.cache_dir, "meshes") if config.cache_dir else None)

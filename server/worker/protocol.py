@@ -12,7 +12,8 @@ from ..config import DEFAULT_MAX_VECTOR_EDGES, Settings
 
 @dataclass(frozen=True)
 class WorkerConfig:
-    """Plain, picklable settings a spawned worker needs (it does not re-read the environment)."""
+    """Plain, picklable settings a worker needs (its environment is the parent's, handed over at
+    its start: entry.py)."""
 
     shaders_dir: str
     meshes_dir: str
