@@ -23,21 +23,20 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 os.environ.setdefault("PYTHONPATH", str(ROOT))  # Ray's workers import this checkout
 
-from server.batch.jobs import Job, render_request  # noqa: E402
+from server.batch.jobs import Job  # noqa: E402
 from server.batch.local import LocalBackend  # noqa: E402
 from server.batch.sweep import make_cells, parse_cli_axis  # noqa: E402
 from server.config import get_settings  # noqa: E402
 from server.preset import Preset  # noqa: E402
 from server.preset_store import PresetStore  # noqa: E402
+from server.worker.protocol import render_job  # noqa: E402
 
 GOAL_OVERHEAD_MS = 20.0
 
 
 def regression_jobs(settings) -> list[Job]:  # noqa: ANN001
     presets, _ = PresetStore(settings.presets_dir).load_all()
-    return [
-        Job(i, p.name, render_request(p.model_dump(mode="json"))) for i, p in enumerate(presets)
-    ]
+    return [Job(i, p.name, render_job(p.model_dump(mode="json"))) for i, p in enumerate(presets)]
 
 
 def sweep_jobs(settings) -> list[Job]:  # noqa: ANN001
@@ -47,7 +46,7 @@ def sweep_jobs(settings) -> list[Job]:  # noqa: ANN001
         parse_cli_axis(base, "material.params.threshold=0.1:0.9:9", 0),
         parse_cli_axis(base, "material.params.highlight_threshold=0.9:1.0:9", 1),
     ]
-    return [Job(c.index, str(c.index), render_request(c.preset)) for c in make_cells(base, axes)]
+    return [Job(c.index, str(c.index), render_job(c.preset)) for c in make_cells(base, axes)]
 
 
 def empty_jobs(n: int) -> list[Job]:
@@ -56,7 +55,7 @@ def empty_jobs(n: int) -> list[Job]:
 
 def tiny_jobs(n: int) -> list[Job]:
     preset = Preset.model_validate({"size": [16, 16]}).model_dump(mode="json")
-    return [Job(i, str(i), render_request(preset)) for i in range(n)]
+    return [Job(i, str(i), render_job(preset)) for i in range(n)]
 
 
 def timed(backend, jobs: list[Job]) -> float:  # noqa: ANN001

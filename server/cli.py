@@ -6,7 +6,6 @@ import argparse
 import ipaddress
 import json
 import logging
-import math
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -120,11 +119,9 @@ def _fail(message: str, code: int = 2) -> int:
 
 
 def _check_time(seconds: float) -> str | None:
-    from .batch.animation import MAX_TIME_S
+    from .batch.animation import check_time
 
-    if not (math.isfinite(seconds) and 0.0 <= seconds <= MAX_TIME_S):
-        return f"--time must be seconds within 0..{MAX_TIME_S:g}, not {seconds:g}"
-    return None
+    return check_time(seconds)
 
 
 def _unrenderable(preset: Preset, target: str, settings: Settings) -> str | None:
@@ -163,7 +160,7 @@ def _read_preset(
     folder), or the one-line reason it cannot be used."""
     from pydantic import ValidationError
 
-    from .preset import Preset, clean_errors
+    from .preset import Preset, clean_errors, error_summary
 
     try:
         if settings is None:
@@ -176,20 +173,14 @@ def _read_preset(
     except (OSError, json.JSONDecodeError) as exc:
         return f"cannot read {path}: {exc}"
     except ValidationError as exc:
-        return f"invalid preset {path}: {_first_error(clean_errors(exc.errors()))}"
+        return f"invalid preset {path}: {error_summary(clean_errors(exc.errors()), 'preset')}"
     except (TypeError, AttributeError):  # a JSON document that is not an object
         return f"invalid preset {path}: a preset is a JSON object"
 
 
-def _first_error(errors: list[dict]) -> str:
-    first = errors[0]
-    where = ".".join(str(p) for p in first.get("loc", ())) or "preset"
-    more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
-    return f"{where}: {first.get('msg')}{more}"
-
-
 def cmd_render(args: argparse.Namespace) -> int:
     from .atomic import write_atomic
+    from .batch.animation import is_folder
     from .config import get_settings
     from .worker.protocol import WorkerError
 
@@ -208,7 +199,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     if vector is not None and args.target != "final":
         return _fail(f"a .{vector} drawing is of the final frame's edges; --target is for PNG")
     output = Path(args.output)
-    if output.is_dir() or args.output.endswith(("/", "\\")):
+    if is_folder(args.output):
         return _fail(f"cannot write {args.output}: a folder; name a .png, .svg or .pdf file")
     problem = _unwritable(output.parent)
     if problem:
@@ -295,7 +286,7 @@ def _render_frames(args: argparse.Namespace, preset: Preset, settings: Settings)
     )
     from .batch.progress import Progress
 
-    problem = check_frames(args.frames, args.fps, 0.0, preset.width, preset.height)
+    problem = check_frames(args.frames, args.fps, preset.width, preset.height)
     if problem:
         return _fail(problem)
     fmt = output_format(args.output)
@@ -303,8 +294,6 @@ def _render_frames(args: argparse.Namespace, preset: Preset, settings: Settings)
         return _fail(f"cannot write {args.output}: use .webp, .gif, .apng or a folder ending in /")
     if fmt == "DIR":
         problem = _unwritable(Path(args.output), frame_names(args.frames))
-    elif Path(args.output).is_dir():
-        problem = f"cannot write {args.output}: a folder is in the way"
     else:
         problem = _unwritable(Path(args.output).parent)
     if problem:
@@ -378,12 +367,11 @@ def cmd_regress(args: argparse.Namespace) -> int:
     if not presets:
         print("no presets to check", file=sys.stderr)
         return 2
-    from .batch.jobs import Job, Result, render_request
+    from .batch.jobs import Job, Result
     from .batch.progress import Progress
+    from .worker.protocol import render_job
 
-    jobs = [
-        Job(i, p.name, render_request(p.model_dump(mode="json"))) for i, p in enumerate(presets)
-    ]
+    jobs = [Job(i, p.name, render_job(p.model_dump(mode="json"))) for i, p in enumerate(presets)]
     backend = _backend(args, settings)
     try:
         renderers = sorted({r for rs in backend.describe()["nodes"].values() for r in rs})
@@ -434,13 +422,14 @@ def _read_preset_doc(ref: str, settings: Settings) -> dict:
 
 def cmd_sweep(args: argparse.Namespace) -> int:
     from .atomic import StagedFiles
-    from .batch.jobs import Job, render_request
+    from .batch.jobs import Job
     from .batch.progress import Progress
     from .batch.sheet import MAX_SHEET_PIXELS, compose, index, sheet_pixels
     from .batch.sweep import MAX_BATCH_CELLS, SweepError, build_axes, cli_axis_spec, make_cells
     from .config import get_settings
     from .preset import Preset
     from .render.png import encode_png
+    from .worker.protocol import render_job
 
     settings = get_settings()
     preset = _read_preset(args.preset, args.size, settings)
@@ -480,7 +469,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     if problem:
         return _fail(problem)
     jobs = [
-        Job(c.index, " ".join(c.labels), render_request(c.preset, args.target, args.time))
+        Job(c.index, " ".join(c.labels), render_job(c.preset, args.target, args.time))
         for c in cells
     ]
     backend = _start_backend(args, settings)

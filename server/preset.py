@@ -405,3 +405,14 @@ def clean_errors(errors: list[dict]) -> list[dict]:
         }
         for e in errors
     ]
+
+
+def error_summary(errors: list[dict[str, Any]], whole: str = "request") -> str:
+    """One line for a list of validation errors: the first (where, what), and how many more;
+    ``whole`` names the place of an error with no location."""
+    if not errors:
+        return f"the {whole} is invalid"
+    first = errors[0]
+    where = ".".join(str(p) for p in first.get("loc") or ()) or whole
+    text = f"{where}: {first.get('msg') or first.get('message') or 'invalid'}"
+    return text + (f" (and {len(errors) - 1} more)" if len(errors) > 1 else "")

@@ -53,14 +53,14 @@ def test_every_preset_is_the_same_alone_and_after_the_others_in_any_order(fresh,
 
 def test_every_preset_is_the_same_on_ray(fresh, ray_cluster, tmp_path):
     """(c): the Ray backend's PNGs are the fresh renderer's bytes."""
-    from server.batch.jobs import Job, render_request
+    from server.batch.jobs import Job
     from server.batch.ray_backend import RayBackend
+    from server.worker.protocol import render_job
 
     from .conftest import make_settings
 
     jobs = [
-        Job(i, name, render_request(load(name).model_dump(mode="json")))
-        for i, name in enumerate(NAMES)
+        Job(i, name, render_job(load(name).model_dump(mode="json"))) for i, name in enumerate(NAMES)
     ]
     # A generous deadline: this checks bytes, not speed (the machine may be busy).
     backend = RayBackend(make_settings(tmp_path, job_deadline_s=120.0))

@@ -11,9 +11,10 @@ import time
 
 import pytest
 
-from server.batch.jobs import Job, render_request
+from server.batch.jobs import Job
 from server.batch.sweep import make_cells, parse_cli_axis
 from server.preset import Preset
+from server.worker.protocol import render_job
 
 from .conftest import PRESETS, make_settings
 
@@ -32,9 +33,7 @@ def _sweep_jobs() -> list[Job]:
         parse_cli_axis(base, "material.params.threshold=0.3:0.7:2", 0),
         parse_cli_axis(base, 'material.params.lit_color=["#ffffff","#ff8080"]', 1),
     ]
-    return [
-        Job(c.index, " ".join(c.labels), render_request(c.preset)) for c in make_cells(base, axes)
-    ]
+    return [Job(c.index, " ".join(c.labels), render_job(c.preset)) for c in make_cells(base, axes)]
 
 
 def test_a_sweep_on_ray_is_byte_identical_to_the_local_backend(ray_cluster, settings):

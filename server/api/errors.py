@@ -23,7 +23,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.routing import BaseRoute, Route
 
-from ..preset import clean_errors
+from ..preset import clean_errors, error_summary
 from ..worker.protocol import WorkerCrashed, WorkerError, WorkerTimeout
 from .disconnect import CLIENT_GONE_STATUS, ClientGone
 
@@ -184,20 +184,10 @@ def normalise(status: int, detail: Any) -> dict[str, Any]:
     if isinstance(detail, dict) and "error" in detail and "message" in detail:
         return detail
     if isinstance(detail, list):
-        return {"error": "validation", "message": summary(detail), "errors": detail}
+        return {"error": "validation", "message": error_summary(detail), "errors": detail}
     if detail is None or detail == "":
         detail = _kind_for(status).replace("_", " ")
     return {"error": _kind_for(status), "message": str(detail)}
-
-
-def summary(errors: list[dict[str, Any]]) -> str:
-    """One line for a list of validation errors: the first, and how many more."""
-    if not errors:
-        return "the request is invalid"
-    first = errors[0]
-    where = ".".join(str(p) for p in first.get("loc") or ()) or "request"
-    text = f"{where}: {first.get('msg') or first.get('message') or 'invalid'}"
-    return text + (f" (and {len(errors) - 1} more)" if len(errors) > 1 else "")
 
 
 def allowed_methods(request: Request, routes: Iterable[BaseRoute]) -> str:
@@ -240,7 +230,9 @@ def install_error_handlers(
     async def validation_error(request: Request, exc: RequestValidationError) -> Response:
         # Drop the echoed input: a preset may carry whole shader files.
         errors = clean_errors(list(exc.errors()))
-        return body(422, {"error": "validation", "message": summary(errors), "errors": errors})
+        return body(
+            422, {"error": "validation", "message": error_summary(errors), "errors": errors}
+        )
 
     @app.exception_handler(ClientGone)
     async def client_gone(request: Request, exc: ClientGone) -> Response:

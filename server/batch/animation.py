@@ -18,7 +18,8 @@ from typing import Any
 from PIL import Image
 
 from ..atomic import StagedFiles, replacing
-from .jobs import Job, Result, render_request
+from ..worker.protocol import render_job
+from .jobs import Job, Result
 
 MAX_FRAMES = 1000
 MAX_FRAME_PIXELS = 128 * 2**20  # frames x width x height: 512 frames of 512x512
@@ -36,18 +37,23 @@ def frame_jobs(
     preset: dict[str, Any], frames: int, fps: float, target: str = "final", start: float = 0.0
 ) -> list[Job]:
     return [
-        Job(k, f"frame {k}", render_request(preset, target, start + k / fps)) for k in range(frames)
+        Job(k, f"frame {k}", render_job(preset, target, start + k / fps)) for k in range(frames)
     ]
 
 
-def check_frames(frames: int, fps: float, start: float, width: int, height: int) -> str | None:
+def check_time(seconds: float) -> str | None:
+    """What is wrong with a ``--time``, in one line; None when it is usable."""
+    if not (math.isfinite(seconds) and 0.0 <= seconds <= MAX_TIME_S):
+        return f"--time must be seconds within 0..{MAX_TIME_S:g}, not {seconds:g}"
+    return None
+
+
+def check_frames(frames: int, fps: float, width: int, height: int) -> str | None:
     """What is wrong with an animation's numbers, in one line; None when they are usable."""
     if not 1 <= frames <= MAX_FRAMES:
         return f"--frames must be within 1..{MAX_FRAMES}, not {frames}"
     if not (math.isfinite(fps) and MIN_FPS <= fps <= MAX_FPS):
         return f"--fps must be a number within {MIN_FPS:g}..{MAX_FPS:g}, not {fps:g}"
-    if not (math.isfinite(start) and 0.0 <= start <= MAX_TIME_S):
-        return f"--time must be seconds within 0..{MAX_TIME_S:g}, not {start:g}"
     if frames * width * height > MAX_FRAME_PIXELS:
         return (
             f"{frames} frames of {width}x{height} are more than {MAX_FRAME_PIXELS // 2**20} M "

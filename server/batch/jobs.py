@@ -19,10 +19,6 @@ class Job:
     deadline: float | None = None  # seconds; None: the backend's default
 
 
-def render_request(preset: dict[str, Any], target: str = "final", time: float = 0.0) -> dict:
-    return {"op": "render", "preset": preset, "target": target, "time": time}
-
-
 @dataclass
 class Result:
     index: int
