@@ -108,14 +108,17 @@ def build_graph(preset: Preset, info: SceneInfo, asked: Collection[str] = ()) ->
     builder.gbuffer()
     builder.show_depth(camera_matrices(preset.scene.camera, preset.width, preset.height))
     run: list[tuple[Entry, ScreenPass]] = []
-    fused: set[str] = set()
+    # What an edit would take out of fusion: fused.frag includes every effect library, so an
+    # edit of any of them is in the fused program (the registry, once per frame).
+    edited = {*preset.shaders} | {*preset.stages}
+    libraries = {t.pixel_effect.library for t in techniques.by_kind("post") if t.pixel_effect}
 
     def flush() -> None:
         if len(run) > 1:
             effects = [(e.technique.pixel_effect, p) for e, p in run]
             dtype = SCENE_DTYPES[preset.hdr]
             builder.add([fuse(effects, dtype, info.half_rounding)])  # type: ignore[arg-type]
-            fused.update(p.name for _, p in run[:-1])
+            builder.folded.update(p.name for _, p in run[:-1])  # made inside the fused pass
         elif run:
             builder.add([run[0][1]])
         run.clear()
@@ -130,7 +133,7 @@ def build_graph(preset: Preset, info: SceneInfo, asked: Collection[str] = ()) ->
                 f"targets {sorted(declared)}"
             )
         passes = _renamed(built, entry.suffix, names)
-        if _fusable(entry, passes, preset):
+        if _fusable(entry, passes, edited, libraries):
             run.append((entry, passes[0]))  # type: ignore[arg-type]
             if passes[0].name in asked:  # asked for: the run ends with it
                 flush()
@@ -138,25 +141,24 @@ def build_graph(preset: Preset, info: SceneInfo, asked: Collection[str] = ()) ->
         flush()
         builder.add(passes)
     flush()
-    return builder.finish(frame_targets(preset), fused)
+    return builder.finish(frame_targets(preset))
 
 
-def _fusable(entry: Entry, passes: list[Pass], preset: Preset) -> bool:
+def _fusable(entry: Entry, passes: list[Pass], edited: set[str], libraries: set[str]) -> bool:
     """A per-pixel effect in one plain pass of the image, its shaders as the project has them
-    (an edited one runs as the user wrote it)."""
+    (an edited one runs as the user wrote it: ``edited`` the preset's overridden and redirected
+    files, ``libraries`` every effect's, which fused.frag includes)."""
     tech = entry.technique
     if tech.pixel_effect is None or len(passes) != 1:
         return False
     step = passes[0]
-    # fused.frag includes every effect library: an edit of any of them is in the fused program.
-    libraries = {t.pixel_effect.library for t in techniques.by_kind("post") if t.pixel_effect}
     files = {*tech.shader_files, *libraries, "post/fused.frag"}
     return (
         isinstance(step, ScreenPass)
         and step.advances
         and step.stencil is None
         and step.inputs == {"u_image": IMAGE}
-        and not files & ({*preset.shaders} | {*preset.stages})
+        and not files & edited
     )
 
 

@@ -14,7 +14,6 @@ only those that the asked target depends on.
 
 from __future__ import annotations
 
-from collections.abc import Collection
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -261,9 +260,10 @@ class GraphBuilder:
         if advances:
             self.image = first.name
 
-    def finish(self, targets: list[TargetInfo], fused: Collection[str] = ()) -> FrameGraph:
-        """The graph; ``fused`` are listed targets made inside a fused pass (not asked for:
-        server/render/fusion.py), which no node holds."""
+    def finish(self, targets: list[TargetInfo]) -> FrameGraph:
+        """The graph of the nodes added, checked against the listed ``targets``: each is a
+        node's, or ``folded`` (made inside another node: a folded mark or ink layer, a step of
+        a fused chain, which no node holds)."""
         for node, fallback in self._in_place:
             at = self.nodes.index(node)
             later = {r for n in self.nodes[at + 1 :] for r in n.reads()}
@@ -276,7 +276,7 @@ class GraphBuilder:
             ):
                 self.nodes[at] = fallback
         graph = FrameGraph(self.nodes, targets, {"final": self.image, "normal": GBUFFER})
-        made = {n.target for n in self.nodes} | set(fused) | self.folded
+        made = {n.target for n in self.nodes} | self.folded
         missing = [t.name for t in targets if graph.node_of(t.name) not in made]
         if missing:  # a technique bug (tested over every technique's switches)
             raise RuntimeError(f"no pass makes the listed target(s) {', '.join(missing)}")

@@ -87,6 +87,9 @@ class ShaderFiles:
         self.overrides = dict(overrides or {})
         self.stages = dict(stages or {})
         self._signature: str | None = None
+        # A stamp per file, taken once: an instance serves one frame (Renderer.render makes
+        # one each time), whose every draw asks for its programs' files.
+        self._stamps: dict[str, tuple[int, int] | None] = {}
 
     def signature(self) -> str:
         """What, beside the files on disk, decides the programs built from here: the overrides'
@@ -102,14 +105,17 @@ class ShaderFiles:
 
     def stamp(self, path: str) -> tuple[int, int] | None:
         """A file's (mtime_ns, size) on disk, (0, 0) for an override (its text is in the
-        signature), None when it cannot be read: what proves an assembled source is current."""
+        signature), None when it cannot be read: what proves an assembled source is current.
+        Read once per instance."""
         if path in self.overrides:
             return (0, 0)
-        try:
-            st = (self.root / path).stat()
-        except OSError:
-            return None
-        return (st.st_mtime_ns, st.st_size)
+        if path not in self._stamps:
+            try:
+                st = (self.root / path).stat()
+                self._stamps[path] = (st.st_mtime_ns, st.st_size)
+            except OSError:
+                self._stamps[path] = None
+        return self._stamps[path]
 
     def edited(self, files: tuple[str, ...], stages: list[str]) -> bool:
         """Whether a program of these source ``files`` and stage paths holds edited GLSL (an

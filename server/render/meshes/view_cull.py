@@ -31,7 +31,6 @@ if TYPE_CHECKING:
     from .edges import EdgeTable
     from .mesh import MeshData
 
-RINGS = 1  # of triangles around the silhouette's vertices drawn as they are
 GRAZING_MARGIN = 0.02  # of |n·v|: the view vector's turn over a face (perspective)
 
 
@@ -123,7 +122,6 @@ class SilhouetteRows:
     normal: np.ndarray  # (F, 3) float32
     offset: np.ndarray  # (F,) float32, n·p for any point p of the face
     triangles: np.ndarray  # (T, 3) rows
-    corners: np.ndarray  # (T, 3) the mesh vertex under each corner
     start: np.ndarray
     touching: np.ndarray
     still: int
@@ -158,9 +156,7 @@ class SilhouetteRows:
         counts = np.bincount(vertex, minlength=mesh.vertex_count)
         start = np.concatenate([[0], np.cumsum(counts)])
         touching = (order // 3).astype(np.int64)
-        return cls(
-            pairs, vertices, ends, normal, offset, triangles, corner_vertex, start, touching, still
-        )
+        return cls(pairs, vertices, ends, normal, offset, triangles, start, touching, still)
 
 
 def silhouette_local(geometry: SilhouetteRows, cam: ViewCamera) -> np.ndarray:
@@ -188,13 +184,9 @@ def silhouette_local(geometry: SilhouetteRows, cam: ViewCamera) -> np.ndarray:
     r1, r2 = row[pair], row[pair + 1]
     joints = np.stack([r1 + g.still, r1, r2, r1 + g.still, r2, r1], axis=1)
 
+    # The triangles around the silhouette's vertices (one ring), drawn as they are.
     keep = np.zeros(len(g.triangles), dtype=bool)
-    ring = np.unique(g.vertices[sil])
-    for step in range(RINGS):
-        chosen = g.touching[_spans(g.start, ring)]
-        keep[chosen] = True
-        if step + 1 < RINGS:
-            ring = np.unique(g.corners[chosen])
+    keep[g.touching[_spans(g.start, np.unique(g.vertices[sil]))]] = True
     local = g.triangles[keep].reshape(-1)
     return np.concatenate([local, strips.reshape(-1), joints.reshape(-1)]).astype(np.uint32)
 

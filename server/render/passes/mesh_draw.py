@@ -61,7 +61,6 @@ def view_subset(frame: FrameState, draw: Draw, buffer: MeshBuffer) -> MeshBuffer
     assert draw.view_cull is not None
     mesh, cpu = frame.mesh, buffer.cpu
     cam = view_cull.ViewCamera.from_uniforms(frame.common)
-    table = edge_table(mesh, draw.crease_angle)
     if draw.view_cull != "silhouette":  # the shaded mesh's buffer: its arrays, once
         _, threshold = draw.view_cull
         if "triangles" not in cpu:
@@ -76,7 +75,8 @@ def view_subset(frame: FrameState, draw: Draw, buffer: MeshBuffer) -> MeshBuffer
         return frame.cache.subset(buffer, triangles[keep].reshape(-1))
     assert buffer.indices is not None  # a rows buffer: the rows, then their copies in place
     geometry = cpu.get("silhouette")
-    if geometry is None:
+    if geometry is None:  # built once per buffer; only this needs the edge table
+        table = edge_table(mesh, draw.crease_angle)
         triangles = buffer.indices.reshape(-1, 3)
         if draw.geometry == "expansion":
             # Rows 3i + k: corner k of the i-th face with a normal.
