@@ -45,7 +45,7 @@ def compose(axes: list[Axis], cells: list[Cell], results: list[Result], size: tu
     cols = axes[0]
     rows = axes[1] if len(axes) == 2 else None
     row_labels = _row_labels(axes, probe, font)
-    left, top = grid_origin(axes)
+    left, top = _origin(axes, probe, font, row_labels)
     width = left + len(cols.values) * (w + PAD)
     sheet = Image.new("RGB", (width, top + len(row_labels) * (h + PAD)), BACKGROUND)
     draw = ImageDraw.Draw(sheet)
@@ -84,8 +84,16 @@ def grid_origin(axes: list[Axis]) -> tuple[int, int]:
     the title and the column labels; cell (col, row) starts (col, row) x (size + PAD) on."""
     font = _font()
     probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
-    labels = _row_labels(axes, probe, font)
-    left = max(_text_size(probe, t, font)[0] for t in labels) + 2 * PAD if len(axes) == 2 else PAD
+    return _origin(axes, probe, font, _row_labels(axes, probe, font))
+
+
+def _origin(
+    axes: list[Axis], probe: ImageDraw.ImageDraw, font: Any, row_labels: list[str]
+) -> tuple[int, int]:
+    """``grid_origin`` from the row labels as fitted (compose has them already)."""
+    left = (
+        max(_text_size(probe, t, font)[0] for t in row_labels) + 2 * PAD if len(axes) == 2 else PAD
+    )
     return left, 2 * _line_height(probe, font) + PAD  # a title line, then the column labels
 
 

@@ -230,7 +230,8 @@ async def sheet(
     while len(store) > KEEP_SHEETS:
         store.popitem(last=False)
     files = {r.index: f"/api/sheet/{sheet_id}/{r.index}.png" for r in results if r.png}
-    record = index(base["name"], axes, cells, results, files, (w, h))
+    # Fitting the row labels measures text: CPU work, off the event loop like the sheet's.
+    record = await asyncio.to_thread(index, base["name"], axes, cells, results, files, (w, h))
     record["id"] = sheet_id
     record["sheet"] = f"/api/sheet/{sheet_id}.png"
     return Response(
