@@ -22,7 +22,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from bench.reference import alternating_rounds, reference_preset  # noqa: E402
+from bench.reference import (  # noqa: E402
+    alternating_rounds,
+    in_process_renderer,
+    reference_preset,
+)
 from server.preset import Preset  # noqa: E402
 
 SIZES = (128, 256, 512, 1024, 1536, 2048)
@@ -71,16 +75,11 @@ def main() -> None:
     parser.add_argument("--samples", type=int, default=4)
     args = parser.parse_args()
 
-    from server.pipeline import build_graph
-    from server.render.gl_context import create_context, describe
-    from server.render.renderer import Renderer
+    from server.render.gl_context import describe
 
     meshes = Path(tempfile.mkdtemp(prefix="toonlab-growth-"))
-    ctx = create_context()
-    renderer = Renderer(
-        ctx, ROOT / "shaders", meshes, meshes, max_triangles=4_000_000, planner=build_graph
-    )
-    info = describe(ctx)
+    renderer = in_process_renderer(meshes, max_triangles=4_000_000)
+    info = describe(renderer.ctx)
     print(f"renderer: {info.get('renderer')} | {info.get('version')} | rounds {args.rounds}")
 
     def make(variant: str, size: int, source: str | None = None) -> Preset:

@@ -30,6 +30,7 @@ REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
 from bench.browser_latency import DRAG, open_live_page, server_env  # noqa: E402
+from bench.processes import cpu_ms, descendants  # noqa: E402
 from server.devserver import dev_server  # noqa: E402
 
 METRICS = (
@@ -47,26 +48,14 @@ TRACE_CATEGORIES = "devtools.timeline,disabled-by-default-devtools.timeline,v8"
 def _chromium_cpu_s() -> float:
     """CPU seconds used so far by this process's Chromium descendants (browser, renderer, GPU
     and utility processes), from /proc: what the page costs the machine, whatever the load."""
-    procs = {}
-    for stat in Path("/proc").glob("[0-9]*/stat"):
+    total = 0.0
+    for pid in descendants(os.getpid()):
         try:
-            text = stat.read_text()
-            cmd = (stat.parent / "cmdline").read_bytes()
-        except OSError:
+            if b"chromium" in Path(f"/proc/{pid}/cmdline").read_bytes():
+                total += cpu_ms(pid)
+        except OSError:  # gone meanwhile
             continue
-        fields = text[text.rindex(")") + 2 :].split()
-        procs[int(stat.parent.name)] = (int(fields[1]), int(fields[11]) + int(fields[12]), cmd)
-    me = os.getpid()
-
-    def ours(pid: int) -> bool:
-        while pid > 1 and pid in procs:
-            pid = procs[pid][0]
-            if pid == me:
-                return True
-        return False
-
-    ticks = sum(t for pid, (_, t, cmd) in procs.items() if b"chromium" in cmd and ours(pid))
-    return ticks / os.sysconf("SC_CLK_TCK")
+    return total / 1000.0
 
 
 def _metrics(cdp) -> dict[str, float]:  # noqa: ANN001

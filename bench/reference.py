@@ -21,18 +21,20 @@ def reference_preset(samples: int | None = None) -> dict:
     return data
 
 
-def in_process_renderer():  # noqa: ANN201  (a Renderer; GL is imported only when called)
+def in_process_renderer(  # noqa: ANN201  (a Renderer; GL is imported only when called)
+    meshes_dir: Path | None = None, max_triangles: int = 2_000_000
+):
     """A render core on this process's own EGL context, as the worker builds it."""
     from server.pipeline import build_graph
     from server.render import malloc_tuning
     from server.render.gl_context import create_context
     from server.render.renderer import Renderer
 
-    malloc_tuning.tune()  # as the worker does (server/worker/process.py start_renderer)
+    malloc_tuning.tune()  # as the worker does (server/worker/process.py worker_main)
     ctx = create_context()
-    return Renderer(
-        ctx, REPO / "shaders", REPO / "meshes", REPO / "var" / "uploads", planner=build_graph
-    )
+    meshes = meshes_dir or REPO / "meshes"
+    uploads = meshes_dir or REPO / "var" / "uploads"
+    return Renderer(ctx, REPO / "shaders", meshes, uploads, max_triangles, planner=build_graph)
 
 
 def alternating_rounds(renderer, cases: dict, rounds: int) -> tuple[dict, dict]:  # noqa: ANN001

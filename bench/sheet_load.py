@@ -31,6 +31,7 @@ import httpx
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from bench.processes import memory  # noqa: E402
 from server.devserver import dev_server  # noqa: E402
 
 PRESET = json.loads((ROOT / "presets" / "cel-two-tone-teapot.json").read_text())
@@ -72,13 +73,6 @@ def figures(samples: list, end: float) -> str:
         f"healthz n={len(ms)} median {statistics.median(ms):.1f} ms, max {max(ms):.1f} ms, "
         f"{over} over 100 ms; last {TAIL_S:g} s max {max(tail):.1f} ms"
     )
-
-
-def vm_hwm_mib(pid: int) -> float:
-    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
-        if line.startswith("VmHWM:"):
-            return int(line.split()[1]) / 1024
-    return 0.0
 
 
 def png_width(data: bytes) -> int | str:
@@ -146,7 +140,7 @@ async def main(side: int, steps: int) -> None:
                 width = png_width(answer.content) if answer.status_code == 200 else "-"
                 print(
                     f"a 200,000-char row label: {answer.status_code}, sheet width {width} px, "
-                    f"web process VmHWM {vm_hwm_mib(dev.process.pid):.0f} MiB; "
+                    f"web process VmHWM {memory(dev.process.pid).hwm:.0f} MiB; "
                     + figures(samples, end)
                 )
 

@@ -99,6 +99,13 @@ def png_pixels(data: bytes) -> np.ndarray:
         return np.asarray(img.convert("RGB"))
 
 
+def screen_pixels(page, clip: dict, **options: object) -> np.ndarray:  # noqa: ANN001
+    """What the screen shows in ``clip`` (CSS px: x, y, width, height), as RGB, animations
+    stopped; ``options`` go to Playwright's screenshot (e.g. caret="hide")."""
+    box = {k: clip[k] for k in ("x", "y", "width", "height")}
+    return png_pixels(page.screenshot(clip=box, animations="disabled", **options))
+
+
 def differs(a: np.ndarray, b: np.ndarray, min_fraction: float = 0.002) -> bool:
     """More than `min_fraction` of the pixels changed (a real change, not noise)."""
     if a.shape != b.shape:

@@ -6,13 +6,10 @@ off by a scrolling panel does not count), measured on screenshots."""
 
 from __future__ import annotations
 
-import io
-
 import numpy as np
 import pytest
-from PIL import Image
 
-from .pageutil import open_app, wait_settled
+from .pageutil import open_app, screen_pixels, wait_settled
 
 BAND_OUT = 5  # CSS px outside the element's edge that its ring may use
 BAND_IN = 3  # and inside it (an inset ring)
@@ -42,12 +39,6 @@ def _luminance(rgb: np.ndarray) -> np.ndarray:
     return c @ np.array([0.2126, 0.7152, 0.0722])
 
 
-def _shot(page, clip: dict) -> np.ndarray:  # noqa: ANN001
-    data = page.screenshot(clip=clip, animations="disabled", caret="hide")
-    with Image.open(io.BytesIO(data)) as img:
-        return np.asarray(img.convert("RGB"))
-
-
 def ring_cover(page, box: dict) -> tuple[float, float]:  # noqa: ANN001
     """(fraction of the element's edge with a ring pixel of >= 3:1 against the unfocused
     pixel, the best ratio seen): from a screenshot focused and one after blur()."""
@@ -57,9 +48,9 @@ def ring_cover(page, box: dict) -> tuple[float, float]:  # noqa: ANN001
     x1 = min(vw, int(box["x"] + box["width"]) + BAND_OUT + 2)
     y1 = min(vh, int(box["y"] + box["height"]) + BAND_OUT + 2)
     clip = {"x": x0, "y": y0, "width": x1 - x0, "height": y1 - y0}
-    focused = _shot(page, clip)
+    focused = screen_pixels(page, clip, caret="hide")
     page.evaluate("() => document.activeElement.blur()")
-    unfocused = _shot(page, clip)
+    unfocused = screen_pixels(page, clip, caret="hide")
     la, lb = _luminance(focused), _luminance(unfocused)
     ratio = (np.maximum(la, lb) + 0.05) / (np.minimum(la, lb) + 0.05)
     ring = ratio >= MIN_RATIO

@@ -5,25 +5,16 @@ probe's readout, the compare status, pass times) moves the image."""
 
 from __future__ import annotations
 
-import io
-
 import numpy as np
 import pytest
-from PIL import Image
 
-from .pageutil import WAIT_MS, canvas_pixels, open_app, wait_settled
+from .pageutil import WAIT_MS, canvas_pixels, open_app, screen_pixels, wait_settled
 
 # The loupe canvas's content box (inside its border) in CSS pixels of the viewport.
 LOUPE_BOX = """() => { const c = document.querySelector('.loupe');
   const r = c.getBoundingClientRect();
   return { x: r.left + c.clientLeft, y: r.top + c.clientTop, width: c.clientWidth,
            height: c.clientHeight }; }"""
-
-
-def _screenshot(page, clip: dict) -> np.ndarray:  # noqa: ANN001
-    data = page.screenshot(clip=clip, animations="disabled")
-    with Image.open(io.BytesIO(data)) as img:
-        return np.asarray(img.convert("RGB"))
 
 
 @pytest.mark.parametrize("dpr", [1, 2])
@@ -44,7 +35,7 @@ def test_the_loupe_shows_one_screen_pixel_per_image_pixel(browser, server, dpr) 
             # Its content box lies on whole device pixels, so a screen pixel is a loupe pixel.
             for v in box.values():
                 assert abs(v * dpr - round(v * dpr)) < 1e-6, box
-            shot = _screenshot(page, box)
+            shot = screen_pixels(page, box)
             h, w = shot.shape[:2]
             assert (w, h) == (round(box["width"] * dpr), round(box["height"] * dpr))
             assert w % zoom == 0 and h % zoom == 0, (w, h, zoom)

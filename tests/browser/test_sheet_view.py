@@ -4,13 +4,10 @@ click on a cell opens that cell's values in the document (one undoable step)."""
 
 from __future__ import annotations
 
-import io
-
 import httpx
 import numpy as np
-from PIL import Image
 
-from .pageutil import doc_get, open_app, png_pixels, wait_new_frame, wait_settled
+from .pageutil import doc_get, open_app, png_pixels, screen_pixels, wait_new_frame, wait_settled
 
 # The canvas's content box in CSS pixels, and the view: the sheet pixel at its top-left, the zoom.
 VIEW = """() => { const v = window.toonlab.sheet.viewer; const c = v.canvas;
@@ -19,18 +16,11 @@ VIEW = """() => { const v = window.toonlab.sheet.viewer; const c = v.canvas;
            ox: v.ox, oy: v.oy, zoom: v.zoom, dpr: devicePixelRatio }; }"""
 
 
-def _screen(page, view: dict) -> np.ndarray:  # noqa: ANN001
-    clip = {k: view[k] for k in ("x", "y", "width", "height")}
-    data = page.screenshot(clip=clip, animations="disabled")
-    with Image.open(io.BytesIO(data)) as img:
-        return np.asarray(img.convert("RGB"))
-
-
 def _expect_sheet_on_screen(page, sheet: np.ndarray) -> None:  # noqa: ANN001
     """The screen shows the sheet from (ox, oy), each sheet pixel as zoom x zoom screen pixels
     (the parts of the view past the sheet's edge are the viewer's background)."""
     view = page.evaluate(VIEW)
-    shot = _screen(page, view)
+    shot = screen_pixels(page, view)
     z = view["zoom"]
     assert z >= 1 and view["ox"] * z == int(view["ox"] * z), view
     h, w = shot.shape[:2]

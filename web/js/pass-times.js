@@ -15,16 +15,14 @@ export function showPassTimes(el, meta) {
   const shape = JSON.stringify([meta?.target, passes.map((p) => p.name)]);
   if (el.dataset.shape !== shape) {
     el.dataset.shape = shape;
-    el.replaceChildren(
-      h("span", { class: "dim" }, "GPU ms:"),
-      ...passes.map((p) => h("span", { class: p.name === meta.target ? "pass-time on" : "pass-time", dataset: { pass: p.name } })),
-      h("span", { class: "dim pass-sum" }),
-    );
+    el.passSpans = passes.map((p) => h("span", { class: p.name === meta.target ? "pass-time on" : "pass-time", dataset: { pass: p.name } }));
+    el.sumSpan = h("span", { class: "dim pass-sum" });
+    el.replaceChildren(h("span", { class: "dim" }, "GPU ms:"), ...el.passSpans, el.sumSpan);
   }
-  const spans = el.querySelectorAll("[data-pass]");
-  passes.forEach((p, i) => setText(spans[i], `${p.name} ${ms(p.ms)}`));
-  setText(el.querySelector(".pass-sum"), `Σ ${gpu.toFixed(2)} · ${whole}`);
-  const line = passes.map((p) => `${p.name} ${ms(p.ms)}`).join(" ");
+  const texts = passes.map((p) => `${p.name} ${ms(p.ms)}`);
+  texts.forEach((text, i) => setText(el.passSpans[i], text));
+  setText(el.sumSpan, `Σ ${gpu.toFixed(2)} · ${whole}`);
   // The line is cut to one row in the bar; the tooltip has all of it.
-  el.title = `GPU ms: ${line} · Σ ${gpu.toFixed(2)} · ${whole}\nGPU time of each pass (GL timer queries, ms); the ${whole} include the CPU side and the read-back`;
+  const title = `GPU ms: ${texts.join(" ")} · Σ ${gpu.toFixed(2)} · ${whole}\nGPU time of each pass (GL timer queries, ms); the ${whole} include the CPU side and the read-back`;
+  if (el.title !== title) el.title = title;
 }

@@ -61,6 +61,7 @@ export class SheetViewer {
     this.current = -1;
     this.hover = -1;
     this.setZoom(1);
+    this.layout();
   }
 
   /** Zoom to `zoom`, keeping the sheet pixel under (cx, cy) (CSS px in the canvas) in place. */
@@ -76,7 +77,7 @@ export class SheetViewer {
       this.ox = sx - px / zoom;
       this.oy = sy - py / zoom;
     }
-    this.layout();
+    this.draw(); // the canvas's size does not depend on the zoom: no layout on a wheel tick
   }
 
   /** The canvas's pixels for the viewport's size, on whole device pixels, then draw. */
@@ -93,10 +94,10 @@ export class SheetViewer {
     return [this.ox + (x * dpr) / this.zoom, this.oy + (y * dpr) / this.zoom];
   }
 
-  /** The cell whose box holds canvas position (x, y) in CSS px, or null. */
+  /** The index of the cell whose box holds canvas position (x, y) in CSS px, or -1. */
   cellAt(x, y) {
     const [sx, sy] = this.sheetAt(x, y);
-    return this.cells.find(({ box: [bx, by, bw, bh] }) => sx >= bx && sx < bx + bw && sy >= by && sy < by + bh) ?? null;
+    return this.cells.findIndex(({ box: [bx, by, bw, bh] }) => sx >= bx && sx < bx + bw && sy >= by && sy < by + bh);
   }
 
   /** Where the view starts, kept so that some of the sheet stays in sight and, from 1:1 up, on
@@ -167,12 +168,11 @@ export class SheetViewer {
         }
         return;
       }
-      const cell = this.cellAt(...this._local(e));
-      const i = cell ? this.cells.indexOf(cell) : -1;
+      const i = this.cellAt(...this._local(e));
       if (i !== this.hover) {
         this.hover = i;
         this.draw();
-        this.onHover?.(cell);
+        this.onHover?.(this.cells[i] ?? null);
       }
     });
     const end = (e) => {
@@ -181,8 +181,8 @@ export class SheetViewer {
       press = null;
       el.classList.remove("dragging");
       if (!click || e.type !== "pointerup") return;
-      const cell = this.cellAt(...this._local(e));
-      if (cell) this._pick(this.cells.indexOf(cell));
+      const i = this.cellAt(...this._local(e));
+      if (i >= 0) this._pick(i);
     };
     el.addEventListener("pointerup", end);
     el.addEventListener("pointercancel", end);
