@@ -4,8 +4,10 @@
 
 in vec3 v_world_pos;
 in vec3 v_normal;
+in float v_view_depth;
 in vec4 v_ndotl;
 flat in int v_material;
+#include "gbuffer/output.glsl"  // write_gbuffer(): the G-buffer as a second output
 
 uniform int u_mode;               // 0 single, 1 two tone, 2 three tone, 3 Lake ramp
 uniform bool u_use_texture;       // 1D lookup instead of conditionals
@@ -49,4 +51,5 @@ void main() {
         color = t >= u_threshold ? u_lit_color : u_shadow_color;
     }
     frag_color = vec4(color * u_material_tint[clamp(v_material, 0, 7)], 1.0);
+    write_gbuffer(v_normal, v_view_depth);
 }

@@ -6,8 +6,10 @@
 
 in vec3 v_world_pos;
 in vec3 v_normal;
+in float v_view_depth;
 in vec4 v_ndotl;
 flat in int v_material;
+#include "gbuffer/output.glsl"  // write_gbuffer(): the G-buffer as a second output
 
 uniform bool u_per_vertex;
 uniform sampler2D u_gradient;     // (width x 1): cool at t = 0, warm at t = 1
@@ -33,4 +35,5 @@ void main() {
         color += u_highlight_strength * u_light_color[0] * pow(rv, u_highlight_exponent);
     }
     frag_color = vec4(color * u_material_tint[clamp(v_material, 0, 7)], 1.0);
+    write_gbuffer(v_normal, v_view_depth);
 }

@@ -10,7 +10,9 @@
 
 in vec3 v_world_pos;
 in vec3 v_normal;
+in float v_view_depth;
 flat in int v_material;
+#include "gbuffer/output.glsl"  // write_gbuffer(): the G-buffer as a second output
 
 uniform vec3 u_kd;
 uniform float u_alpha;
@@ -80,4 +82,5 @@ void main() {
               + (u_up_rim_term ? up_rim : vec3(0.0));
     }
     frag_color = vec4(color * u_material_tint[clamp(v_material, 0, 7)], 1.0);
+    write_gbuffer(v_normal, v_view_depth);
 }

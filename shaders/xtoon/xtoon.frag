@@ -13,6 +13,7 @@ in vec3 v_normal;
 in vec4 v_ndotl;
 in float v_view_depth;
 flat in int v_material;
+#include "gbuffer/output.glsl"  // write_gbuffer(): the G-buffer as a second output
 
 uniform int u_detail_mode;        // 0 orientation, 1 depth, 2 highlight
 uniform float u_detail_exponent;  // s
@@ -48,4 +49,5 @@ void main() {
 
     vec3 color = texture(u_tonemap, vec2(tone, detail)).rgb;
     frag_color = vec4(color * u_material_tint[clamp(v_material, 0, 7)], 1.0);
+    write_gbuffer(v_normal, v_view_depth);
 }
