@@ -96,6 +96,9 @@ def build_graph(preset: Preset, info: SceneInfo, asked: Collection[str] = ()) ->
     target is made as it is unfused)."""
     info = replace(info, hdr=preset.hdr != "off")
     material = techniques.get(preset.material.technique).build(preset.material.params, info)
+    # What an edit would take out of fusion: fused.frag includes every effect library, so an
+    # edit of any of them is in the fused program (the registry, once per frame).
+    edited = {*preset.shaders} | {*preset.stages}
     builder = GraphBuilder(
         preset.width,
         preset.height,
@@ -103,14 +106,12 @@ def build_graph(preset: Preset, info: SceneInfo, asked: Collection[str] = ()) ->
         SCENE_DTYPES[preset.hdr],
         asked=frozenset(asked),
         texture_barrier=info.texture_barrier,
+        edited=frozenset(edited),
     )
     builder.scene(material, rgb(preset.scene.background))
     builder.gbuffer()
     builder.show_depth(camera_matrices(preset.scene.camera, preset.width, preset.height))
     run: list[tuple[Entry, ScreenPass]] = []
-    # What an edit would take out of fusion: fused.frag includes every effect library, so an
-    # edit of any of them is in the fused program (the registry, once per frame).
-    edited = {*preset.shaders} | {*preset.stages}
     libraries = {t.pixel_effect.library for t in techniques.by_kind("post") if t.pixel_effect}
 
     def flush() -> None:

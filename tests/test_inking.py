@@ -291,10 +291,11 @@ def test_every_preset_plans_exactly_the_targets_it_declares(renderer) -> None:
     for path in sorted((REPO_ROOT / "presets").glob("*.json")):
         preset = Preset.model_validate_json(path.read_text())
         names = available_targets(preset)
-        # Every target asked for: nothing fused away, each has its node.
+        # Every target asked for: nothing fused away, each has its node (the G-buffer the scene
+        # node's attached target where the single-sampled scene pass writes it).
         graph = build_graph(preset, SceneInfo(1, preset.width, preset.height), names)
         assert graph.names() == names, path.name
-        made = {n.target for n in graph.nodes}
+        made = {t for n in graph.nodes for t in n.makes()}
         assert all(graph.node_of(name) in made for name in graph.names()), path.name
 
 

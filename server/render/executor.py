@@ -18,7 +18,7 @@ import numpy as np
 from . import raw_gl
 from .binding import NULL_UNIT
 from .gl_state import bind_framebuffer
-from .graph import FrameGraph, GLState, Node
+from .graph import Clear, FrameGraph, GLState, Node
 from .passes.draw import run_draw
 from .passes.frame import FrameState
 from .plan import TextureSpec
@@ -32,16 +32,7 @@ CLEAR_STATE = GLState(depth_write=True)  # clears write every channel and depth,
 def needed(graph: FrameGraph, names: Collection[str]) -> list[Node]:
     """The nodes that make the targets ``names`` (aliases resolved) and what they read, in
     graph order."""
-    want = {graph.node_of(n) for n in names}
-    keep: list[Node] = []
-    for node in reversed(graph.nodes):
-        if node.target in want:
-            keep.append(node)
-            want.discard(node.target)
-            want |= node.reads()
-    if want:
-        raise KeyError(f"no node makes {', '.join(sorted(want))}")
-    return keep[::-1]
+    return graph.needed(names)
 
 
 class Executor:
@@ -72,11 +63,13 @@ class Executor:
                 with self.timer.measure(node.timing or node.target):
                     if node.in_place:
                         target = self._in_place(frame, node, live)
+                    elif node.attached:
+                        target = self._with_attached(frame, node, live)
                     else:
                         target = self._acquire(frame, node, live)
                         self._draw(frame, node, target, live)
                 live[node.target] = target
-                for name in {*node.reads(), node.target}:
+                for name in {*node.reads(), *node.makes()}:
                     if last_read.get(name, -1) <= i and name not in asked and name in live:
                         self.pool.give_back(live.pop(name))
         except BaseException:
@@ -87,10 +80,39 @@ class Executor:
         return live
 
     def _draw(self, frame: FrameState, node: Node, target: Target, live: dict) -> None:
-        self._clear(target, node)
+        self._clear(target, node.clear)
+        self._draw_only(frame, node, target, live)
+        self._resolve(frame, target)
+
+    def _draw_only(self, frame: FrameState, node: Node, target: Target, live: dict) -> None:
         for k, draw in enumerate(node.draws):
             run_draw(frame, target, draw, live, self.pool, f"{node.target}[{k}]")
-        self._resolve(frame, target)
+
+    def _with_attached(self, frame: FrameState, node: Node, live: dict[str, Target]) -> Target:
+        """A node whose draws also write a target of its own at location 1: both pooled by
+        their descriptions and cleared through their own framebuffers, drawn through one that
+        has both (pooled, released with either); the attached one goes live under its name."""
+        attached = node.attached
+        assert attached is not None and node.desc.samples <= 1
+        target = self._acquire(frame, node, live)
+        second = self.pool.acquire(
+            (attached.desc, None), lambda: make_target(frame.ctx, attached.desc)
+        )
+
+        def make() -> Target:
+            textures = [*target.textures, *second.textures]
+            fbo = frame.ctx.framebuffer(textures, target.draw_depth)
+            return Target(fbo, textures, fbo, target.draw_depth, [fbo])
+
+        view = self.pool.acquire(("attached", (target.serial, second.serial)), make)
+        try:
+            self._clear(target, node.clear)
+            self._clear(second, attached.clear)
+            self._draw_only(frame, node, view, live)
+        finally:
+            self.pool.give_back(view)
+        live[attached.target] = second
+        return target
 
     def _in_place(self, frame: FrameState, node: Node, live: dict[str, Target]) -> Target:
         """Draw into ``node.in_place``'s texture through a framebuffer of it and a depth-stencil
@@ -128,8 +150,7 @@ class Executor:
         return self.pool.acquire(key, lambda: make_target(frame.ctx, desc, shared))
 
     @staticmethod
-    def _clear(target: Target, node: Node) -> None:
-        clear = node.clear
+    def _clear(target: Target, clear: Clear | None) -> None:
         if clear is None:
             return
         fbo = target.draw_fbo

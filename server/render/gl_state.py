@@ -24,9 +24,17 @@ def bind_framebuffer(fbo: moderngl.Framebuffer, state: GLState) -> None:
     w, h = fbo.size
     fbo.viewport = state.viewport or (0, 0, w, h)
     fbo.scissor = state.scissor  # None: the scissor test is off
-    # One mask per colour attachment (moderngl wants a tuple of masks for several).
+    # One mask per colour attachment (moderngl wants a tuple of masks for several); an
+    # attachment the draw does not write gets none.
     count = len(fbo.color_attachments or ())
-    fbo.color_mask = state.color_mask if count <= 1 else (state.color_mask,) * count
+    if count <= 1:
+        fbo.color_mask = state.color_mask
+    else:
+        written = state.attachments or (True,) * count
+        off = (False,) * 4
+        fbo.color_mask = tuple(
+            state.color_mask if k < len(written) and written[k] else off for k in range(count)
+        )
     fbo.depth_mask = state.depth_write
     fbo.use()
 

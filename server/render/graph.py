@@ -17,6 +17,7 @@ length.
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -64,6 +65,9 @@ class GLState:
     stencil: StencilState | None = None
     viewport: tuple[int, int, int, int] | None = None  # None: the whole target
     scissor: tuple[int, int, int, int] | None = None  # None: no scissor test
+    # Per colour attachment of the target, whether the draw writes it (``color_mask`` there,
+    # nothing elsewhere); None: every attachment.
+    attachments: tuple[bool, ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -131,6 +135,17 @@ class Clear:
     stencil: int | None = None
 
 
+@dataclass(frozen=True)
+class Attached:
+    """A target of its own that a node's draws write as their second colour attachment (the
+    G-buffer as a second output of the scene pass): its description (single-sampled, no depth:
+    the node's depth buffer tests for both) and what it is cleared to."""
+
+    target: str
+    desc: TargetDesc
+    clear: Clear
+
+
 @dataclass
 class Node:
     """One target made by a clear and draws (a multisampled one is resolved after them);
@@ -149,6 +164,12 @@ class Node:
     # over under this node's name: no copy of it. Its only reader is this node, nobody asks for
     # it (lowering.py checks), and the draws that read it read each pixel only where they write.
     in_place: str | None = None
+    # A second target the draws write at location 1 (a fragment output of that location).
+    attached: Attached | None = None
+
+    def makes(self) -> tuple[str, ...]:
+        """The targets this node makes: its own, and the attached one."""
+        return (self.target,) if self.attached is None else (self.target, self.attached.target)
 
     def reads(self) -> set[str]:
         names = {name for d in self.draws for name in d.inputs.values()}
@@ -184,4 +205,20 @@ class FrameGraph:
         return self.aliases.get(name, name)
 
     def node(self, target: str) -> Node:
-        return next(n for n in reversed(self.nodes) if n.target == target)
+        """The node that makes ``target`` (its own or its attached target)."""
+        return next(n for n in reversed(self.nodes) if target in n.makes())
+
+    def needed(self, names: Collection[str]) -> list[Node]:
+        """The nodes that make the targets ``names`` (aliases resolved) and what they read, in
+        graph order."""
+        want = {self.node_of(n) for n in names}
+        keep: list[Node] = []
+        for node in reversed(self.nodes):
+            made = set(node.makes())
+            if made & want:
+                keep.append(node)
+                want -= made
+                want |= node.reads()
+        if want:
+            raise KeyError(f"no node makes {', '.join(sorted(want))}")
+        return keep[::-1]

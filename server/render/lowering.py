@@ -22,6 +22,7 @@ from .camera import CameraMatrices
 from .graph import (
     DTYPE_BYTES,
     PREMULTIPLIED_OVER,
+    Attached,
     Clear,
     Draw,
     Dtype,
@@ -51,9 +52,11 @@ class GraphBuilder:
     asked: frozenset[str] = frozenset()  # targets the caller wants: each keeps its own node
     folded: set[str] = field(default_factory=set)  # targets drawn inside another's node
     texture_barrier: bool = False  # the context can read and write a texture in one draw
+    edited: frozenset[str] = frozenset()  # shader files the preset overrides or redirects
     # In-place stencil nodes, each with the node to use instead if its source turns out to be
     # read later or asked for (known only when the graph is complete: finish).
     _in_place: list[tuple[Node, Node]] = field(default_factory=list)
+    _material: MaterialPlan | None = None  # the scene pass's (scene)
 
     def desc(self, **kw: object) -> TargetDesc:
         return TargetDesc(self.width, self.height, **kw)  # type: ignore[arg-type]
@@ -75,6 +78,7 @@ class GraphBuilder:
         )
         desc = self.desc(dtype=self.scene_dtype, samples=self.samples, depth="own")
         self.nodes.append(Node("color", desc, [draw], Clear((*background, 1.0), depth=1.0)))
+        self._material = material
 
     def gbuffer(self) -> None:
         """Normal (RGB) and linear depth (A) in one float target, the seed's layout."""
@@ -260,10 +264,50 @@ class GraphBuilder:
         if advances:
             self.image = first.name
 
+    def _gbuffer_from_scene(self) -> None:
+        """Where the frame needs both the scene and the G-buffer, the scene is single-sampled
+        and its material writes the G-buffer as a second output (MaterialPlan.writes_gbuffer)
+        from the project's own GLSL, the scene pass writes it: the G-buffer node's draw of the
+        whole mesh is dropped, its target becomes the scene node's attached one. The same
+        vertex stage and depth test, and the same function per fragment
+        (gbuffer/normal_depth.glsl), so the same bytes as the draw of its own. A multisampled
+        scene keeps the draw: its G-buffer is single-sampled, not a resolved one."""
+        material = self._material
+        scene = self.nodes[0] if self.nodes and self.nodes[0].target == "color" else None
+        gbuffer = next((n for n in self.nodes if n.target == GBUFFER), None)
+        if material is None or scene is None or gbuffer is None or self.samples > 1:
+            return
+        stages = {*material.program.files(), *GBUFFER_PROGRAM.files()}
+        # An edit of a stage or of any library (one a material might include) runs as written.
+        if not material.writes_gbuffer or any(
+            f in stages or f.endswith(".glsl") for f in self.edited
+        ):
+            return
+        graph = FrameGraph(self.nodes, [], {"final": self.image, "normal": GBUFFER})
+        try:
+            run = graph.needed(self.asked or {"final"})
+        except KeyError:  # an unknown name: the renderer refuses it
+            return
+        if scene not in run or gbuffer not in run:
+            return
+        first, *rest = scene.draws
+        program = replace(first.program, defines=(*first.program.defines, ("GBUFFER_OUTPUT", "1")))
+        scene.draws = [
+            replace(first, program=program, state=replace(first.state, attachments=(True, True))),
+            # Ink folded into the scene (blended colour) leaves the G-buffer as the scene wrote it.
+            *(replace(d, state=replace(d.state, attachments=(True, False))) for d in rest),
+        ]
+        assert gbuffer.clear is not None
+        clear = replace(gbuffer.clear, depth=None)  # the scene's depth buffer, cleared by it
+        scene.attached = Attached(GBUFFER, replace(gbuffer.desc, depth="none"), clear)
+        scene.timing = f"{scene.timing or scene.target}+{GBUFFER}"
+        self.nodes.remove(gbuffer)
+
     def finish(self, targets: list[TargetInfo]) -> FrameGraph:
         """The graph of the nodes added, checked against the listed ``targets``: each is a
         node's, or ``folded`` (made inside another node: a folded mark or ink layer, a step of
         a fused chain, which no node holds)."""
+        self._gbuffer_from_scene()
         for node, fallback in self._in_place:
             at = self.nodes.index(node)
             later = {r for n in self.nodes[at + 1 :] for r in n.reads()}
@@ -276,7 +320,7 @@ class GraphBuilder:
             ):
                 self.nodes[at] = fallback
         graph = FrameGraph(self.nodes, targets, {"final": self.image, "normal": GBUFFER})
-        made = {n.target for n in self.nodes} | self.folded
+        made = {t for n in self.nodes for t in n.makes()} | self.folded
         missing = [t.name for t in targets if graph.node_of(t.name) not in made]
         if missing:  # a technique bug (tested over every technique's switches)
             raise RuntimeError(f"no pass makes the listed target(s) {', '.join(missing)}")

@@ -64,6 +64,10 @@ class MaterialPlan:
     program: ProgramSpec
     uniforms: dict[str, UniformValue] = field(default_factory=dict)
     textures: dict[str, TextureSpec] = field(default_factory=dict)
+    # Its fragment stage ends with write_gbuffer() (shaders/gbuffer/output.glsl): compiled with
+    # GBUFFER_OUTPUT it writes the G-buffer at location 1, which a single-sampled frame then
+    # needs no draw of its own for (lowering.py). Its vertex stage must be scene/mesh.vert.
+    writes_gbuffer: bool = False
 
 
 def ramp_texture(colors: np.ndarray, filter: Filter = "nearest") -> TextureSpec:

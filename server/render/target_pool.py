@@ -99,6 +99,14 @@ def make_target(ctx: moderngl.Context, desc: TargetDesc, shared_depth: Any = Non
     return Target(fbo, textures, draw_fbo, draw_depth, owned, desc.bytes(), next(_serials))
 
 
+def depends_on(key: Hashable, serial: int) -> bool:
+    """Whether a pool key names the object of ``serial`` as one it is built on."""
+    if not (isinstance(key, tuple) and len(key) == 2):
+        return False
+    owners = key[1] if isinstance(key[1], tuple) else (key[1],)
+    return serial in owners
+
+
 class TargetPool:
     """Free targets by key, the oldest released first once they pass ``budget`` bytes."""
 
@@ -158,9 +166,10 @@ class TargetPool:
         if self.before_release:
             self.before_release()
         obj.release()
-        # Free targets built on its depth buffer (keys (desc, owner serial)) go with it.
+        # Free targets built on it go with it: on its depth buffer (keys (desc, owner serial)),
+        # or framebuffers of its textures and others' (keys (kind, (owner serials))).
         for serial, (key, dependent) in list(self.free.items()):
-            if isinstance(key, tuple) and len(key) == 2 and key[1] == obj.serial:
+            if serial in self.free and depends_on(key, obj.serial):
                 del self.free[serial]
                 self._release(dependent)
 

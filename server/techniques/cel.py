@@ -164,6 +164,7 @@ def build(params: CelParams, scene: SceneInfo) -> MaterialPlan:
         ramp, width = _UNUSED_RAMP, 1
     return MaterialPlan(
         program=ProgramSpec("scene/mesh.vert", "cel/cel.frag"),
+        writes_gbuffer=True,
         uniforms={
             "u_mode": MODES.index(params.mode),
             "u_use_texture": _uses_texture(params),

@@ -142,6 +142,7 @@ def tonemap_texture(params: XToonParams, scene: SceneInfo) -> TextureSpec:
 def build(params: XToonParams, scene: SceneInfo) -> MaterialPlan:
     return MaterialPlan(
         program=ProgramSpec("scene/mesh.vert", "xtoon/xtoon.frag"),
+        writes_gbuffer=True,
         uniforms={
             "u_detail_mode": DETAIL_MODES.index(params.detail),
             "u_detail_exponent": params.detail_exponent,
