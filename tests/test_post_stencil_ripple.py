@@ -80,7 +80,8 @@ def test_rectangles_and_discs_need_no_gbuffer():
 
     def runs_gbuffer(p: object) -> bool:
         graph = build_graph(p, SceneInfo(1, SIZE, SIZE))  # type: ignore[arg-type]
-        return "gbuffer" in {n.target for n in needed(graph, ["final"])}
+        # A single-sampled scene pass may write it (its node's attached target).
+        return "gbuffer" in {t for n in needed(graph, ["final"]) for t in n.makes()}
 
     flat = [{"shape": "rect", "effect": "sepia"}, {"shape": "circle", "value": 2}]
     assert not runs_gbuffer(scene(*flat[:1]))
