@@ -34,6 +34,10 @@ from server.preset import Preset
 from server.render.gl_context import create_context
 from server.render.renderer import Renderer
 import server.pipeline as pipeline
+try:
+    import server.targets as targets
+except ImportError:  # a checkout from before server/targets.py
+    targets = pipeline
 build = getattr(pipeline, "build_graph", None) or getattr(pipeline, "plan_frame")
 repo = Path(sys.argv[1]); mode = sys.argv[2]; size = int(sys.argv[3]); samples = int(sys.argv[4])
 try:  # as the worker does (render/malloc_tuning.py), where the checkout has it
@@ -54,7 +58,7 @@ def chain(height):
 out = {}
 if mode in ("reuse", "keep"):
     p = chain(size)
-    keep = pipeline.available_targets(p) if mode == "keep" else ()
+    keep = targets.available_targets(p) if mode == "keep" else ()
     frame = r.render(p, keep=keep) if hasattr(r, "pool") else r.render(p)
     out["target_bytes"] = getattr(frame, "target_bytes", None)
     out["rss"] = rss()

@@ -23,7 +23,7 @@ from pydantic import (
     model_validator,
 )
 
-from .render.meshes.builtin import MAX_DETAIL
+from .render.meshes.catalog import MAX_DETAIL
 from .render.shader_source import MAX_SOURCE_BYTES, SHADER_PATH_RE, check_shader_path
 from .schema_types import Color, Direction, Float, Int, Vec3, is_finite_number, json_integer
 from .techniques import by_kind

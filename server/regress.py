@@ -17,12 +17,12 @@ from typing import Any
 
 import numpy as np
 
+from .golden_files import RENDERERS_FILE, golden_path
 from .preset import Preset
 from .render.png import decode_png, encode_png
 
 CHANNEL_THRESHOLD = 8
 MAX_DIFF_FRACTION = 0.005
-RENDERERS_FILE = "renderers.json"
 
 
 @dataclass
@@ -83,11 +83,7 @@ class Regression:
         )
 
     def golden_path(self, name: str) -> Path:
-        return self.golden_path_in(self.golden_dir, name)
-
-    @staticmethod
-    def golden_path_in(golden_dir: Path, name: str) -> Path:
-        return golden_dir / f"{name}.png"
+        return golden_path(self.golden_dir, name)
 
     def check(
         self, preset: Preset, render: RenderFn, update: bool = False, made: Any = None

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from server import techniques
-from server.pipeline import available_targets
 from server.render import raw_gl
 from server.render.binding import UnsetUniformError
 from server.render.plan import ProgramSpec, ScreenPass
+from server.targets import available_targets
 from server.techniques.base import Technique
 from server.techniques.post_stencil import SHAPES, effect_names
 

@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 from server.config import REPO_ROOT
-from server.pipeline import available_targets
 from server.preset import Preset
 from server.render.camera import look_at
+from server.targets import available_targets
 
 SIZE = 256
 HEIGHT = 2.2  # the orthographic view's height in world units: the sphere's radius is 1

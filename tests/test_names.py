@@ -13,7 +13,7 @@ from pydantic import ValidationError
 from server.api.uploads import upload_suffix
 from server.preset import Preset, json_path
 from server.preset_store import PresetNameError, PresetStore
-from server.render.images import check_image_ref
+from server.render.image_refs import check_image_ref
 from server.render.shader_source import (
     ShaderFiles,
     SourceError,

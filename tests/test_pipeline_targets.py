@@ -29,7 +29,7 @@ def test_built_targets_are_the_declared_ones(name: str) -> None:
 
 
 def test_the_api_lists_the_targets_the_worker_renders(client, renderer) -> None:
-    """POST /api/targets is the page's inspector list: server/pipeline.py's names, titles that
+    """POST /api/targets is the page's inspector list: server/targets.py's names, titles that
     say where each comes from, a repeated technique suffixed, a stencil area's effect's earlier
     passes under stencil.vVALUE.; every name listed renders, any other is a 422."""
     body = {

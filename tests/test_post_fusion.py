@@ -9,7 +9,7 @@ import itertools
 import numpy as np
 import pytest
 
-from server.pipeline import available_targets
+from server.targets import available_targets
 from tests.helpers import preset
 
 EFFECTS = {

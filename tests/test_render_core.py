@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from server.pipeline import available_targets
 from server.render.gl_context import describe
 from server.render.renderer import TargetError
 from server.schema_types import rgb
+from server.targets import available_targets
 
 from .helpers import ortho_sphere, preset
 

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from server.config import REPO_ROOT
-from server.pipeline import available_targets
 from server.preset import Preset
 from server.render.target_pool import TargetPool
+from server.targets import available_targets
 from server.techniques.post_stencil import StencilParams, effect_params
 from tests.helpers import TOKEN, preset
 

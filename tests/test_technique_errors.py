@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from server.render.images import ImageError, load_user_image
+from server.render.image_refs import ImageError
+from server.render.images import load_user_image
 
 from .helpers import ortho_sphere
 

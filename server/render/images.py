@@ -1,65 +1,19 @@
-"""User images (X-toon tone maps and the like): named references, checked and loaded safely.
-
-A reference is ``file:NAME.png`` (the textures folder, ``TOONLAB_TEXTURES_DIR``) or
-``upload:HASH.png`` (the uploads folder). Parameter models check only the syntax
-(``check_image_ref``), at validation time; whether the file exists, is a PNG and has a usable
-size is found where it is read, in the render worker, and reported as ``ImageError`` naming the
-parameter (the API answers 422).
+"""User images, loaded safely where they are read (the render worker): the file a reference
+names (``image_refs.py``: the syntax, checked at validation), that it is a PNG of a usable size,
+decoded to 8-bit RGB and cached by path, size and modification time.
 """
 
 from __future__ import annotations
 
-import re
 import warnings
 from collections import OrderedDict
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Annotated
 
 import numpy as np
 from PIL import Image
-from pydantic import AfterValidator, WithJsonSchema
 
-# Used with fullmatch: '$' alone also matches before a final newline.
-IMAGE_REF_RE = re.compile(
-    r"^(file:[A-Za-z0-9_\-][A-Za-z0-9_\-.]{0,123}\.png|upload:[0-9a-f]{16,64}\.png)$"
-)
-IMAGE_REF_PATTERN = IMAGE_REF_RE.pattern
-MAX_IMAGE_SIDE = 1024
-MIN_IMAGE_SIDE = 2
-MAX_IMAGE_BYTES = 16 * 1024 * 1024  # a 1024² RGBA PNG at worst is ~4 MiB; more is not an image
-
-
-class ImageError(ValueError):
-    """A user image that cannot be used; ``loc`` is the parameter's path in the preset."""
-
-    def __init__(self, message: str, loc: Sequence[str | int] = ()) -> None:
-        super().__init__(message)
-        self.message = message
-        self.loc = tuple(loc)
-
-    def as_errors(self) -> list[dict[str, object]]:
-        """The shape of a FastAPI validation error, so clients handle both alike."""
-        return [{"loc": ["body", *self.loc], "msg": self.message, "type": "image_error"}]
-
-
-def check_image_ref(value: str) -> str:
-    """Syntax only: no separators, no '..', a .png name; existence is checked when read."""
-    if not isinstance(value, str) or not IMAGE_REF_RE.fullmatch(value) or ".." in value:
-        raise ValueError(
-            "an image is 'file:NAME.png' from the textures folder or 'upload:HASH.png' "
-            "(letters, digits, '_', '-', '.'; no folders)"
-        )
-    return value
-
-
-ImageRef = Annotated[
-    str,
-    AfterValidator(check_image_ref),
-    WithJsonSchema({"type": "string", "pattern": IMAGE_REF_PATTERN, "format": "image-ref"}),
-]
-"""A parameter that names a user image (syntax checked at validation, the file when read)."""
-
+from .image_refs import MAX_IMAGE_BYTES, MAX_IMAGE_SIDE, MIN_IMAGE_SIDE, ImageError, check_image_ref
 
 # Decoded images by (path, size, mtime, limit): a tone map is read on every render otherwise.
 _CACHE: OrderedDict[tuple[str, int, int, int], np.ndarray] = OrderedDict()

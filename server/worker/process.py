@@ -23,7 +23,8 @@ from ..preset import MeshSpec, Preset, clean_errors
 from ..render import malloc_tuning
 from ..render.camera import camera_matrices
 from ..render.gl_context import create_context, describe
-from ..render.images import ImageError, load_user_image
+from ..render.image_refs import ImageError
+from ..render.images import load_user_image
 from ..render.meshes import disk_cache
 from ..render.meshes.edges import DEFAULT_CREASE_ANGLE, edge_table
 from ..render.meshes.loader import MeshError, parse_mesh_bytes

@@ -10,8 +10,8 @@ import re
 
 import httpx
 
-from server.pipeline import available_targets
 from server.preset import Preset
+from server.targets import available_targets
 
 from .pageutil import (
     canvas_pixels,

@@ -1,5 +1,5 @@
 // The pass inspector's menu: every render target the open preset has, as the server names
-// them (POST /api/targets: server/pipeline.py's frame_targets, the one place that names
+// them (POST /api/targets: server/targets.py's frame_targets, the one place that names
 // targets). Asked again when an edge or post entry changes, a little after the last change
 // (a slider drag sends many); an answer for an older preset is dropped.
 

@@ -7,7 +7,7 @@ from typing import Annotated, Any
 
 from fastapi import APIRouter, Query, Request
 
-from ...render.images import MAX_IMAGE_BYTES
+from ...render.image_refs import MAX_IMAGE_BYTES
 from ...worker.protocol import WorkerError
 from ..deps import ServiceDep, SettingsDep, TokenDep
 from ..errors import UPLOAD_CODES, error_responses, http_error

@@ -9,8 +9,7 @@ from fastapi import APIRouter, Query, Request
 from pydantic import ValidationError
 
 from ...preset import MeshSpec, clean_errors
-from ...render.meshes.builtin import BUILTIN_MESHES
-from ...render.meshes.loader import MESH_SUFFIXES
+from ...render.meshes.catalog import BUILTIN_NAMES, MESH_SUFFIXES
 from ...worker.protocol import WorkerError
 from ..deps import ServiceDep, SettingsDep, TokenDep
 from ..errors import UPLOAD_CODES, WORKER_CODES, api_error, error_responses, http_error
@@ -38,7 +37,7 @@ def files_with(folder: Path, suffixes: tuple[str, ...]) -> list[str]:
 @router.get("")
 async def list_meshes(settings: SettingsDep) -> dict[str, Any]:
     return {
-        "builtin": [f"builtin:{name}" for name in BUILTIN_MESHES],
+        "builtin": [f"builtin:{name}" for name in BUILTIN_NAMES],
         "files": [f"file:{name}" for name in files_with(settings.meshes_dir, MESH_SUFFIXES)],
         "uploads": [f"upload:{n}" for n in files_with(settings.uploads_dir, MESH_SUFFIXES)],
         "formats": list(MESH_SUFFIXES),

@@ -7,9 +7,9 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Path, Request, Response
 from pydantic import ValidationError
 
+from ...golden_files import golden_path
 from ...preset import NAME_RE, Preset, clean_errors
 from ...preset_store import PresetNameError, PresetStore
-from ...regress import Regression
 from ...worker.protocol import WorkerError
 from ..deps import JsonDep, ServiceDep, SettingsDep, StoreDep, TokenDep, anchored_pattern
 from ..disconnect import unless_disconnected
@@ -114,7 +114,7 @@ async def preset_png(
 async def preset_golden(name: NameParam, settings: SettingsDep) -> Response:
     """The preset's golden image in tests/golden/ as `toonlab regress` compares it (read-only:
     only `toonlab regress --update` writes goldens)."""
-    path = Regression.golden_path_in(settings.golden_dir, name)
+    path = golden_path(settings.golden_dir, name)
     try:
         data = path.read_bytes()
     except OSError:

@@ -10,8 +10,8 @@ from fastapi import APIRouter, HTTPException, Query, Request, Response
 from fastapi.responses import JSONResponse
 
 from ...config import Settings
-from ...pipeline import TARGET_DESCRIPTIONS, available_targets, frame_targets
 from ...preset import Preset
+from ...targets import TARGET_DESCRIPTIONS, available_targets, frame_targets
 from ...worker.protocol import WorkerError
 from ..deps import JsonDep, ServiceDep, SettingsDep
 from ..disconnect import unless_disconnected
@@ -72,7 +72,7 @@ def json_numbers(value: Any) -> Any:
 )
 async def targets(preset: Preset) -> dict[str, list[dict[str, str]]]:
     """Every render target this preset produces, in pipeline order, each with what it shows:
-    the names ``?target=`` and the page's pass inspector take (server/pipeline.py names them;
+    the names ``?target=`` and the page's pass inspector take (server/targets.py names them;
     nothing is rendered)."""
     return {"targets": [{"name": t.name, "title": t.title} for t in frame_targets(preset)]}
 

@@ -7,8 +7,8 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Path
 
 from ... import techniques
-from ...pipeline import TARGET_DESCRIPTIONS
 from ...preset import Preset
+from ...targets import TARGET_DESCRIPTIONS
 from ...worker.protocol import WorkerError
 from ..deps import ServiceDep
 from ..errors import api_error, error_responses, http_error

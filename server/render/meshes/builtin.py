@@ -17,24 +17,9 @@ from collections.abc import Callable
 
 import numpy as np
 
+from .catalog import BUILTIN_NAMES, DETAIL_LIMITS, MAX_DETAIL
 from .geometry import normalise, weld
 from .mesh import MeshData, make_mesh
-
-DETAIL_LIMITS = (1, 512)
-# Each built-in's largest detail: what renders through the worker in well under the default 5 s
-# deadline at the largest size (2048²) with 8x MSAA on llvmpipe, with a 2x margin (measured
-# with the cold preparation, the worst normals mode, on a loaded 2-core machine: about 1.3 s
-# is the frame itself, whatever the mesh). ~150 k triangles for the surfaces.
-MAX_DETAIL = {
-    "sphere": 192,
-    "torus": 192,
-    "cube": 112,
-    "cylinder": 512,
-    "tube": 512,
-    "teapot": 48,
-    "part": 256,
-}
-
 
 # -- shared helpers (also used by teapot.py) ------------------------------------------------
 
@@ -261,6 +246,7 @@ BUILTIN_MESHES: dict[str, Callable[[int | None], MeshData]] = {
     "part": _optional(mechanical_part),
     "tube": _optional(tube),
 }
+assert tuple(BUILTIN_MESHES) == BUILTIN_NAMES
 
 
 def load_builtin(name: str, detail: int | None) -> MeshData:

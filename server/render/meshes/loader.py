@@ -12,10 +12,10 @@ from pathlib import Path
 import numpy as np
 
 from .builtin import load_builtin
+from .catalog import MESH_SUFFIXES
 from .geometry import normalise, weld
 from .mesh import MeshData, MeshError, make_mesh
 
-MESH_SUFFIXES = ("obj", "ply", "stl", "glb", "gltf")
 TEXT_SUFFIXES = ("obj", "gltf")  # formats that are text only (PLY and STL have binary forms)
 
 __all__ = ["MESH_SUFFIXES", "MeshError", "parse_mesh_bytes", "resolve_mesh"]

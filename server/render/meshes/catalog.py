@@ -1,0 +1,25 @@
+"""What is known of meshes without building or reading one: the built-ins' names and detail
+limits, the file formats a mesh may come in. Plain data, no numpy: the web process validates
+presets and lists meshes with it and never builds a mesh (that is the render worker's job,
+builtin.py and loader.py, which import numpy and trimesh)."""
+
+from __future__ import annotations
+
+DETAIL_LIMITS = (1, 512)
+# Each built-in's largest detail: what renders through the worker in well under the default 5 s
+# deadline at the largest size (2048²) with 8x MSAA on llvmpipe, with a 2x margin (measured
+# with the cold preparation, the worst normals mode, on a loaded 2-core machine: about 1.3 s
+# is the frame itself, whatever the mesh). ~150 k triangles for the surfaces.
+MAX_DETAIL = {
+    "sphere": 192,
+    "torus": 192,
+    "cube": 112,
+    "cylinder": 512,
+    "tube": 512,
+    "teapot": 48,
+    "part": 256,
+}
+# The built-ins in the order they are listed (builtin.BUILTIN_MESHES holds their builders).
+BUILTIN_NAMES = ("sphere", "torus", "cube", "cylinder", "teapot", "part", "tube")
+
+MESH_SUFFIXES = ("obj", "ply", "stl", "glb", "gltf")
