@@ -83,7 +83,7 @@ def test_grayscale_matches_numpy(renderer, weights_name):
 
 def test_sepia_matches_numpy(renderer):
     color, final = color_and_final(renderer, [{"technique": "sepia", "params": {"amount": 0.8}}])
-    sepia = np.clip(color @ SEPIA.T, 0.0, 1.0)
+    sepia = np.clip(color @ np.array(SEPIA).T, 0.0, 1.0)
     assert_close(color + (sepia - color) * 0.8, final)
 
 
@@ -99,6 +99,6 @@ def test_effects_chain_in_order(renderer):
     color, final = color_and_final(renderer, post)
     grey = np.repeat((color @ np.array(LUMA["rec601"]))[..., None], 3, axis=2)
     grey = np.round(grey * 255) / 255  # the grey pass's 8-bit target
-    assert_close(np.clip(grey @ SEPIA.T, 0, 1), final)
+    assert_close(np.clip(grey @ np.array(SEPIA).T, 0, 1), final)
     p = scene(post)
     assert renderer.render(p, target="grayscale").pixels.std(axis=2).max() < 1e-9

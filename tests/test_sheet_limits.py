@@ -12,7 +12,6 @@ import pytest
 from fastapi.testclient import TestClient
 from PIL import Image, ImageDraw
 
-from server.api.routes import sheet as sheet_route
 from server.batch import sheet as sheet_module
 from server.render.png import decode_png
 from tests.conftest import PRESETS, make_settings
@@ -38,14 +37,14 @@ def test_healthz_is_answered_while_a_sheet_composes(client, monkeypatch):
     """The sheet's composing waits until /healthz has been answered: on the event loop that
     answer could not come first (the loop would be busy composing)."""
     composing, answered = threading.Event(), threading.Event()
-    real = sheet_route.compose
+    real = sheet_module.compose
 
     def slow_compose(*args, **kwargs):
         composing.set()
         answered.wait(30)
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(sheet_route, "compose", slow_compose)
+    monkeypatch.setattr(sheet_module, "compose", slow_compose)  # the route loads it per sheet
     order: list[str] = []
 
     def post_sheet():

@@ -14,9 +14,10 @@ from __future__ import annotations
 import hashlib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
-import numpy as np
+if TYPE_CHECKING:  # numpy is the worker's: the web process imports this module without it
+    import numpy as np
 
 Filter = Literal["nearest", "linear"]
 Wrap = Literal["clamp", "repeat"]
@@ -46,12 +47,13 @@ class TextureSpec:
     _digest: list[str] = field(default_factory=list, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        if self.data.dtype != np.uint8 or self.data.ndim != 3 or not 1 <= self.data.shape[2] <= 4:
+        d = self.data
+        if d.dtype.name != "uint8" or d.ndim != 3 or not 1 <= d.shape[2] <= 4:
             raise ValueError(f"texture data must be (H, W, 1..4) uint8, got {self.data.shape}")
 
     def digest(self) -> str:
         if not self._digest:
-            h = hashlib.sha256(np.ascontiguousarray(self.data).tobytes())
+            h = hashlib.sha256(self.data.tobytes())  # C order whatever the array's layout
             h.update(f"{self.data.shape}{self.filter}{self.wrap}".encode())
             self._digest.append(h.hexdigest()[:32])
         return self._digest[0]
@@ -72,6 +74,8 @@ class MaterialPlan:
 
 def ramp_texture(colors: np.ndarray, filter: Filter = "nearest") -> TextureSpec:
     """A 1D ramp texture from (W, 3|4) colours in 0..1."""
+    import numpy as np
+
     data = np.clip(np.round(np.asarray(colors, dtype=np.float64) * 255.0), 0, 255)
     return TextureSpec(data.astype(np.uint8)[None, :, :], filter=filter)
 

@@ -2,6 +2,10 @@
 
 The preset schema (``server.preset``), ``GET /api/techniques`` and the page's controls are all
 generated from this table, so a new technique or parameter needs no other code.
+
+The web process imports every technique for its parameter model but never builds a frame, so
+a technique module imports numpy (and Pillow) inside the functions that build data, which run
+in the render worker, not at its top: the web process holds neither (tests/test_web_imports.py).
 """
 
 from __future__ import annotations

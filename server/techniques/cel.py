@@ -14,9 +14,9 @@ interpolated (the seed's method) or per fragment.
 
 from __future__ import annotations
 
-from typing import Literal
+from functools import cache
+from typing import TYPE_CHECKING, Literal
 
-import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from ..render.plan import MaterialPlan, ProgramSpec, TextureSpec, ramp_texture
@@ -24,6 +24,9 @@ from ..schema_types import Color, Float, Int, rgb
 from . import register
 from .base import SceneInfo, Technique
 from .schema_rules import active_when, bound, rules
+
+if TYPE_CHECKING:  # imported where data is built, in the worker (techniques/__init__.py)
+    import numpy as np
 
 MODES = ("single", "two_tone", "three_tone", "lake_ramp")
 
@@ -126,6 +129,8 @@ class CelParams(BaseModel):
 
 def tone_ramp(params: CelParams) -> np.ndarray:
     """The lookup texture's colours, (W, 3) in 0..1, for the texture methods and Lake."""
+    import numpy as np
+
     lit, shadow, high = (
         np.array(rgb(c)) for c in (params.lit_color, params.shadow_color, params.highlight_color)
     )
@@ -151,8 +156,13 @@ def _uses_texture(params: CelParams) -> bool:
     )
 
 
-# Bound when no lookup is needed, so that a conditional-mode threshold never uploads a texture.
-_UNUSED_RAMP = TextureSpec(np.zeros((1, 1, 3), dtype=np.uint8))
+@cache
+def _unused_ramp() -> TextureSpec:
+    """Bound when no lookup is needed, one texture whatever the parameters: a conditional-mode
+    threshold never uploads one."""
+    import numpy as np
+
+    return TextureSpec(np.zeros((1, 1, 3), dtype=np.uint8))
 
 
 def build(params: CelParams, scene: SceneInfo) -> MaterialPlan:
@@ -161,7 +171,7 @@ def build(params: CelParams, scene: SceneInfo) -> MaterialPlan:
         ramp = ramp_texture(tone_ramp(params), filter=filt)
         width = ramp.data.shape[1]
     else:
-        ramp, width = _UNUSED_RAMP, 1
+        ramp, width = _unused_ramp(), 1
     return MaterialPlan(
         program=ProgramSpec("scene/mesh.vert", "cel/cel.frag"),
         writes_gbuffer=True,

@@ -19,9 +19,8 @@ are edge passes, added by presets.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
-import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from ..render.plan import MaterialPlan, ProgramSpec, TextureSpec, ramp_texture
@@ -36,6 +35,9 @@ from .ramps import (
     stops_texture,
 )
 from .schema_rules import active_when
+
+if TYPE_CHECKING:  # imported where data is built, in the worker (techniques/__init__.py)
+    import numpy as np
 
 
 def _default_stops() -> list[GradientStop]:
@@ -118,6 +120,8 @@ class GoochParams(BaseModel):
 
 
 def cool_warm(params: GoochParams) -> tuple[np.ndarray, np.ndarray]:
+    import numpy as np
+
     kd = np.array(rgb(params.k_d))
     cool = np.array([0.0, 0.0, params.b]) + params.alpha * kd
     warm = np.array([params.y, params.y, 0.0]) + params.beta * kd
@@ -125,6 +129,8 @@ def cool_warm(params: GoochParams) -> tuple[np.ndarray, np.ndarray]:
 
 
 def gradient_texture(params: GoochParams) -> TextureSpec:
+    import numpy as np
+
     width, filt = params.texture_size, params.filter
     if params.gradient == "stops":
         return stops_texture(params.stops, width, filt)

@@ -13,9 +13,8 @@ Shaders: post/blur.frag, post/blur_taps.glsl, post/blur_taps.vert.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
-import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator
 
 from ..render.plan import IMAGE, SceneInfo, ScreenPass
@@ -24,6 +23,9 @@ from . import register
 from .base import Technique
 from .post_common import SCREEN_QUAD, SOURCE_LIB, Addressing, addressing_field, image_pass
 from .schema_rules import active_when
+
+if TYPE_CHECKING:  # imported where data is built, in the worker (techniques/__init__.py)
+    import numpy as np
 
 FRAGMENT = "post/blur.frag"
 TAPS_LIB = "post/blur_taps.glsl"
@@ -70,6 +72,8 @@ class BlurParams(BaseModel):
 
 def weights(kernel: str, radius: int, sigma: float | None = None) -> np.ndarray:
     """The 1D weights for offsets -r..r, summing to 1."""
+    import numpy as np
+
     x = np.arange(-radius, radius + 1, dtype=np.float64)
     if kernel == "box":
         w = np.ones_like(x)

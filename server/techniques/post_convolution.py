@@ -12,7 +12,9 @@ such as an edge detector). Borders clamp to the edge texel. One full-screen pass
 
 from __future__ import annotations
 
-import numpy as np
+import math
+from typing import TYPE_CHECKING
+
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator
 
 from ..render.plan import SceneInfo, ScreenPass
@@ -20,6 +22,9 @@ from ..schema_types import Float
 from . import register
 from .base import Technique
 from .post_common import SCREEN_QUAD, SOURCE_LIB, Addressing, addressing_field, image_pass
+
+if TYPE_CHECKING:  # imported where data is built, in the worker (techniques/__init__.py)
+    import numpy as np
 
 FRAGMENT = "post/convolve.frag"
 MAX_SIZE = 15
@@ -51,7 +56,7 @@ class ConvolutionParams(BaseModel):
             raise ValueError(f"the kernel must have an odd size (a centre texel), got {n} x {n}")
         if n > MAX_SIZE:
             raise ValueError(f"the kernel is at most {MAX_SIZE} x {MAX_SIZE}, got {n} x {n}")
-        if not all(np.isfinite(v) for row in k for v in row):
+        if not all(math.isfinite(v) for row in k for v in row):
             raise ValueError("the kernel's values must be finite")
         if info.data.get("normalise") and abs(sum(map(sum, k))) < 1e-9:
             raise ValueError("normalise needs a kernel whose sum is not 0 (this one sums to 0)")
@@ -60,6 +65,8 @@ class ConvolutionParams(BaseModel):
 
 def effective_kernel(params: ConvolutionParams) -> np.ndarray:
     """K as the shader applies it: flipped and normalised as asked, row 0 the top row."""
+    import numpy as np
+
     k = np.asarray(params.kernel, dtype=np.float64)
     if params.flip:
         k = k[::-1, ::-1]

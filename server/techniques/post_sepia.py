@@ -6,7 +6,6 @@ the tone mapper) and mixed from the input by ``amount``. One full-screen pass
 
 from __future__ import annotations
 
-import numpy as np
 from pydantic import BaseModel, ConfigDict
 
 from ..render.fusion import PixelEffect
@@ -27,9 +26,7 @@ from .post_common import (
 LIBRARY = "post/sepia.glsl"
 FRAGMENT = "post/sepia.frag"
 # Rows give R', G', B' (the shader's mat3 holds the transpose: GLSL constructs by columns).
-SEPIA = np.array(
-    [[0.393, 0.769, 0.189], [0.349, 0.686, 0.168], [0.272, 0.534, 0.131]], dtype=np.float64
-)
+SEPIA = ((0.393, 0.769, 0.189), (0.349, 0.686, 0.168), (0.272, 0.534, 0.131))
 
 
 class SepiaParams(BaseModel):

@@ -13,13 +13,15 @@ them up (see ``ramp_texel_positions``):
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import TYPE_CHECKING, Annotated, Literal
 
-import numpy as np
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field
 
 from ..render.plan import Filter, TextureSpec, ramp_texture
 from ..schema_types import Color, Float, rgb
+
+if TYPE_CHECKING:  # imported where data is built, in the worker (techniques/__init__.py)
+    import numpy as np
 
 
 class GradientStop(BaseModel):
@@ -60,6 +62,8 @@ def evaluate_stops(stops: list[GradientStop], x: np.ndarray) -> np.ndarray:
 
     Piecewise linear; at a repeated position the later stop wins from that position on.
     """
+    import numpy as np
+
     pos = np.array([s.position for s in stops], dtype=np.float64)
     col = np.array([rgb(s.color) for s in stops], dtype=np.float64)
     x = np.asarray(x, dtype=np.float64)
@@ -73,6 +77,8 @@ def evaluate_stops(stops: list[GradientStop], x: np.ndarray) -> np.ndarray:
 
 def ramp_texel_positions(width: int, filter: Filter) -> np.ndarray:
     """The x each texel of a ramp stands for (see the module docstring)."""
+    import numpy as np
+
     if filter == "linear":
         return np.arange(width) / (width - 1)
     return (np.arange(width) + 0.5) / width

@@ -22,19 +22,20 @@ scene's material tint.
 
 from __future__ import annotations
 
-from functools import lru_cache
-from typing import Literal
+from functools import cache
+from typing import TYPE_CHECKING, Literal
 
-import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator
 
-from ..render.images import ImageRef, load_user_image
+from ..render.image_refs import ImageRef
 from ..render.plan import MaterialPlan, ProgramSpec, TextureSpec
 from ..schema_types import Float
 from . import register
 from .base import SceneInfo, Technique
 from .schema_rules import active_when, bound, rules
-from .tonemaps import TONEMAPS, tonemap_data
+
+if TYPE_CHECKING:  # imported where data is built, in the worker (techniques/__init__.py)
+    import numpy as np
 
 DETAIL_MODES = ("orientation", "depth", "highlight")
 ToneMapName = Literal["rim_light", "backlight", "highlight", "aerial", "abstraction", "image"]
@@ -120,8 +121,10 @@ class XToonParams(BaseModel):
         return v
 
 
-@lru_cache(maxsize=len(TONEMAPS))
+@cache  # one per generated map's name
 def _generated(name: str) -> np.ndarray:
+    from .tonemaps import tonemap_data
+
     data = tonemap_data(name)
     data.setflags(write=False)
     return data
@@ -129,6 +132,10 @@ def _generated(name: str) -> np.ndarray:
 
 def tonemap_texture(params: XToonParams, scene: SceneInfo) -> TextureSpec:
     if params.tone_map == "image":
+        import numpy as np
+
+        from ..render.images import load_user_image
+
         assert params.image is not None  # the model validator guarantees it
         folders = {"file": scene.textures_dir, "upload": scene.uploads_dir}
         picture = load_user_image(params.image, folders, loc=IMAGE_LOC)

@@ -20,7 +20,6 @@ from fastapi import Path as PathParam
 from pydantic import BaseModel, Field, ValidationError
 
 from ...batch.jobs import Job, Result, failed
-from ...batch.sheet import compose, index
 from ...batch.sweep import (
     Axis,
     AxisSpec,
@@ -34,7 +33,6 @@ from ...batch.sweep import (
 )
 from ...config import Settings
 from ...preset import Preset, clean_errors
-from ...render.png import encode_png
 from ...worker.protocol import WorkerError
 from ..deps import JsonDep, ServiceDep, SettingsDep
 from ..disconnect import unless_disconnected
@@ -170,8 +168,19 @@ async def _render_cells(
 def _sheet_png(
     axes: list[Axis], cells: list[Cell], results: list[Result], size: tuple[int, int], level: int
 ) -> bytes:
-    """Decode the cells, assemble and encode the sheet (CPU work: run in a thread)."""
+    """Decode the cells, assemble and encode the sheet (CPU work: run in a thread). Pillow
+    and numpy load with the first sheet, not with the web process."""
+    from ...batch.sheet import compose
+    from ...render.png import encode_png
+
     return encode_png(compose(axes, cells, results, size), level)
+
+
+def _index(*args: Any) -> dict[str, Any]:
+    """The sheet's JSON index (``batch.sheet.index``: it fits the labels with Pillow)."""
+    from ...batch.sheet import index
+
+    return index(*args)
 
 
 @router.post(
@@ -231,7 +240,7 @@ async def sheet(
         store.popitem(last=False)
     files = {r.index: f"/api/sheet/{sheet_id}/{r.index}.png" for r in results if r.png}
     # Fitting the row labels measures text: CPU work, off the event loop like the sheet's.
-    record = await asyncio.to_thread(index, base["name"], axes, cells, results, files, (w, h))
+    record = await asyncio.to_thread(_index, base["name"], axes, cells, results, files, (w, h))
     record["id"] = sheet_id
     record["sheet"] = f"/api/sheet/{sheet_id}.png"
     return Response(
