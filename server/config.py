@@ -1,12 +1,22 @@
-"""Settings read from ``TOONLAB_*`` environment variables (one place, shared by all processes)."""
+"""Settings read from ``TOONLAB_*`` environment variables (one place, shared by all processes).
+
+Each field ``name`` is read from ``TOONLAB_NAME`` (any case) unless given as an argument; a
+list is written as JSON (``TOONLAB_ALLOWED_HOSTS='["box.local"]'``). Read by the model itself
+rather than pydantic-settings, whose import alone took 45-80 ms of every process's start
+(the web process and the render workers' fork server both read settings: bench/README.md).
+"""
 
 from __future__ import annotations
 
+import json
+import os
 from functools import lru_cache
 from pathlib import Path
+from typing import Any
 
-from pydantic import Field
-from pydantic_settings import BaseSettings, SettingsConfigDict
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+ENV_PREFIX = "TOONLAB_"
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 # The largest mesh a vector export (SVG, PDF) takes, in edges: measured in bench/vector_export.py
@@ -14,8 +24,8 @@ REPO_ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_MAX_VECTOR_EDGES = 600_000
 
 
-class Settings(BaseSettings):
-    model_config = SettingsConfigDict(env_prefix="TOONLAB_", extra="ignore")
+class Settings(BaseModel):
+    model_config = ConfigDict(extra="ignore")
 
     host: str = Field(
         "127.0.0.1", description="Address to bind; anything but loopback needs --expose"
@@ -82,6 +92,34 @@ class Settings(BaseSettings):
         description="Render targets a worker keeps between frames, in MiB (a frame always gets "
         "what it needs; what is free beyond this after it is released)",
     )
+
+    @model_validator(mode="before")
+    @classmethod
+    def _environment(cls, data: Any) -> Any:
+        """The environment's values under the arguments (an argument wins)."""
+        if not isinstance(data, dict):
+            return data
+        env = {k.upper(): v for k, v in os.environ.items() if k.upper().startswith(ENV_PREFIX)}
+        out = {}
+        for name, info in cls.model_fields.items():
+            raw = env.get(ENV_PREFIX + name.upper())
+            if raw is None or name in data:
+                continue
+            out[name] = _json_list(raw) if _is_list(info.annotation) else raw
+        return {**out, **data}
+
+
+def _is_list(annotation: Any) -> bool:
+    return getattr(annotation, "__origin__", None) is list
+
+
+def _json_list(raw: str) -> Any:
+    """A list variable is JSON; what is not JSON goes to validation as the string it is (and is
+    refused there, naming the variable's field)."""
+    try:
+        return json.loads(raw)
+    except ValueError:
+        return raw
 
 
 @lru_cache
