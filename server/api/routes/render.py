@@ -4,10 +4,14 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable, Coroutine
 from typing import Annotated, Any, Literal
 
 from fastapi import APIRouter, HTTPException, Query, Request, Response
 from fastapi.responses import JSONResponse
+from fastapi.routing import APIRoute
+from pydantic import BaseModel, ConfigDict
+from starlette.types import Message
 
 from ...config import Settings
 from ...pipeline import TARGET_DESCRIPTIONS, available_targets, frame_targets
@@ -107,53 +111,126 @@ def vector_response(reply: dict[str, Any]) -> Response:
     )
 
 
-@router.post(
-    "/render",
-    response_class=Response,
-    responses={
-        **PNG_RESPONSES,
-        **error_responses(*JSON_BODY_CODES),
-        200: {
-            "content": {
-                **PNG_RESPONSES[200]["content"],
-                "application/json": {"schema": {"type": "object"}},
-                "image/svg+xml": {"schema": {"type": "string"}},
-                "application/pdf": {"schema": {"type": "string", "format": "binary"}},
-            },
-            "description": "The rendered image, (format=json-probe) one pixel's values, or "
-            "(format=svg, pdf) the visible edges as a vector drawing",
-        },
-    },
-    dependencies=[JsonDep],
-)
+# The query parameters of POST /api/render, declared once: for FastAPI (the OpenAPI document,
+# and the answers to bad values) and for the lean path's model below.
+TargetQuery = Annotated[
+    str,
+    Query(
+        description="Render target to return: "
+        + "; ".join(f"{k}: {v}" for k, v in TARGET_DESCRIPTIONS.items())
+    ),
+]
+TimeQuery = Annotated[float, Query(ge=0.0, le=1e6, description="Seconds, for animation")]
+FormatQuery = Annotated[
+    Literal["png", "json-probe", "svg", "pdf"],
+    Query(
+        description="png: the image; json-probe: the raw values of the target at (x, y); "
+        "svg, pdf: the visible edges (explicit-edges classes) as vector strokes"
+    ),
+]
+XQuery = Annotated[int | None, Query(ge=0, description="json-probe: column from the left")]
+YQuery = Annotated[int | None, Query(ge=0, description="json-probe: row from the top")]
+HiddenQuery = Annotated[
+    bool, Query(description="svg, pdf: also the hidden edges, as thin dashed strokes")
+]
+UnderlayQuery = Annotated[
+    bool, Query(description="svg, pdf: the shaded image (the scene pass) under the strokes")
+]
+
+
+class RenderQuery(BaseModel):
+    """The same parameters, validated in one call (other names are ignored, as FastAPI does)."""
+
+    model_config = ConfigDict(extra="ignore")
+
+    target: TargetQuery = "final"
+    time: TimeQuery = 0.0
+    format: FormatQuery = "png"
+    x: XQuery = None
+    y: YQuery = None
+    hidden: HiddenQuery = False
+    underlay: UnderlayQuery = False
+
+
+class LeanRenderRoute(APIRoute):
+    """POST /api/render with FastAPI's request handling short-cut when the request is good.
+
+    FastAPI's generic handler (reading the body, solving three dependencies, validating the
+    body and seven query parameters one by one) costs about half of the web process's time
+    per frame (bench/README.md, issue 17). For a request with a JSON content type, a JSON body
+    that is a valid preset and valid query parameters, this route does the same with one
+    validation call for the body and one for the query, then calls the endpoint with the
+    values FastAPI would have given it. Anything else (another content type, no body, bad
+    JSON, an invalid preset or parameter, dependency overrides) goes on to FastAPI's handler
+    as before, the body already read, so every error answer is FastAPI's own."""
+
+    def get_route_handler(self) -> Callable[[Request], Coroutine[Any, Any, Response]]:
+        full = super().get_route_handler()
+        endpoint = self.endpoint
+
+        async def handler(request: Request) -> Response:
+            if not lean_candidate(request):
+                return await full(request)
+            try:
+                body = await request.body()
+            except HTTPException:  # the body limit (body_limit.py): answered as before
+                raise
+            except Exception as exc:  # reading the body failed: FastAPI's handler says how
+                error = exc
+
+                async def failing_receive() -> Message:
+                    raise error
+
+                return await full(Request(request.scope, failing_receive))
+            values = lean_values(request, body)
+            if values is None:
+                return await full(request)
+            return await endpoint(**values)
+
+        return handler
+
+
+def lean_candidate(request: Request) -> bool:
+    """A JSON request with no dependency overridden (tests override them)."""
+    if request.app.dependency_overrides:
+        return False
+    kind = request.headers.get("content-type", "").split(";")[0].strip().lower()
+    return kind == "application/json"
+
+
+def lean_values(request: Request, body: bytes) -> dict[str, Any] | None:
+    """The endpoint's arguments for a good request, or None: anything irregular (no body, bad
+    JSON, an invalid preset or parameter, or an error no one expected) is left to FastAPI's
+    handler, which reads the same cached body and answers as it always has."""
+    if not body:
+        return None
+    try:
+        preset = Preset.model_validate(json.loads(body))
+        query = RenderQuery.model_validate(dict(request.query_params))
+    except Exception:
+        return None
+    state = request.app.state
+    return {
+        "preset": preset,
+        "request": request,
+        "service": state.render,
+        "settings": state.settings,
+        **{name: getattr(query, name) for name in RenderQuery.model_fields},
+    }
+
+
 async def render(
     preset: Preset,
     request: Request,
     service: ServiceDep,
     settings: SettingsDep,
-    target: Annotated[
-        str,
-        Query(
-            description="Render target to return: "
-            + "; ".join(f"{k}: {v}" for k, v in TARGET_DESCRIPTIONS.items())
-        ),
-    ] = "final",
-    time: Annotated[float, Query(ge=0.0, le=1e6, description="Seconds, for animation")] = 0.0,
-    format: Annotated[
-        Literal["png", "json-probe", "svg", "pdf"],
-        Query(
-            description="png: the image; json-probe: the raw values of the target at (x, y); "
-            "svg, pdf: the visible edges (explicit-edges classes) as vector strokes"
-        ),
-    ] = "png",
-    x: Annotated[int | None, Query(ge=0, description="json-probe: column from the left")] = None,
-    y: Annotated[int | None, Query(ge=0, description="json-probe: row from the top")] = None,
-    hidden: Annotated[
-        bool, Query(description="svg, pdf: also the hidden edges, as thin dashed strokes")
-    ] = False,
-    underlay: Annotated[
-        bool, Query(description="svg, pdf: the shaded image (the scene pass) under the strokes")
-    ] = False,
+    target: TargetQuery = "final",
+    time: TimeQuery = 0.0,
+    format: FormatQuery = "png",
+    x: XQuery = None,
+    y: YQuery = None,
+    hidden: HiddenQuery = False,
+    underlay: UnderlayQuery = False,
 ) -> Response:
     """Render an inline preset (the body) and answer the PNG, or with ``format=json-probe`` the
     target's stored values at one pixel: ``{rgba, precision}`` (``8-bit`` targets hold steps of
@@ -194,3 +271,27 @@ async def render(
     except WorkerError as exc:
         raise http_error(exc) from None
     return png_response(reply)
+
+
+router.add_api_route(
+    "/render",
+    render,
+    methods=["POST"],
+    route_class_override=LeanRenderRoute,
+    response_class=Response,
+    responses={
+        **PNG_RESPONSES,
+        **error_responses(*JSON_BODY_CODES),
+        200: {
+            "content": {
+                **PNG_RESPONSES[200]["content"],
+                "application/json": {"schema": {"type": "object"}},
+                "image/svg+xml": {"schema": {"type": "string"}},
+                "application/pdf": {"schema": {"type": "string", "format": "binary"}},
+            },
+            "description": "The rendered image, (format=json-probe) one pixel's values, or "
+            "(format=svg, pdf) the visible edges as a vector drawing",
+        },
+    },
+    dependencies=[JsonDep],
+)
