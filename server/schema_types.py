@@ -24,11 +24,17 @@ JSON_KINDS = {
 }
 
 
+# Exactly these types (not bool, a subclass of int) are real numbers: checked first, by identity.
+_PLAIN_NUMBERS = frozenset((int, float))
+
+
 def _json_number_of(what: str, error: str) -> Callable[[Any], Any]:
     """A before-validator letting only JSON numbers through: pydantic's lax mode would take
     true as 1 and "2" as 2."""
 
     def check(value: Any) -> Any:
+        if type(value) in _PLAIN_NUMBERS:  # what JSON gives; the ABC check below is slow
+            return value
         if isinstance(value, bool) or not isinstance(value, numbers.Real):
             kind = JSON_KINDS.get(type(value), f"a {type(value).__name__}")
             raise PydanticCustomError(
