@@ -14,7 +14,10 @@ round trip: pipe, pickling, the thread hop; HTTP, routing and validation with th
 time per frame of the floor against each server process and the client (what a loaded machine
 cannot hide); each server process's memory after the run (PSS, PSS of anonymous memory, peak
 RSS); the PNG encoder at each zlib level on the frame.
+With --light-client, also the same requests from the standard library's http.client (a lighter
+client than httpx), as extra information: the goal's figure stays httpx's.
 Run: .venv/bin/python bench/render_latency.py [--scene torus|teapot] [--runs N --rounds R]
+[--light-client]
 """
 
 from __future__ import annotations
@@ -76,8 +79,39 @@ def floor(renderer, preset: Preset, runs: int, parts: dict[str, list[float]]) ->
     return times
 
 
+def light_client(url: str, body: dict, runs: int) -> list[float]:
+    """The same requests from the standard library's http.client on one kept-alive connection:
+    what the server side costs without most of httpx's own (extra information: the goal's
+    figure is httpx's)."""
+    import http.client
+    from urllib.parse import urlsplit
+
+    parts = urlsplit(url)
+    data = json.dumps(body).encode()
+    headers = {"Content-Type": "application/json", "Host": parts.netloc}
+    conn = http.client.HTTPConnection(parts.hostname, parts.port, timeout=30)
+    times = []
+    try:
+        for i in range(3 + runs):
+            start = time.perf_counter()
+            conn.request("POST", "/api/render", data, headers)
+            reply = conn.getresponse()
+            reply.read()
+            if reply.status != 200:
+                raise RuntimeError(f"POST /api/render answered {reply.status}")
+            if i >= 3:
+                times.append((time.perf_counter() - start) * 1000)
+    finally:
+        conn.close()
+    return times
+
+
 def through_server(
-    body: dict, runs: int, parts: dict[str, list[float]], memory_out: dict[str, object]
+    body: dict,
+    runs: int,
+    parts: dict[str, list[float]],
+    memory_out: dict[str, object],
+    light: list[float] | None = None,
 ) -> list[float]:
     with (
         tempfile.TemporaryDirectory() as tmp,
@@ -106,6 +140,8 @@ def through_server(
                 parts.setdefault(f"cpu {role}", []).append(used)
         memory_out.clear()
         memory_out.update({role: memory(pid) for role, pid in named.items()})
+        if light is not None:
+            light += light_client(dev.url, body, runs)
         return times
 
 
@@ -129,6 +165,12 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=40, help="frames per round, each side")
     parser.add_argument("--rounds", type=int, default=3, help="alternating rounds")
     parser.add_argument("--samples", type=int, choices=(1, 2, 4, 8), help="override MSAA")
+    parser.add_argument(
+        "--light-client",
+        action="store_true",
+        help="also time the same requests from http.client after httpx's, each round "
+        "(extra information; the ratio is httpx's)",
+    )
     args = parser.parse_args()
     body = scene(args.scene, args.samples)
     preset = Preset.model_validate(body)
@@ -139,9 +181,10 @@ def main() -> None:
     fparts: dict[str, list[float]] = {}
     sparts: dict[str, list[float]] = {}
     mem: dict[str, object] = {}
+    light: list[float] | None = [] if args.light_client else None
     for round_no in range(1, args.rounds + 1):
         f = floor(renderer, preset, args.runs, fparts)
-        s = through_server(body, args.runs, sparts, mem)
+        s = through_server(body, args.runs, sparts, mem, light)
         floor_ms += f
         server_ms += s
         print(
@@ -160,6 +203,11 @@ def main() -> None:
     print(f"in-process floor (render+readback+PNG): {f_med:.1f} ms, p95 {p95(floor_ms):.1f}")
     print(f"POST /api/render via the server:         {s_med:.1f} ms, p95 {p95(server_ms):.1f}")
     print(f"ratio server/floor: {s_med / f_med:.2f}x  (goal <= 1.10x)")
+    if light:
+        print(
+            f"extra, not the goal's figure: the same POST from http.client {median(light):.1f} ms, "
+            f"p95 {p95(light):.1f}, ratio {median(light) / f_med:.2f}x"
+        )
     pipe = sm["roundtrip"] - sm["render"] - sm["encode"]
     http = s_med - sm["roundtrip"]
     print("where a request's time goes (medians, ms):")
