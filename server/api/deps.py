@@ -41,10 +41,15 @@ async def require_token(
         )
 
 
+def sends_json(request: Request) -> bool:
+    return request.headers.get("content-type", "").split(";")[0].strip().lower() == (
+        "application/json"
+    )
+
+
 async def require_json(request: Request) -> None:
     """JSON bodies only: a cross-site form cannot send one without a CORS preflight."""
-    kind = request.headers.get("content-type", "").split(";")[0].strip().lower()
-    if kind != "application/json":
+    if not sends_json(request):
         raise HTTPException(415, {"error": "content_type", "message": "send application/json"})
 
 

@@ -17,7 +17,7 @@ from ...config import Settings
 from ...preset import Preset
 from ...targets import TARGET_DESCRIPTIONS, available_targets, frame_targets
 from ...worker.protocol import WorkerError
-from ..deps import JsonDep, ServiceDep, SettingsDep
+from ..deps import JsonDep, ServiceDep, SettingsDep, sends_json
 from ..disconnect import unless_disconnected
 from ..errors import JSON_BODY_CODES, WORKER_CODES, error_responses, http_error
 
@@ -194,8 +194,7 @@ def lean_candidate(request: Request) -> bool:
     """A JSON request with no dependency overridden (tests override them)."""
     if request.app.dependency_overrides:
         return False
-    kind = request.headers.get("content-type", "").split(";")[0].strip().lower()
-    return kind == "application/json"
+    return sends_json(request)
 
 
 def lean_values(request: Request, body: bytes) -> dict[str, Any] | None:
