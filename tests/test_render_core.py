@@ -182,3 +182,27 @@ def test_a_shader_file_changed_on_disk_is_used_at_once(gl_ctx, tmp_path):
     finally:
         r.cache.release()
         r.pool.clear()
+
+
+def test_a_frame_that_fails_mid_draw_gives_back_every_target_it_took(renderer):
+    """A node that fails while drawing (here a G-buffer-reading edge pass whose library does not
+    compile) holds targets no live name reaches: they go back to the pool with the rest, so
+    each failed edit in the page does not keep a frame's worth of targets for good."""
+    from server.render.shader_errors import ShaderBuildError
+
+    good = preset(size=[32, 32], samples=1, edges=[{"technique": "sobel"}])
+    broken = preset(
+        size=[32, 32],
+        samples=1,
+        edges=[{"technique": "sobel"}],
+        shaders={"edges/sobel.glsl": "this is not GLSL"},
+    )
+    renderer.render(good)
+    held = len(renderer.pool.in_use)  # the frame's asked target, until the next frame
+    assert held >= 1
+    for _ in range(3):
+        with pytest.raises(ShaderBuildError):
+            renderer.render(broken)
+        assert renderer.pool.in_use == {}
+        renderer.render(good)
+        assert len(renderer.pool.in_use) == held

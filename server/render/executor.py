@@ -58,6 +58,7 @@ class Executor:
                 last_read[name] = i
         frame.cache.texture(NULL_TEXTURE).use(location=NULL_UNIT)
         live: dict[str, Target] = {}
+        before = set(self.pool.in_use)  # none of this frame's yet: the held ones went back
         try:
             for i, node in enumerate(nodes):
                 with self.timer.measure(node.timing or node.target):
@@ -73,8 +74,10 @@ class Executor:
                     if last_read.get(name, -1) <= i and name not in asked and name in live:
                         self.pool.give_back(live.pop(name))
         except BaseException:
-            for target in live.values():
-                self.pool.give_back(target)
+            # Everything this frame took goes back, live or not: a node that failed mid-draw
+            # (a shader that does not compile, a refused draw) holds targets no name reaches.
+            for serial in set(self.pool.in_use) - before:
+                self.pool.give_back(self.pool.in_use[serial])
             raise
         self.held = list(live.values())
         return live
