@@ -45,7 +45,7 @@ def preset(name: str, samples: int = 1, **changes: Any) -> Preset:
     data = json.loads((PRESETS / f"{name}.json").read_text())
     if not any(e["technique"] == "sobel" for e in data.get("edges", [])):
         data["edges"] = [*data.get("edges", []), SOBEL]
-    data.update(size=[128, 128], samples=samples, **changes)
+    data.update({"size": [128, 128], "samples": samples, **changes})
     return Preset.model_validate(data)
 
 
@@ -140,3 +140,28 @@ def test_a_framebuffer_of_two_targets_goes_with_either() -> None:
     assert depends_on(("attached", (3, 7)), 3) and depends_on(("attached", (3, 7)), 7)
     assert depends_on(("in_place", 5), 5) and not depends_on(("in_place", 5), 6)
     assert not depends_on(("rect", 64, 64, "f4"), 64) and not depends_on(("desc", None), 1)
+
+
+def test_a_project_material_changed_on_disk_without_the_output_is_refused(gl_ctx, tmp_path):
+    """The project's own shaders can change on disk (a teacher editing shaders/cel/cel.frag):
+    a material that no longer writes the G-buffer would leave a single-sampled frame's G-buffer
+    cleared. Its link says so instead; a multisampled frame (its own G-buffer draw) renders."""
+    import shutil
+
+    from server.render.renderer import Renderer
+    from server.render.shader_errors import ShaderBuildError
+
+    shaders = tmp_path / "shaders"
+    shutil.copytree(SHADERS, shaders)
+    cel = shaders / "cel" / "cel.frag"
+    cel.write_text(cel.read_text().replace("write_gbuffer(v_normal, v_view_depth);", ""))
+    r = Renderer(gl_ctx, shaders, tmp_path / "meshes", tmp_path / "uploads", planner=build_graph)
+    try:
+        with pytest.raises(ShaderBuildError) as caught:
+            r.render(preset("cel-two-tone-teapot"))
+        assert [(e.file, e.stage) for e in caught.value.errors] == [("cel/cel.frag", "fragment")]
+        assert "write_gbuffer(v_normal, v_view_depth)" in caught.value.errors[0].message
+        assert r.render(preset("cel-two-tone-teapot", samples=4)).pixels.any()
+    finally:
+        r.cache.release()
+    assert gl_ctx.error == "GL_NO_ERROR"

@@ -18,12 +18,13 @@ from typing import Any
 import moderngl
 import numpy as np
 
+from . import raw_gl
 from .binding import ProgramInfo
 from .meshes import disk_cache
 from .meshes.geometry import VERTEX_ATTRIBUTES, VERTEX_FORMAT, prepare
 from .meshes.mesh import MeshData
-from .plan import ProgramSpec, TextureSpec
-from .shader_errors import ShaderBuildError, parse_log
+from .plan import GBUFFER_OUTPUT, GBUFFER_OUTPUT_NAME, ProgramSpec, TextureSpec
+from .shader_errors import ShaderBuildError, ShaderError, parse_log
 from .shader_source import AssembledSource, ShaderFiles, assemble
 
 
@@ -101,6 +102,11 @@ class MeshBuffer:
             self.subset.release()
 
 
+NO_GBUFFER = (
+    "the scene pass writes the G-buffer from this material (a single-sampled frame that reads "
+    "it): its main() must end with write_gbuffer(v_normal, v_view_depth), from "
+    '#include "gbuffer/output.glsl"'
+)
 STAGES = (
     ("vertex", "vertex_shader"),
     ("geometry", "geometry_shader"),
@@ -170,6 +176,13 @@ class GpuCache:
             )
         except moderngl.Error as exc:
             raise ShaderBuildError(parse_log(str(exc), sources)) from None
+        if GBUFFER_OUTPUT in spec.defines and (
+            raw_gl.frag_data_location(program.glo, GBUFFER_OUTPUT_NAME) != 1
+        ):
+            # A project material changed on disk without its write_gbuffer() call: the frame
+            # would get a G-buffer of cleared texels without a word.
+            program.release()
+            raise ShaderBuildError([ShaderError(spec.fragment, None, "fragment", NO_GBUFFER)])
         self.stats.programs_compiled += 1
         return self.programs.put(key, ProgramInfo.read(program, used))
 

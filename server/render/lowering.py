@@ -33,7 +33,17 @@ from .graph import (
     TargetDesc,
     TargetInfo,
 )
-from .plan import GBUFFER, IMAGE, LayerPass, MaterialPlan, MeshDraw, Pass, ProgramSpec, ScreenPass
+from .plan import (
+    GBUFFER,
+    GBUFFER_OUTPUT,
+    IMAGE,
+    LayerPass,
+    MaterialPlan,
+    MeshDraw,
+    Pass,
+    ProgramSpec,
+    ScreenPass,
+)
 
 GBUFFER_PROGRAM = ProgramSpec("scene/mesh.vert", "gbuffer/normal_depth.frag")
 SHOW_DEPTH_PROGRAM = ProgramSpec("post/fullscreen.vert", "post/show_depth.frag")
@@ -291,7 +301,7 @@ class GraphBuilder:
         if scene not in run or gbuffer not in run:
             return
         first, *rest = scene.draws
-        program = replace(first.program, defines=(*first.program.defines, ("GBUFFER_OUTPUT", "1")))
+        program = replace(first.program, defines=(*first.program.defines, GBUFFER_OUTPUT))
         scene.draws = [
             replace(first, program=program, state=replace(first.state, attachments=(True, True))),
             # Ink folded into the scene (blended colour) leaves the G-buffer as the scene wrote it.

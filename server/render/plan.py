@@ -72,6 +72,12 @@ class MaterialPlan:
     writes_gbuffer: bool = False
 
 
+# The define a material's fragment stage is built with to write the G-buffer (above), and the
+# output it then has at location 1 (shaders/gbuffer/output.glsl; checked when it links).
+GBUFFER_OUTPUT = ("GBUFFER_OUTPUT", "1")
+GBUFFER_OUTPUT_NAME = "out_normal_depth"
+
+
 def ramp_texture(colors: np.ndarray, filter: Filter = "nearest") -> TextureSpec:
     """A 1D ramp texture from (W, 3|4) colours in 0..1."""
     import numpy as np

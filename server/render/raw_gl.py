@@ -36,6 +36,12 @@ def max_varying_components() -> int:
     return int(gl().glGetIntegerv(gl().GL_MAX_VARYING_COMPONENTS))
 
 
+def frag_data_location(program: int, name: str) -> int:
+    """The colour attachment a linked program's fragment output ``name`` writes; -1 when it is
+    not an active output (declared and never written, or not declared)."""
+    return int(gl().glGetFragDataLocation(program, name))
+
+
 # -- rectangle textures ------------------------------------------------------------------------
 
 

@@ -21,7 +21,7 @@ uniform sampler2D u_ramp;         // (width x 1), NEAREST
 uniform float u_ramp_width;
 uniform bool u_texel_centres;
 
-out vec4 frag_color;
+layout(location = 0) out vec4 frag_color;  // the G-buffer, where written, is location 1
 
 // Tone input in 0..1: max(0, n·l) of the key light.
 float key_ndotl() {

@@ -19,7 +19,7 @@ uniform bool u_highlight;
 uniform float u_highlight_exponent;
 uniform float u_highlight_strength;
 
-out vec4 frag_color;
+layout(location = 0) out vec4 frag_color;  // the G-buffer, where written, is location 1
 
 void main() {
     vec3 n = normalize(v_normal);

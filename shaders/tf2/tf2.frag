@@ -34,7 +34,7 @@ uniform sampler2D u_warp;         // w, (width x 1)
 uniform float u_warp_width;
 uniform bool u_warp_linear;       // LINEAR: x = 0 and 1 sit on the end texel centres
 
-out vec4 frag_color;
+layout(location = 0) out vec4 frag_color;  // the G-buffer, where written, is location 1
 
 // The diffuse warp w(x), x in 0..1 (see server/techniques/ramps.py for the texel layout).
 vec3 warp(float x) {

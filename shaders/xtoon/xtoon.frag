@@ -22,7 +22,7 @@ uniform float u_z_max;
 uniform bool u_per_vertex;        // tone from the interpolated per-vertex n·l
 uniform sampler2D u_tonemap;      // x: tone 0..1, y: D 0..1
 
-out vec4 frag_color;
+layout(location = 0) out vec4 frag_color;  // the G-buffer, where written, is location 1
 
 // x^s for x in 0..1; GLSL leaves pow(0, 0) undefined, and s = 0 means "no falloff" (D = 1).
 float falloff(float x, float s) {
