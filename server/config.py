@@ -1,9 +1,10 @@
 """Settings read from ``TOONLAB_*`` environment variables (one place, shared by all processes).
 
 Each field ``name`` is read from ``TOONLAB_NAME`` (any case) unless given as an argument; a
-list is written as JSON (``TOONLAB_ALLOWED_HOSTS='["box.local"]'``). Read by the model itself
-rather than pydantic-settings, whose import alone took 45-80 ms of every process's start
-(the web process and the render workers' fork server both read settings: bench/README.md).
+list, tuple, set or dict is written as JSON (``TOONLAB_ALLOWED_HOSTS='["box.local"]'``). Read
+by the model itself rather than pydantic-settings, whose import alone took 45-80 ms of every
+process's start (the web process and the render workers' fork server both read settings:
+bench/README.md).
 """
 
 from __future__ import annotations
@@ -105,17 +106,20 @@ class Settings(BaseModel):
             raw = env.get(ENV_PREFIX + name.upper())
             if raw is None or name in data:
                 continue
-            out[name] = _json_list(raw) if _is_list(info.annotation) else raw
+            out[name] = _json(raw) if _is_json(info.annotation) else raw
         return {**out, **data}
 
 
-def _is_list(annotation: Any) -> bool:
-    return getattr(annotation, "__origin__", None) is list
+def _is_json(annotation: Any) -> bool:
+    """A collection field (``X | None`` too): its variable is JSON."""
+    if getattr(annotation, "__origin__", None) in (list, tuple, set, dict):
+        return True
+    return any(_is_json(a) for a in getattr(annotation, "__args__", ()) if a is not type(None))
 
 
-def _json_list(raw: str) -> Any:
-    """A list variable is JSON; what is not JSON goes to validation as the string it is (and is
-    refused there, naming the variable's field)."""
+def _json(raw: str) -> Any:
+    """A collection's variable is JSON; what is not JSON goes to validation as the string it
+    is (and is refused there, naming the variable's field)."""
     try:
         return json.loads(raw)
     except ValueError:

@@ -12,7 +12,6 @@ from fastapi.testclient import TestClient
 
 from server.pipeline import build_graph
 from server.preset import Preset
-from server.render.executor import needed
 from server.render.plan import SceneInfo
 from server.render.png import decode_png
 
@@ -44,7 +43,7 @@ def test_every_pass_has_a_gpu_time_named_by_its_target(renderer):
     # After the base nodes (color, gbuffer, depth), a node per pass the final frame needs,
     # reported under the technique's target it belongs to (a layer's composite under the
     # layer's name); sobel's two inspector steps are drawn only when asked for.
-    run = needed(graph, ["final"])
+    run = graph.needed(["final"])
     names = list(dict.fromkeys(n.timing or n.target for n in run if n in graph.nodes[3:]))
     assert names[0] == "sobel" and "sobel.edges" not in names and len(names) >= 3
     frame = renderer.render(p)

@@ -119,7 +119,6 @@ def test_per_pixel_effects_draw_into_the_image_in_place_with_the_same_pixels(ren
     the image; the pixels are those of the copy path, which asking for the image before the
     stencil (here the scene, 'color') keeps."""
     from server.pipeline import build_graph
-    from server.render.executor import needed
     from server.render.plan import SceneInfo
 
     areas = [
@@ -134,7 +133,7 @@ def test_per_pixel_effects_draw_into_the_image_in_place_with_the_same_pixels(ren
         node = next(n for n in build_graph(p, info, ["final"]).nodes if n.target == "stencil")
         assert node.in_place == "color" or not renderer.texture_barrier
         copied = build_graph(p, info, ["final", "color"])
-        assert next(n for n in needed(copied, ["final"]) if n.target == "stencil").in_place is None
+        assert next(n for n in copied.needed(["final"]) if n.target == "stencil").in_place is None
         in_place = renderer.render(p)
         a = renderer.read_float(renderer.last_output)
         copy_path = renderer.render(p, keep=["color"])

@@ -75,13 +75,12 @@ def test_rectangles_and_discs_need_no_gbuffer():
     """The G-buffer pass is a whole mesh draw: the stencil path asks for it only where an area
     reads depth (the object, the water), or a 10% area would cost more than the full screen."""
     from server.pipeline import build_graph
-    from server.render.executor import needed
     from server.render.plan import SceneInfo
 
     def runs_gbuffer(p: object) -> bool:
         graph = build_graph(p, SceneInfo(1, SIZE, SIZE))  # type: ignore[arg-type]
         # A single-sampled scene pass may write it (its node's attached target).
-        return "gbuffer" in {t for n in needed(graph, ["final"]) for t in n.makes()}
+        return "gbuffer" in {t for n in graph.needed(["final"]) for t in n.makes()}
 
     flat = [{"shape": "rect", "effect": "sepia"}, {"shape": "circle", "value": 2}]
     assert not runs_gbuffer(scene(*flat[:1]))

@@ -34,6 +34,7 @@ settings = Settings(
     textures_dir=tmp / "textures",
     cache_dir=tmp / "cache",
     token="test-token",
+    golden_dir=Path({root!r}) / "tests" / "golden",
 )
 app = create_app(settings)
 with TestClient(app, base_url="http://127.0.0.1:8000") as c:
@@ -50,6 +51,17 @@ with TestClient(app, base_url="http://127.0.0.1:8000") as c:
         c.post("/api/render", json={{"size": [32, 32], "material": {{"technique": "xtoon"}}}}),
         c.post("/api/render", json={{"size": [32, 32], "detail": 0}}),
     ]
+    answers.append(c.get("/api/presets/cel-two-tone-teapot/golden.png"))
+    with c.websocket_connect(
+        "ws://127.0.0.1:8000/api/stream?token=test-token",
+        headers={{"origin": "http://127.0.0.1:8000"}},
+    ) as ws:
+        ws.send_text(json.dumps({{"type": "state", "seq": 1, "preset": {{"size": [32, 32]}}}}))
+        while True:
+            message = json.loads(ws.receive_text())
+            if message["type"] in ("frame", "error"):
+                break
+        report["stream"] = [message["type"], len(ws.receive_bytes()) == message.get("bytes")]
     report["statuses"] = [a.status_code for a in answers]
     report["served"] = loaded()
     sheet = c.post(
@@ -71,8 +83,10 @@ def test_the_web_process_never_loads_numpy_pillow_or_gl(tmp_path: Path) -> None:
     assert done.returncode == 0, done.stderr[-3000:]
     report = json.loads(done.stdout.strip().splitlines()[-1])
     assert report["imported"] == []  # importing the app and building it
-    assert report["statuses"] == [200, 200, 200, 200, 200, 200, 200, 200, 200, 200, 422]
-    assert report["served"] == []  # the page's requests, renders and a refused preset
+    assert report["statuses"] == [200, 200, 200, 200, 200, 200, 200, 200, 200, 200, 422, 200]
+    assert report["stream"] == ["frame", True]
+    # The page's requests, renders, a refused preset, a golden, a streamed frame.
+    assert report["served"] == []
     assert report["sheet"] == 200
     # A sheet is composed here (decoded, assembled, encoded off the event loop): Pillow and
     # numpy come with it, and still no GL.

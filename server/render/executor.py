@@ -29,12 +29,6 @@ NULL_TEXTURE = TextureSpec(np.zeros((1, 1, 4), dtype=np.uint8))
 CLEAR_STATE = GLState(depth_write=True)  # clears write every channel and depth, unscissored
 
 
-def needed(graph: FrameGraph, names: Collection[str]) -> list[Node]:
-    """The nodes that make the targets ``names`` (aliases resolved) and what they read, in
-    graph order."""
-    return graph.needed(names)
-
-
 class Executor:
     def __init__(self, pool: TargetPool, timer: PassTimer) -> None:
         self.pool = pool
@@ -51,7 +45,7 @@ class Executor:
         self.held = []
         self.pool.reset_peak()
         asked = {graph.node_of(want), *(graph.node_of(k) for k in keep)}
-        nodes = needed(graph, asked)
+        nodes = graph.needed(asked)
         last_read: dict[str, int] = {}
         for i, node in enumerate(nodes):
             for name in node.reads():

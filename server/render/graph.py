@@ -2,7 +2,8 @@
 
 ``server/pipeline.py`` turns a preset into a ``FrameGraph`` (names resolved once, the image
 chain made explicit, techniques' plans lowered); ``executor.py`` runs it. A node makes one
-render target by clearing it and issuing draws; a draw carries everything GL needs for it: the
+render target (and at most one ``attached`` target its draws write as a second output) by
+clearing it and issuing draws; a draw carries everything GL needs for it: the
 program, every uniform the plan gives, the inputs bound to its samplers, and a complete
 ``GLState``. The executor applies all of a draw's state before it draws and never restores
 anything afterwards, so no draw can depend on what ran before it (three.js's passes set their

@@ -274,6 +274,10 @@ class GraphBuilder:
         if advances:
             self.image = first.name
 
+    def _graph(self, targets: list[TargetInfo]) -> FrameGraph:
+        """The graph of the nodes so far: 'final' is the last image, 'normal' the G-buffer."""
+        return FrameGraph(self.nodes, targets, {"final": self.image, "normal": GBUFFER})
+
     def _gbuffer_from_scene(self) -> None:
         """Where the frame needs both the scene and the G-buffer, the scene is single-sampled
         and its material writes the G-buffer as a second output (MaterialPlan.writes_gbuffer)
@@ -293,7 +297,7 @@ class GraphBuilder:
             f in stages or f.endswith(".glsl") for f in self.edited
         ):
             return
-        graph = FrameGraph(self.nodes, [], {"final": self.image, "normal": GBUFFER})
+        graph = self._graph([])
         try:
             run = graph.needed(self.asked or {"final"})
         except KeyError:  # an unknown name: the renderer refuses it
@@ -329,7 +333,7 @@ class GraphBuilder:
                 or source.desc.outputs != 1
             ):
                 self.nodes[at] = fallback
-        graph = FrameGraph(self.nodes, targets, {"final": self.image, "normal": GBUFFER})
+        graph = self._graph(targets)
         made = {t for n in self.nodes for t in n.makes()} | self.folded
         missing = [t.name for t in targets if graph.node_of(t.name) not in made]
         if missing:  # a technique bug (tested over every technique's switches)

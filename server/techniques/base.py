@@ -23,7 +23,7 @@ class Technique:
     description: str
     params: type[BaseModel]
     # material: (params, scene) -> MaterialPlan; edge and post: (params, scene) -> [Pass, ...]
-    # whose names are exactly ``targets`` (server/targets.py renames repeated entries).
+    # whose names are exactly ``targets`` (a repeated entry's get a suffix: server/targets.py).
     build: Callable[[Any, SceneInfo], Any]
     # Stage files under shaders/ that this technique's passes use (the editor's tabs).
     shader_files: tuple[str, ...]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 import json
 import math
 from collections.abc import Callable, Coroutine
@@ -271,6 +272,10 @@ async def render(
         raise http_error(exc) from None
     return png_response(reply)
 
+
+# The lean path passes the query's fields by name: the endpoint's query parameters are exactly
+# RenderQuery's (a parameter added to one only would silently take its default there).
+assert [*inspect.signature(render).parameters][4:] == [*RenderQuery.model_fields]
 
 router.add_api_route(
     "/render",

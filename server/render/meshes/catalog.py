@@ -10,16 +10,16 @@ DETAIL_LIMITS = (1, 512)
 # deadline at the largest size (2048²) with 8x MSAA on llvmpipe, with a 2x margin (measured
 # with the cold preparation, the worst normals mode, on a loaded 2-core machine: about 1.3 s
 # is the frame itself, whatever the mesh). ~150 k triangles for the surfaces.
+# In the order the built-ins are listed (builtin.BUILTIN_MESHES holds their builders).
 MAX_DETAIL = {
     "sphere": 192,
     "torus": 192,
     "cube": 112,
     "cylinder": 512,
-    "tube": 512,
     "teapot": 48,
     "part": 256,
+    "tube": 512,
 }
-# The built-ins in the order they are listed (builtin.BUILTIN_MESHES holds their builders).
-BUILTIN_NAMES = ("sphere", "torus", "cube", "cylinder", "teapot", "part", "tube")
+BUILTIN_NAMES = tuple(MAX_DETAIL)
 
 MESH_SUFFIXES = ("obj", "ply", "stl", "glb", "gltf")
