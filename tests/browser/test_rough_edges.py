@@ -15,7 +15,8 @@ def test_revert_file_takes_the_annotated_uniforms_value_with_it(page, server) ->
     page.evaluate(
         """(path) => {
           const view = window.toonlab.editor.tabs.get(path).view;
-          const at = view.state.doc.toString().indexOf('out vec4 frag_color;');
+          const text = view.state.doc.toString();  // at the start of the output's line
+          const at = text.lastIndexOf('\\n', text.indexOf('out vec4 frag_color;')) + 1;
           const line = 'uniform float u_wobble; // @range 0 1 0.5\\n';
           view.dispatch({ changes: { from: at, insert: line } });
         }""",
