@@ -11,7 +11,10 @@ uniform float u_width;
 
 void main() {
     vec4 world = u_model * vec4(in_position, 1.0);
-    vec3 n = normalize(u_normal_matrix * in_normal);
+    // A zero normal (the shell's rows that stay in place) stays zero: normalize() of it is
+    // undefined (NaN on llvmpipe, which only the comparison below happened to turn away).
+    vec3 m = u_normal_matrix * in_normal;
+    vec3 n = dot(m, m) > 0.0 ? normalize(m) : vec3(0.0);
     vec4 clip = u_proj * u_view * world;
     vec4 clip_n = u_proj * u_view * vec4(n, 0.0);
     vec2 dir = clip_n.xy * u_resolution;  // in pixels (up to a common factor)
