@@ -418,6 +418,19 @@ def test_too_many_edges_is_refused_naming_the_limit(renderer) -> None:
         make_drawing(renderer, preset, max_edges=1000)
 
 
+def test_a_drawing_too_long_to_sample_is_refused_naming_the_limit(renderer, monkeypatch) -> None:
+    """The drawn edges' length is bounded too (visibility's time grows with it): past the
+    limit the export says how long the drawing is and how long it may be."""
+    from server.render.vector import visibility
+
+    preset = Preset.model_validate_json((PRESETS / "gooch-illustration-teapot.json").read_text())
+    drawing = make_drawing(renderer, preset)  # within the limit
+    assert drawing.stats["samples"] > 1000
+    monkeypatch.setattr(visibility, "MAX_SAMPLES", 1000)
+    with pytest.raises(VectorLimitError, match=r"px long in all; .* at most 500 px of edges"):
+        make_drawing(renderer, preset)
+
+
 def test_non_manifold_edges_are_creases_and_degenerate_faces_make_none(renderer) -> None:
     # A square (two triangles, facing +z) with a fin standing on its diagonal (three faces on
     # one edge) and a zero-area sliver on its bottom edge, seen from below (the fin behind).

@@ -45,9 +45,11 @@ MIN_PIECE_PX = 1.0
 # Test 1's allowance in window depth for the depth buffer's rounding (24 bits) and the float
 # error of rasterising it: its slope term already covers the edge's own faces.
 DEPTH_EPSILON = 2e-5
-# Samples one export may take (about 200 bytes each while it runs): 8 M is 4 million pixels of
-# drawn edges at 0.5 px, far beyond any drawing of a mesh under the edge limit at 2048².
-MAX_SAMPLES = 8_000_000
+# Samples one export may take (about 200 bytes each while it runs): 4 M is 2 million pixels of
+# drawn edges at 0.5 px (the teapot at detail 48 with every edge a crease is 1.2 M samples at
+# 2048²). Visibility costs 0.23-0.52 µs a sample here (bench/README.md, vector export), so the
+# limit keeps it near 2 s under load, within the 5 s deadline beside the depth pass and chaining.
+MAX_SAMPLES = 4_000_000
 
 
 class VectorLimitError(ValueError):
@@ -119,7 +121,7 @@ def split_edges(
     depth: np.ndarray,
     depth_offset: float,
     hidden: bool = False,
-    max_samples: int = MAX_SAMPLES,
+    max_samples: int | None = None,
 ) -> Pieces:
     """The visible pieces of every drawn edge (``kinds`` not NOT_DRAWN), and with ``hidden``
     the hidden pieces too. ``triangles``: the mesh's (F, 3) vertex ids (the table's faces
@@ -143,6 +145,7 @@ def split_edges(
     length = np.hypot(*(sb - sa).T)
     count = np.maximum(2, np.ceil(length / SAMPLE_SPACING_PX).astype(np.int64) + 1)
     total = int(count.sum())
+    max_samples = MAX_SAMPLES if max_samples is None else max_samples
     if total > max_samples:
         raise VectorLimitError(
             f"the drawn edges are {int(length.sum())} px long in all; a vector export samples "
