@@ -30,7 +30,7 @@ sys.path.insert(0, str(ROOT))
 
 from bench.processes import cpu_ms  # noqa: E402
 from bench.render_latency import scene  # noqa: E402
-from server.devserver import free_port  # noqa: E402
+from server.devserver import child_env, free_port, wait_until_up  # noqa: E402
 
 # Run by the server subprocess, in the tree it serves (its cwd and PYTHONPATH).
 SERVER = r"""
@@ -67,26 +67,16 @@ uvicorn.run(app, host="127.0.0.1", port=int(sys.argv[1]), ws_per_message_deflate
 
 def one_run(tree: Path, requests: int) -> tuple[float, float]:
     port = free_port()
-    env = {k: v for k, v in os.environ.items() if not k.startswith("TOONLAB_")}
-    env["PYTHONPATH"] = str(tree)
     server = subprocess.Popen(
         [sys.executable, "-c", SERVER, str(port)],
         cwd=tree,
-        env=env,
+        env=child_env({}, tree),
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
     )
     try:
         url = f"http://127.0.0.1:{port}"
-        deadline = time.monotonic() + 60
-        while True:
-            try:
-                httpx.get(url + "/healthz").raise_for_status()
-                break
-            except httpx.HTTPError:
-                if server.poll() is not None or time.monotonic() > deadline:
-                    raise RuntimeError(f"the server in {tree} did not start") from None
-                time.sleep(0.05)
+        wait_until_up(url, server, 60)
         body = scene("torus", None)
         with httpx.Client(base_url=url, timeout=30) as client:
             for _ in range(100):  # warm

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import httpx
 
-from .config import REPO_ROOT
+from .config import ENV_PREFIX, REPO_ROOT
 
 # Debian's Chromium (Playwright cannot download its own here), headless. Without the
 # background-networking flags it keeps trying hosts this machine cannot reach.
@@ -44,11 +44,34 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+def child_env(env: Mapping[str, str], root: Path = REPO_ROOT) -> dict[str, str]:
+    """``env`` (TOONLAB_* settings) on top of this environment less its own TOONLAB_*
+    variables, with ``root`` (a checkout) on the path."""
+    full = {k: v for k, v in os.environ.items() if not k.upper().startswith(ENV_PREFIX)}
+    full.update(PYTHONPATH=str(root), **env)
+    return full
+
+
+def wait_until_up(url: str, process: subprocess.Popen, timeout: float) -> None:
+    """Until ``url``/healthz answers 200; RuntimeError when ``process`` exits or time is up."""
+    deadline = time.monotonic() + timeout
+    while True:
+        if process.poll() is not None:
+            raise RuntimeError(f"the server exited ({process.returncode})")
+        try:
+            if httpx.get(f"{url}/healthz", timeout=2).status_code == 200:
+                return
+        except httpx.HTTPError:
+            pass
+        if time.monotonic() > deadline:
+            raise RuntimeError("the server did not come up")
+        time.sleep(0.25)
+
+
 def launch(env: Mapping[str, str], log: Path, port: int) -> subprocess.Popen[bytes]:
-    """Start ``toonlab serve`` on ``port`` with ``env`` (TOONLAB_* settings) on top of this
-    environment less its own TOONLAB_* variables, its output appended to ``log``."""
-    full = {k: v for k, v in os.environ.items() if not k.startswith("TOONLAB_")}
-    full.update(PYTHONPATH=str(REPO_ROOT), **env)
+    """Start ``toonlab serve`` on ``port`` with ``env`` (``child_env``), its output appended to
+    ``log``."""
+    full = child_env(env)
     log.parent.mkdir(parents=True, exist_ok=True)
     with log.open("ab") as out:
         return subprocess.Popen(
@@ -71,20 +94,10 @@ def dev_server(
     process = launch(env, log, port)
     url = f"http://127.0.0.1:{port}"
     try:
-        deadline = time.monotonic() + start_timeout
-        while True:
-            if process.poll() is not None:
-                raise RuntimeError(
-                    f"the server exited ({process.returncode}):\n{log.read_text()[-3000:]}"
-                )
-            try:
-                if httpx.get(f"{url}/healthz", timeout=2).status_code == 200:
-                    break
-            except httpx.HTTPError:
-                pass
-            if time.monotonic() > deadline:
-                raise RuntimeError(f"the server did not come up:\n{log.read_text()[-3000:]}")
-            time.sleep(0.25)
+        try:
+            wait_until_up(url, process, start_timeout)
+        except RuntimeError as exc:
+            raise RuntimeError(f"{exc}:\n{log.read_text()[-3000:]}") from None
         yield DevServer(url, port, process, log)
     finally:
         process.terminate()

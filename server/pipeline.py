@@ -44,9 +44,9 @@ def build_graph(preset: Preset, info: SceneInfo, asked: Collection[str] = ()) ->
     target is made as it is unfused)."""
     info = replace(info, hdr=preset.hdr != "off")
     material = techniques.get(preset.material.technique).build(preset.material.params, info)
-    # What an edit would take out of fusion: fused.frag includes every effect library, so an
-    # edit of any of them is in the fused program (the registry, once per frame).
-    edited = {*preset.shaders} | {*preset.stages}
+    # The files the preset edits or redirects: what runs as written (the scene's G-buffer
+    # output, fusion: lowering.py, _fusable).
+    edited = frozenset(preset.shaders) | frozenset(preset.stages)
     builder = GraphBuilder(
         preset.width,
         preset.height,
@@ -54,12 +54,14 @@ def build_graph(preset: Preset, info: SceneInfo, asked: Collection[str] = ()) ->
         SCENE_DTYPES[preset.hdr],
         asked=frozenset(asked),
         texture_barrier=info.texture_barrier,
-        edited=frozenset(edited),
+        edited=edited,
     )
     builder.scene(material, rgb(preset.scene.background))
     builder.gbuffer()
     builder.show_depth(camera_matrices(preset.scene.camera, preset.width, preset.height))
     run: list[tuple[Entry, ScreenPass]] = []
+    # What an edit would take out of fusion: fused.frag includes every effect library, so an
+    # edit of any of them is in the fused program (the registry, once per frame).
     libraries = {t.pixel_effect.library for t in techniques.by_kind("post") if t.pixel_effect}
 
     def flush() -> None:
@@ -93,7 +95,7 @@ def build_graph(preset: Preset, info: SceneInfo, asked: Collection[str] = ()) ->
     return builder.finish(frame_targets(preset))
 
 
-def _fusable(entry: Entry, passes: list[Pass], edited: set[str], libraries: set[str]) -> bool:
+def _fusable(entry: Entry, passes: list[Pass], edited: frozenset[str], libraries: set[str]) -> bool:
     """A per-pixel effect in one plain pass of the image, its shaders as the project has them
     (an edited one runs as the user wrote it: ``edited`` the preset's overridden and redirected
     files, ``libraries`` every effect's, which fused.frag includes)."""

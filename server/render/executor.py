@@ -18,7 +18,7 @@ import numpy as np
 from . import raw_gl
 from .binding import NULL_UNIT
 from .gl_state import bind_framebuffer
-from .graph import Clear, FrameGraph, GLState, Node
+from .graph import Clear, FrameGraph, GLState, Node, TargetDesc
 from .passes.draw import run_draw
 from .passes.frame import FrameState
 from .plan import TextureSpec
@@ -61,7 +61,7 @@ class Executor:
                     elif node.attached:
                         target = self._with_attached(frame, node, live)
                     else:
-                        target = self._acquire(frame, node, live)
+                        target = self._acquire(frame, node.desc, live)
                         self._draw(frame, node, target, live)
                 live[node.target] = target
                 for name in {*node.reads(), *node.makes()}:
@@ -91,10 +91,8 @@ class Executor:
         has both (pooled, released with either); the attached one goes live under its name."""
         attached = node.attached
         assert attached is not None and node.desc.samples <= 1
-        target = self._acquire(frame, node, live)
-        second = self.pool.acquire(
-            (attached.desc, None), lambda: make_target(frame.ctx, attached.desc)
-        )
+        target = self._acquire(frame, node.desc, live)
+        second = self._acquire(frame, attached.desc, live)
 
         def make() -> Target:
             textures = [*target.textures, *second.textures]
@@ -137,8 +135,7 @@ class Executor:
     def end_frame(self) -> None:
         self.pool.end_frame()
 
-    def _acquire(self, frame: FrameState, node: Node, live: dict[str, Target]) -> Target:
-        desc = node.desc
+    def _acquire(self, frame: FrameState, desc: TargetDesc, live: dict[str, Target]) -> Target:
         owner = live[desc.share_depth] if desc.share_depth else None
         shared = owner.draw_depth if owner is not None else None
         # A target built on another's depth buffer is keyed by that target's serial (never

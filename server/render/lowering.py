@@ -66,7 +66,6 @@ class GraphBuilder:
     # In-place stencil nodes, each with the node to use instead if its source turns out to be
     # read later or asked for (known only when the graph is complete: finish).
     _in_place: list[tuple[Node, Node]] = field(default_factory=list)
-    _material: MaterialPlan | None = None  # the scene pass's (scene)
 
     def desc(self, **kw: object) -> TargetDesc:
         return TargetDesc(self.width, self.height, **kw)  # type: ignore[arg-type]
@@ -88,7 +87,6 @@ class GraphBuilder:
         )
         desc = self.desc(dtype=self.scene_dtype, samples=self.samples, depth="own")
         self.nodes.append(Node("color", desc, [draw], Clear((*background, 1.0), depth=1.0)))
-        self._material = material
 
     def gbuffer(self) -> None:
         """Normal (RGB) and linear depth (A) in one float target, the seed's layout."""
@@ -280,34 +278,31 @@ class GraphBuilder:
 
     def _gbuffer_from_scene(self) -> None:
         """Where the frame needs both the scene and the G-buffer, the scene is single-sampled
-        and its material writes the G-buffer as a second output (MaterialPlan.writes_gbuffer)
-        from the project's own GLSL, the scene pass writes it: the G-buffer node's draw of the
+        and its material is the project's own GLSL (which writes the G-buffer as a second
+        output: MaterialPlan), the scene pass writes it: the G-buffer node's draw of the
         whole mesh is dropped, its target becomes the scene node's attached one. The same
         vertex stage and depth test, and the same function per fragment
         (gbuffer/normal_depth.glsl), so the same bytes as the draw of its own. A multisampled
         scene keeps the draw: its G-buffer is single-sampled, not a resolved one."""
-        material = self._material
         scene = self.nodes[0] if self.nodes and self.nodes[0].target == "color" else None
-        gbuffer = next((n for n in self.nodes if n.target == GBUFFER), None)
-        if material is None or scene is None or gbuffer is None or self.samples > 1:
-            return
-        stages = {*material.program.files(), *GBUFFER_PROGRAM.files()}
-        # An edit of a stage or of any library (one a material might include) runs as written.
-        if not material.writes_gbuffer or any(
-            f in stages or f.endswith(".glsl") for f in self.edited
-        ):
-            return
-        graph = self._graph([])
-        try:
-            run = graph.needed(self.asked or {"final"})
-        except KeyError:  # an unknown name: the renderer refuses it
-            return
-        if scene not in run or gbuffer not in run:
+        at = next((i for i, n in enumerate(self.nodes) if n.target == GBUFFER), None)
+        if scene is None or at is None or self.samples > 1:
             return
         first, *rest = scene.draws
+        stages = {*first.program.files(), *GBUFFER_PROGRAM.files()}
+        # An edit of a stage or of any library (one a material might include) runs as written.
+        if any(f in stages or f.endswith(".glsl") for f in self.edited):
+            return
+        try:
+            run = self._graph([]).needed(self.asked or {"final"})
+        except KeyError:  # an unknown name: the renderer refuses it
+            return
+        if not {"color", GBUFFER} <= {t for n in run for t in n.makes()}:
+            return
+        gbuffer = self.nodes.pop(at)
         program = replace(first.program, defines=(*first.program.defines, GBUFFER_OUTPUT))
         scene.draws = [
-            replace(first, program=program, state=replace(first.state, attachments=(True, True))),
+            replace(first, program=program),  # every attachment (GLState.attachments None)
             # Ink folded into the scene (blended colour) leaves the G-buffer as the scene wrote it.
             *(replace(d, state=replace(d.state, attachments=(True, False))) for d in rest),
         ]
@@ -315,7 +310,6 @@ class GraphBuilder:
         clear = replace(gbuffer.clear, depth=None)  # the scene's depth buffer, cleared by it
         scene.attached = Attached(GBUFFER, replace(gbuffer.desc, depth="none"), clear)
         scene.timing = f"{scene.timing or scene.target}+{GBUFFER}"
-        self.nodes.remove(gbuffer)
 
     def finish(self, targets: list[TargetInfo]) -> FrameGraph:
         """The graph of the nodes added, checked against the listed ``targets``: each is a

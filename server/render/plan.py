@@ -61,15 +61,16 @@ class TextureSpec:
 
 @dataclass
 class MaterialPlan:
-    """The scene pass of a material technique: its program, uniforms and textures."""
+    """The scene pass of a material technique: its program, uniforms and textures.
+
+    Its vertex stage is scene/mesh.vert and its fragment stage ends with write_gbuffer()
+    (shaders/gbuffer/output.glsl): compiled with GBUFFER_OUTPUT it writes the G-buffer at
+    location 1, which a single-sampled frame then needs no draw of its own for (lowering.py;
+    a program built so without that output is refused when it links, gpu_cache.py)."""
 
     program: ProgramSpec
     uniforms: dict[str, UniformValue] = field(default_factory=dict)
     textures: dict[str, TextureSpec] = field(default_factory=dict)
-    # Its fragment stage ends with write_gbuffer() (shaders/gbuffer/output.glsl): compiled with
-    # GBUFFER_OUTPUT it writes the G-buffer at location 1, which a single-sampled frame then
-    # needs no draw of its own for (lowering.py). Its vertex stage must be scene/mesh.vert.
-    writes_gbuffer: bool = False
 
 
 # The define a material's fragment stage is built with to write the G-buffer (above), and the

@@ -174,7 +174,6 @@ def build(params: CelParams, scene: SceneInfo) -> MaterialPlan:
         ramp, width = _unused_ramp(), 1
     return MaterialPlan(
         program=ProgramSpec("scene/mesh.vert", "cel/cel.frag"),
-        writes_gbuffer=True,
         uniforms={
             "u_mode": MODES.index(params.mode),
             "u_use_texture": _uses_texture(params),

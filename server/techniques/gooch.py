@@ -142,7 +142,6 @@ def gradient_texture(params: GoochParams) -> TextureSpec:
 def build(params: GoochParams, scene: SceneInfo) -> MaterialPlan:
     return MaterialPlan(
         program=ProgramSpec("scene/mesh.vert", "gooch/gooch.frag"),
-        writes_gbuffer=True,
         uniforms={
             "u_per_vertex": params.lighting == "per_vertex",
             "u_gradient_width": float(params.texture_size),

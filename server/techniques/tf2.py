@@ -238,7 +238,6 @@ def build(params: Tf2Params, scene: SceneInfo) -> MaterialPlan:
     norm = sum(c * c for c in params.up) ** 0.5
     return MaterialPlan(
         program=ProgramSpec("scene/mesh.vert", "tf2/tf2.frag"),
-        writes_gbuffer=True,
         uniforms={
             "u_kd": rgb(params.k_d),
             "u_ambient_cube": params.ambient.colors(),

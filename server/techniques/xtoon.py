@@ -33,6 +33,7 @@ from ..schema_types import Float
 from . import register
 from .base import SceneInfo, Technique
 from .schema_rules import active_when, bound, rules
+from .tonemaps import tonemap_data
 
 if TYPE_CHECKING:  # imported where data is built, in the worker (techniques/__init__.py)
     import numpy as np
@@ -123,8 +124,6 @@ class XToonParams(BaseModel):
 
 @cache  # one per generated map's name
 def _generated(name: str) -> np.ndarray:
-    from .tonemaps import tonemap_data
-
     data = tonemap_data(name)
     data.setflags(write=False)
     return data
@@ -149,7 +148,6 @@ def tonemap_texture(params: XToonParams, scene: SceneInfo) -> TextureSpec:
 def build(params: XToonParams, scene: SceneInfo) -> MaterialPlan:
     return MaterialPlan(
         program=ProgramSpec("scene/mesh.vert", "xtoon/xtoon.frag"),
-        writes_gbuffer=True,
         uniforms={
             "u_detail_mode": DETAIL_MODES.index(params.detail),
             "u_detail_exponent": params.detail_exponent,

@@ -177,7 +177,8 @@ def _sheet_png(
 
 
 def _index(*args: Any) -> dict[str, Any]:
-    """The sheet's JSON index (``batch.sheet.index``: it fits the labels with Pillow)."""
+    """The sheet's JSON index (``batch.sheet.index``: it fits the labels with Pillow), imported
+    here, in the thread, so that a first sheet asked as JSON loads Pillow off the event loop."""
     from ...batch.sheet import index
 
     return index(*args)

@@ -121,7 +121,6 @@ def split_edges(
     depth: np.ndarray,
     depth_offset: float,
     hidden: bool = False,
-    max_samples: int | None = None,
 ) -> Pieces:
     """The visible pieces of every drawn edge (``kinds`` not NOT_DRAWN), and with ``hidden``
     the hidden pieces too. ``triangles``: the mesh's (F, 3) vertex ids (the table's faces
@@ -145,11 +144,10 @@ def split_edges(
     length = np.hypot(*(sb - sa).T)
     count = np.maximum(2, np.ceil(length / SAMPLE_SPACING_PX).astype(np.int64) + 1)
     total = int(count.sum())
-    max_samples = MAX_SAMPLES if max_samples is None else max_samples
-    if total > max_samples:
+    if total > MAX_SAMPLES:
         raise VectorLimitError(
             f"the drawn edges are {int(length.sum())} px long in all; a vector export samples "
-            f"at most {max_samples * SAMPLE_SPACING_PX:.0f} px of edges (one sample every "
+            f"at most {MAX_SAMPLES * SAMPLE_SPACING_PX:.0f} px of edges (one sample every "
             f"{SAMPLE_SPACING_PX} px)"
         )
     if total == 0:
