@@ -103,6 +103,11 @@ class MeshSpec(Strict):
         30.0, gt=0.0, lt=180.0, description="auto normals: split where face normals differ more"
     )
     rotation: Vec3 = Field((0.0, 0.0, 0.0), description="Euler angles X, Y, Z in degrees")
+    up: Literal["y", "z"] = Field(
+        "y",
+        description="The model's up axis: y (glTF, most OBJ) or z (many scans and CAD exports), "
+        "turned upright to +Y before the rotation",
+    )
 
     @field_validator("source")
     @classmethod

@@ -160,7 +160,8 @@ await gltf('torus-external.gltf', torusDocument(), { external: true });
 
 // 2. Nested nodes: the cube placed three times.
 //    root "group": translation (10, 0, 0), scale 2
-//      child "turned": rotation 90° about +Z, translation (0, 3, 0)  -> cube at (10, 6, 0), size 2
+//      child "turned": translation (0, 3, 0), rotation 90° about +Z, scale (1, 3, 1): its long
+//        axis turned from y to x  -> a box at (10, 6, 0), 6 along x, 2 along y and z
 //      child "moved": a matrix (translation (0, 0, -4), scale (1, 1, 3))  -> at (10, 0, -8), 2x2x6
 //    top-level "alone": no transform  -> at the origin, size 1
 {
@@ -168,7 +169,7 @@ await gltf('torus-external.gltf', torusDocument(), { external: true });
   const buffer = doc.createBuffer();
   const mesh = cubeMesh(doc, buffer, doc.createMaterial('grey'));
   const s = Math.SQRT1_2;
-  const turned = doc.createNode('turned').setMesh(mesh).setRotation([0, 0, s, s]).setTranslation([0, 3, 0]);
+  const turned = doc.createNode('turned').setMesh(mesh).setRotation([0, 0, s, s]).setTranslation([0, 3, 0]).setScale([1, 3, 1]);
   const moved = doc.createNode('moved').setMesh(mesh);
   const group = doc.createNode('group').setTranslation([10, 0, 0]).setScale([2, 2, 2]);
   group.addChild(turned).addChild(moved);

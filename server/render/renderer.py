@@ -136,7 +136,7 @@ class Renderer:
             if name not in known:
                 raise TargetError(f"unknown target {name!r}; this preset has: {', '.join(known)}")
         spec = preset.scene.mesh
-        mesh = self.mesh(spec.source, spec.detail)
+        mesh = self.mesh(spec.source, spec.detail, spec.up)
         cam = camera_matrices(preset.scene.camera, preset.width, preset.height)
         frame = FrameState(
             self.ctx,
@@ -181,9 +181,10 @@ class Renderer:
             )
         raise RuntimeError(f"OpenGL error {error} during a frame of the project's own shaders")
 
-    def mesh(self, source: str, detail: int | None) -> MeshData:
-        """CPU-side mesh, cached by source (and the file's size and mtime for user files)."""
-        key: tuple[object, ...] = (source, detail)
+    def mesh(self, source: str, detail: int | None, up: str = "y") -> MeshData:
+        """CPU-side mesh, cached by source and up axis (and the file's size and mtime for user
+        files)."""
+        key: tuple[object, ...] = (source, detail, up)
         kind, _, name = source.partition(":")
         if kind in ("file", "upload"):
             folder = self.meshes_dir if kind == "file" else self.uploads_dir
@@ -195,7 +196,7 @@ class Renderer:
         cached = self._meshes.get(key)
         if cached is None:
             cached = resolve_mesh(
-                source, detail, self.meshes_dir, self.uploads_dir, self.max_triangles
+                source, detail, self.meshes_dir, self.uploads_dir, self.max_triangles, up
             )
             if len(self._meshes) >= 8:
                 self._meshes.pop(next(iter(self._meshes)))

@@ -27,7 +27,7 @@ from ..render.image_refs import ImageError
 from ..render.images import load_user_image
 from ..render.meshes import disk_cache
 from ..render.meshes.edges import DEFAULT_CREASE_ANGLE, edge_table
-from ..render.meshes.loader import MeshError, parse_mesh_bytes
+from ..render.meshes.loader import MeshError, read_mesh_file
 from ..render.plan import GBUFFER
 from ..render.png import encode_png
 from ..render.renderer import DrawRefusedError, Frame, Renderer, TargetError, UniformError
@@ -123,13 +123,8 @@ def handle(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dic
         if op == "vector":  # the visible edges as SVG or PDF (vector_job.py)
             return vector_job(renderer, job, config)
         if op == "inspect_mesh":  # parse an upload here, where a hostile file can be killed
-            mesh = parse_mesh_bytes(job["data"], job["suffix"], "upload", config.max_triangles)
-            return {
-                "ok": True,
-                "triangles": mesh.triangle_count,
-                "vertices": mesh.vertex_count,
-                "materials": list(mesh.material_names),
-            }
+            read = read_mesh_file(job["data"], job["suffix"], "upload", config.max_triangles)
+            return {"ok": True, **read.describe()}
         if op == "mesh_edges":  # the edge classes preprocessing finds, for the page and the API
             return mesh_edges_job(renderer, job)
         if op == "inspect_image":  # decode an upload here, for the same reason
@@ -239,7 +234,7 @@ def mesh_edges_job(renderer: Renderer, job: dict[str, Any]) -> dict[str, Any]:
     """Counts of each edge class of a mesh (validated by the preset model's MeshSpec)."""
     spec = MeshSpec.model_validate(job["mesh"])
     angle = float(job.get("crease_angle", DEFAULT_CREASE_ANGLE))
-    mesh = renderer.mesh(spec.source, spec.detail)
+    mesh = renderer.mesh(spec.source, spec.detail, spec.up)
     return {
         "ok": True,
         "source": spec.source,

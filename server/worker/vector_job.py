@@ -83,7 +83,7 @@ def make_drawing(
         )
     options = vector_options(preset, hidden)
     spec = preset.scene.mesh
-    mesh = renderer.mesh(spec.source, spec.detail)
+    mesh = renderer.mesh(spec.source, spec.detail, spec.up)
     table = edge_table(mesh, options.crease_angle)
     if max_edges is not None and table.edge_count > max_edges:
         raise VectorLimitError(

@@ -28,6 +28,7 @@ import { installSplitter } from "./splitter.js";
 import { Timeline } from "./timeline.js";
 import { uniformSchema } from "./uniform-annotations.js";
 import { installInspect } from "./inspect.js";
+import { describeUpload } from "./mesh-info.js";
 
 const DEFAULT_PRESET = "cel-two-tone-teapot";
 
@@ -286,7 +287,7 @@ async function boot() {
       const info = await uploadMesh(file);
       meshes = await getJSON("/api/meshes");
       doc.set(["scene", "mesh", "source"], info.source, { structural: true, origin: "upload" });
-      toast(`${file.name}: ${info.triangles.toLocaleString()} triangles`, "ok");
+      toast(describeUpload(file.name, info), "ok", 8000);
     } catch (err) {
       toast(`Upload failed: ${err.message}`, "error");
     } finally {

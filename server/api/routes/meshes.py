@@ -9,7 +9,12 @@ from fastapi import APIRouter, Query, Request
 from pydantic import ValidationError
 
 from ...preset import MeshSpec, clean_errors
-from ...render.meshes.catalog import BUILTIN_NAMES, MESH_SUFFIXES
+from ...render.meshes.catalog import (
+    BUILTIN_NAMES,
+    MESH_SUFFIXES,
+    OTHER_MESH_FORMATS,
+    other_format_message,
+)
 from ...worker.protocol import WorkerError
 from ..deps import ServiceDep, SettingsDep, TokenDep
 from ..errors import UPLOAD_CODES, WORKER_CODES, api_error, error_responses, http_error
@@ -84,7 +89,12 @@ async def upload_mesh(
     settings: SettingsDep,
     filename: Annotated[str, Query(description="Original file name; its suffix picks the format")],
 ) -> dict[str, Any]:
-    """Upload a mesh file as the raw request body (application/octet-stream)."""
+    """Upload a mesh file as the raw request body (application/octet-stream). The answer says
+    what was read: triangles, vertices, materials, the glTF extensions decoded and ignored, and
+    the bounding box as the file places it (before normalising to the unit sphere)."""
+    other = OTHER_MESH_FORMATS.get(filename.rsplit(".", 1)[-1].lower())
+    if other is not None:
+        raise api_error(422, "format", other_format_message(other))
     suffix = upload_suffix(filename, MESH_SUFFIXES)
     data = await read_body(request, settings.max_upload_bytes)
     try:
@@ -100,4 +110,6 @@ async def upload_mesh(
         "triangles": info["triangles"],
         "vertices": info["vertices"],
         "materials": info["materials"],
+        "extensions": info["extensions"],
+        "bounds": info["bounds"],
     }

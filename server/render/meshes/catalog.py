@@ -23,3 +23,18 @@ MAX_DETAIL = {
 BUILTIN_NAMES = tuple(MAX_DETAIL)
 
 MESH_SUFFIXES = ("obj", "ply", "stl", "glb", "gltf")
+# Formats people try that are not read, with what to do instead (the upload's 422 says it).
+EXPORT_AS_GLB = "export the model as GLB (Blender: File > Export > glTF 2.0, format glTF Binary)"
+OTHER_MESH_FORMATS = {
+    "fbx": "an FBX file",
+    "blend": "a Blender .blend file",
+    "zip": "a ZIP archive",
+    "usdz": "a USDZ archive",
+    "3ds": "a 3DS file",
+    "dae": "a COLLADA file",
+}
+
+
+def other_format_message(what: str) -> str:
+    """Why a file of another format is refused, naming the formats that work."""
+    return f"this is {what}; toonlab reads {', '.join(MESH_SUFFIXES)}: {EXPORT_AS_GLB}"

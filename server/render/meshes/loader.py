@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from .builtin import load_builtin
-from .catalog import MESH_SUFFIXES
+from .catalog import MESH_SUFFIXES, other_format_message
 from .geometry import normalise, weld
 from .gltf_reader import Resources, read_gltf
 from .mesh import MeshData, MeshError, make_mesh
@@ -39,10 +39,6 @@ OTHER_FORMATS = (
     (b"; FBX ", "an FBX file"),
     (b"BLENDER", "a Blender .blend file"),
     (b"PK\x03\x04", "a ZIP archive"),
-)
-WAY_OUT = (
-    f"toonlab reads {', '.join(s.upper() for s in MESH_SUFFIXES)}; export the model as GLB "
-    "(Blender: File > Export > glTF 2.0, format glTF Binary)"
 )
 
 
@@ -87,7 +83,7 @@ def read_mesh_file(
         )
     for magic, what in OTHER_FORMATS:
         if data.startswith(magic):
-            raise MeshError(f"this is {what}, not a {suffix.upper()} file: {WAY_OUT}")
+            raise MeshError(other_format_message(f"{what}, not a {suffix.upper()} file"))
     if suffix in ("glb", "gltf"):
         # The container by its first bytes: a GLB saved as .gltf (or JSON as .glb) still reads.
         kind = "glb" if data[:4] == b"glTF" else "gltf" if data.lstrip()[:1] == b"{" else suffix

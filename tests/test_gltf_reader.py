@@ -1,0 +1,274 @@
+"""glTF as people publish it (issue 24): Draco, meshopt and quantized twins of one plain file,
+the scene as the file places it, required extensions, missing buffers and other formats.
+
+The files in tests/fixtures/gltf/ are made by real tools (scripts/make-gltf-fixtures.sh: glTF
+Transform, Draco, meshoptimizer) from meshes built from numbers, so every expectation here is
+computed independently of the reader: the torus's counts from its grid, placements from the
+node transforms written out by hand."""
+
+from __future__ import annotations
+
+import json
+import struct
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from server.render.meshes import gltf_draco, gltf_meshopt
+from server.render.meshes.edges import edge_table
+from server.render.meshes.loader import (
+    MeshError,
+    folder_resources,
+    read_mesh_file,
+    resolve_mesh,
+)
+
+FIXTURES = Path(__file__).parent / "fixtures" / "gltf"
+# The torus: 32 segments x 16 rings of quads, two primitives of 16 segments each.
+SEG, RING = 32, 16
+TWINS = (
+    "torus-draco.glb",
+    "torus-draco-sequential.glb",
+    "torus-meshopt.glb",
+    "torus-quantized.glb",
+    "torus-data-uri.gltf",
+)
+
+
+def read(name: str, resources: bool = False, max_triangles: int = 10**6):
+    path = FIXTURES / name
+    found = folder_resources(FIXTURES) if resources else None
+    return read_mesh_file(path.read_bytes(), path.suffix, path.stem, max_triangles, found)
+
+
+def glb_with(name: str, edit) -> bytes:
+    """A fixture GLB with its JSON changed by ``edit`` (the BIN chunk kept)."""
+    data = (FIXTURES / name).read_bytes()
+    size = struct.unpack_from("<I", data, 12)[0]
+    doc = edit(json.loads(data[20 : 20 + size]))
+    text = json.dumps(doc).encode()
+    text += b" " * (-len(text) % 4)
+    rest = data[20 + size :]
+    body = struct.pack("<II", len(text), 0x4E4F534A) + text + rest
+    return b"glTF" + struct.pack("<II", 2, 12 + len(body)) + body
+
+
+def normalised(points: np.ndarray) -> np.ndarray:
+    """Points as the loader normalises a mesh: bounding-box centre, bounding-sphere radius 1."""
+    centre = (points.min(axis=0) + points.max(axis=0)) / 2
+    return (points - centre) / np.linalg.norm(points - centre, axis=1).max()
+
+
+def same_points(a: np.ndarray, b: np.ndarray, tol: float) -> bool:
+    """Two point sets equal within ``tol``, whatever their order."""
+    if a.shape != b.shape:
+        return False
+    order = lambda p: p[np.lexsort(np.round(p / (tol * 10), 0).T[::-1])]  # noqa: E731
+    return bool(np.abs(order(a) - order(b)).max() <= tol)
+
+
+def cube_corners(matrix: np.ndarray) -> np.ndarray:
+    corners = np.array([[x, y, z] for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5)])
+    return corners @ matrix[:3, :3].T + matrix[:3, 3]
+
+
+def affine(translate=(0, 0, 0), scale=(1, 1, 1), rot_z_deg: float = 0.0) -> np.ndarray:
+    c, s = np.cos(np.radians(rot_z_deg)), np.sin(np.radians(rot_z_deg))
+    m = np.identity(4)
+    m[:3, :3] = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]) @ np.diag(scale)
+    m[:3, 3] = translate
+    return m
+
+
+def test_the_plain_torus_is_its_grid():
+    plain = read("torus-plain.glb")
+    mesh = plain.mesh
+    assert mesh.triangle_count == 2 * SEG * RING
+    assert mesh.vertex_count == SEG * RING  # the seams between the halves welded
+    assert mesh.material_names == ("red", "blue")
+    counts = edge_table(mesh, 60.0).counts()
+    assert counts["edges"] == 3 * SEG * RING  # closed: each edge has two faces
+    assert counts["border"] == 0 and counts["nonmanifold"] == 0
+    assert counts["material"] == 2 * RING  # the two seams, a ring each
+    assert plain.decoded == () and plain.ignored == ()
+    lo, hi = plain.bounds
+    assert np.allclose(lo, (-1.4, -0.4, -1.4)) and np.allclose(hi, (1.4, 0.4, 1.4))
+
+
+@pytest.mark.parametrize("name", TWINS)
+def test_compressed_twins_have_the_plain_triangles_and_edge_classes(name):
+    plain, twin = read("torus-plain.glb").mesh, read(name).mesh
+    assert twin.triangle_count == plain.triangle_count
+    assert twin.vertex_count == plain.vertex_count
+    assert twin.material_names == plain.material_names
+    assert edge_table(twin, 60.0).counts() == edge_table(plain, 60.0).counts()
+    # The same triangles, whatever order the codec left them in: each twin triangle's nearest
+    # plain triangle (by centroid) has the same corners, the same material, and no two share one;
+    # within the codecs' quantization (Draco 14 bits, meshopt and quantize 16 or fewer).
+    tc, pc = (m.positions[m.faces].astype(np.float64) for m in (twin, plain))
+    distance = np.linalg.norm(tc.mean(axis=1)[:, None] - pc.mean(axis=1)[None], axis=2)
+    nearest = distance.argmin(axis=1)
+    assert len(set(nearest.tolist())) == len(nearest)
+    for t, p in zip(tc, pc[nearest], strict=True):
+        assert same_points(t, p, 2e-3)
+    assert np.array_equal(twin.face_material, plain.face_material[nearest])
+
+
+def test_what_was_decoded_is_named():
+    assert read("torus-draco.glb").decoded == ("KHR_draco_mesh_compression",)
+    assert read("torus-meshopt.glb").decoded == ("EXT_meshopt_compression", "KHR_mesh_quantization")
+    assert read("torus-quantized.glb").decoded == ("KHR_mesh_quantization",)
+    coated = read("cube-clearcoat-used.glb")
+    assert coated.ignored == ("KHR_materials_clearcoat",) and coated.decoded == ()
+    assert coated.mesh.triangle_count == 12 and coated.mesh.material_names == ("coated",)
+
+
+def test_nested_nodes_trs_and_matrix_place_each_cube():
+    """group (T 10,0,0; S 2) > turned (T 0,3,0; R 90° about z; S 1,3,1), moved (a matrix:
+    T 0,0,-4; S 1,1,3); alone at the origin. Expected corners written from the transforms."""
+    group = affine((10, 0, 0), (2, 2, 2))
+    turned = group @ affine((0, 3, 0), (1, 3, 1), 90.0)
+    moved = group @ affine((0, 0, -4), (1, 1, 3))
+    expected = np.concatenate([cube_corners(turned), cube_corners(moved), cube_corners(np.eye(4))])
+    got = read("nested-nodes.gltf")
+    assert got.mesh.triangle_count == 36 and got.mesh.vertex_count == 24
+    assert np.allclose(got.bounds[0], expected.min(axis=0))
+    assert np.allclose(got.bounds[1], expected.max(axis=0))
+    assert np.allclose(got.bounds[1], (13, 7, 1))  # the turned box: 6 along x
+    assert same_points(got.mesh.positions.astype(float), normalised(expected), 1e-5)
+
+
+def test_morph_targets_and_skins_at_rest_pose():
+    """The morphed cube moved by its default weight 0.5 of (0, 0, 1); the skinned cube at its
+    joint (0, 5, 0), its own node's (100, 0, 0) not counting."""
+    morphed = cube_corners(affine((0, 0, 0.5)))
+    skinned = cube_corners(affine((0, 5, 0)))
+    got = read("morph-skin-rest.glb")
+    assert got.mesh.triangle_count == 24
+    assert same_points(
+        got.mesh.positions.astype(float), normalised(np.concatenate([morphed, skinned])), 1e-5
+    )
+
+
+def test_z_up_turns_upright(tmp_path):
+    meshes = tmp_path / "meshes"
+    meshes.mkdir()
+    (meshes / "pyramid.glb").write_bytes((FIXTURES / "pyramid-z-up.glb").read_bytes())
+    as_is = resolve_mesh("file:pyramid.glb", None, meshes, tmp_path, 1000)
+    upright = resolve_mesh("file:pyramid.glb", None, meshes, tmp_path, 1000, up="z")
+    # The apex (0, 0, 3) is the highest point along z as stored, along y once upright.
+    apex = np.argmax(as_is.positions[:, 2])
+    assert np.allclose(as_is.positions[apex, :2], 0, atol=1e-6)
+    top = np.argmax(upright.positions[:, 1])
+    assert np.allclose(upright.positions[top, [0, 2]], 0, atol=1e-6)
+    assert np.allclose(upright.positions[:, 1], as_is.positions[:, 2])
+
+    # A rotation: the faces still wind outward (positive signed volume).
+    def volume(m):
+        p = m.positions[m.faces].astype(np.float64)
+        return np.einsum("ij,ij->i", p[:, 0], np.cross(p[:, 1], p[:, 2])).sum() / 6
+
+    assert volume(as_is) > 0 and np.isclose(volume(upright), volume(as_is))
+
+
+def test_an_unknown_required_extension_is_refused_by_name():
+    with pytest.raises(MeshError) as err:
+        read("cube-instancing-required.glb")
+    message = str(err.value)
+    assert "EXT_mesh_gpu_instancing" in message and "gltf-transform uninstance" in message
+    nope = ["EXT_toonlab_nope"]
+    made_up = glb_with(
+        "torus-plain.glb", lambda d: {**d, "extensionsUsed": nope, "extensionsRequired": nope}
+    )
+    with pytest.raises(MeshError, match="requires the glTF extension EXT_toonlab_nope"):
+        read_mesh_file(made_up, "glb", "x", 10**6)
+
+
+@pytest.mark.parametrize(
+    ("name", "module", "extension"),
+    [
+        ("torus-draco.glb", gltf_draco, "KHR_draco_mesh_compression"),
+        ("torus-meshopt.glb", gltf_meshopt, "EXT_meshopt_compression"),
+    ],
+)
+def test_a_missing_decoder_refuses_its_extension_by_name(monkeypatch, name, module, extension):
+    monkeypatch.setattr(module, "available", lambda: False)
+    with pytest.raises(MeshError, match=f"requires the glTF extension {extension}"):
+        read(name)
+
+
+def test_an_external_buffer_is_named_when_missing_and_read_beside_a_file():
+    with pytest.raises(MeshError) as err:
+        read("torus-external.gltf")
+    message = str(err.value)
+    assert "'torus-external.bin'" in message and "GLB" in message and "data URIs" in message
+    beside = read("torus-external.gltf", resources=True).mesh
+    plain = read("torus-plain.glb").mesh
+    assert np.array_equal(beside.positions, plain.positions)
+    assert np.array_equal(beside.faces, plain.faces)
+
+
+def test_resources_stay_in_their_folder(tmp_path):
+    (tmp_path / "secret.bin").write_bytes(b"x")
+    (tmp_path / "in").mkdir()
+    found = folder_resources(tmp_path / "in")
+    assert found("../secret.bin") is None and found("/etc/passwd") is None
+    assert found(".hidden") is None and found("missing.bin") is None
+
+
+@pytest.mark.parametrize(
+    ("data", "what"),
+    [
+        (b"Kaydara FBX Binary  \x00\x1a\x00", "an FBX file"),
+        (b"BLENDER-v300RENDH", "a Blender .blend file"),
+        (b"PK\x03\x04\x14\x00\x00\x00", "a ZIP archive"),
+    ],
+)
+def test_other_formats_are_named_with_the_formats_that_work(data, what):
+    with pytest.raises(MeshError) as err:
+        read_mesh_file(data + bytes(64), "glb", "x", 1000)
+    message = str(err.value)
+    assert message.startswith(f"this is {what}, not a GLB file")
+    assert "obj, ply, stl, glb, gltf" in message and "export the model as GLB" in message
+
+
+def test_a_glb_saved_as_gltf_still_reads():
+    data = (FIXTURES / "torus-plain.glb").read_bytes()
+    assert read_mesh_file(data, "gltf", "x", 10**6).mesh.triangle_count == 2 * SEG * RING
+
+
+@pytest.mark.parametrize(
+    ("edit", "match"),
+    [
+        (lambda d: {**d, "nodes": [{**d["nodes"][0], "children": [0]}]}, "its own ancestor"),
+        (
+            lambda d: {**d, "accessors": [{**a, "count": 10**7} for a in d["accessors"]]},
+            "reads past its bufferView",
+        ),
+        (lambda d: {**d, "asset": {"version": "1.0"}}, "glTF version '1.0'"),
+        (lambda d: {**d, "meshes": [{"primitives": [{"attributes": {}}]}]}, "has no POSITION"),
+        (lambda d: {**d, "nodes": [{"mesh": "zero"}]}, "names meshes 'zero'"),
+        (lambda d: {**d, "extensionsRequired": "KHR_draco"}, "must be a list of names"),
+    ],
+)
+def test_broken_files_say_what_is_wrong(edit, match):
+    with pytest.raises(MeshError, match=match):
+        read_mesh_file(glb_with("torus-plain.glb", edit), "glb", "x", 10**6)
+
+
+def test_a_huge_meshopt_count_is_refused_before_decoding():
+    def edit(d):
+        for view in d["bufferViews"]:
+            ext = view.get("extensions", {}).get("EXT_meshopt_compression")
+            if ext and ext["mode"] == "ATTRIBUTES":
+                ext["count"] = 10**9
+        return d
+
+    with pytest.raises(MeshError, match="more than .* bytes"):
+        read_mesh_file(glb_with("torus-meshopt.glb", edit), "glb", "x", 10**6)
+
+
+def test_the_triangle_limit_holds_for_gltf():
+    with pytest.raises(MeshError, match="more than 1000 triangles"):
+        read("torus-draco.glb", max_triangles=1000)
