@@ -151,6 +151,35 @@ def test_morph_targets_and_skins_at_rest_pose():
     )
 
 
+def test_a_joint_outside_the_scene_is_placed_by_its_parents():
+    """The joint moved under a node (0, 1, 0) that the scene does not list: at (0, 6, 0)."""
+
+    def edit(d):
+        d["nodes"].append({"name": "rig", "translation": [0, 1, 0], "children": [0]})
+        d["scenes"] = [{"nodes": [2, 1]}]
+        return d
+
+    got = read_mesh_file(glb_with("morph-skin-rest.glb", edit), "glb", "x", 1000)
+    morphed = cube_corners(affine((0, 0, 0.5)))
+    skinned = cube_corners(affine((0, 6, 0)))
+    assert same_points(
+        got.mesh.positions.astype(float), normalised(np.concatenate([morphed, skinned])), 1e-5
+    )
+
+
+def test_a_node_with_two_parents_is_refused():
+    """A node listed twice (under two parents, or twice in a scene) would place its subtree
+    twice, and a chain of them doubles at each level: refused, as glTF allows one parent."""
+
+    def edit(d):
+        d["nodes"] += [{"children": [2]}, {"children": [2]}]
+        d["scenes"] = [{"nodes": [3, 4]}]
+        return d
+
+    with pytest.raises(MeshError, match="node 2 has two parents"):
+        read_mesh_file(glb_with("morph-skin-rest.glb", edit), "glb", "x", 1000)
+
+
 def test_z_up_turns_upright(tmp_path):
     meshes = tmp_path / "meshes"
     meshes.mkdir()

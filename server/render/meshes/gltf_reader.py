@@ -359,8 +359,10 @@ class _Reader:
             node = self.item("nodes", index, "a scene or node")
             if index in path:
                 raise MeshError(f"{self.invalid}: node {index} is its own ancestor")
+            if index in self.world:  # also what keeps a shared subtree from growing exponentially
+                raise MeshError(f"{self.invalid}: node {index} has two parents (glTF allows one)")
             world = parent @ trs_matrix(node)
-            self.world.setdefault(index, world)
+            self.world[index] = world
             if "mesh" in node:
                 if "skin" in node:
                     self.skinned.append((index, node))
@@ -371,10 +373,7 @@ class _Reader:
     def skinned_mesh(self, index: int, node: dict[str, Any]) -> None:
         skin = self.item("skins", node["skin"], f"node {index}")
         joints = list(skin.get("joints", []))
-        worlds = []
-        for j in joints:
-            self.item("nodes", j, f"skin {node['skin']}")
-            worlds.append(self.world.get(j, np.identity(4)))  # a joint outside the scene: origin
+        worlds = [self.node_world(j, f"skin {node['skin']}") for j in joints]
         if "inverseBindMatrices" in skin:
             ibm = self.accessor(skin["inverseBindMatrices"], f"skin {node['skin']}")
             ibm = ibm.reshape(-1, 4, 4).transpose(0, 2, 1)  # column-major
@@ -384,6 +383,28 @@ class _Reader:
             ibm = np.broadcast_to(np.identity(4), (len(joints), 4, 4))
         joint_matrices = np.stack(worlds) @ ibm[: len(joints)] if joints else None
         self.add_mesh(node, np.identity(4), joint_matrices)
+
+    def node_world(self, index: Any, where: str) -> np.ndarray:
+        """A node's world transform, placed in the scene or not (a joint may be outside it)."""
+        if index in self.world:
+            return self.world[index]
+        self.item("nodes", index, where)
+        parents = {
+            c: i
+            for i, n in enumerate(self.doc.get("nodes", []))
+            if isinstance(n, dict)
+            for c in n.get("children", [])
+        }
+        chain = [index]
+        while chain[-1] in parents and chain[-1] not in self.world:
+            if len(chain) > MAX_DEPTH:
+                raise MeshError(f"{self.invalid}: its nodes nest deeper than {MAX_DEPTH}")
+            chain.append(parents[chain[-1]])
+        world = self.world.get(chain[-1], np.identity(4))
+        start = len(chain) - (2 if chain[-1] in self.world else 1)
+        for i in chain[start::-1]:
+            world = world @ trs_matrix(self.item("nodes", i, where))
+        return world
 
     def add_mesh(self, node: dict[str, Any], world: np.ndarray, joints: np.ndarray | None) -> None:
         mesh_index = node["mesh"]
