@@ -298,6 +298,15 @@ def test_a_huge_meshopt_count_is_refused_before_decoding():
         read_mesh_file(glb_with("torus-meshopt.glb", edit), "glb", "x", 10**6)
 
 
+def test_a_huge_accessor_without_data_is_refused_before_allocating():
+    def edit(d):
+        d["accessors"][0] = {"componentType": 5126, "type": "VEC3", "count": 10**11}
+        return d
+
+    with pytest.raises(MeshError, match="accessor 0 holds 100000000000 values, too many"):
+        read_mesh_file(glb_with("torus-plain.glb", edit), "glb", "x", 10**6)
+
+
 def test_the_triangle_limit_holds_for_gltf():
     with pytest.raises(MeshError, match="more than 1000 triangles"):
         read("torus-draco.glb", max_triangles=1000)

@@ -19,8 +19,9 @@ from .mesh import MeshError
 EXTENSION = "EXT_meshopt_compression"
 MODES = ("ATTRIBUTES", "TRIANGLES", "INDICES")
 FILTERS = ("NONE", "OCTAHEDRAL", "QUATERNION", "EXPONENTIAL", "COLOR")
-# What one decoded view may take: a guard against a few compressed bytes that claim a huge count
-# (a run of equal values compresses to next to nothing). 2 M triangles, the default triangle
+# What one decoded view (and one accessor, read as float64, in gltf_reader.py) may take: a guard
+# against a few bytes that claim a huge count (a run of equal values compresses to next to
+# nothing; an accessor without a bufferView is all zeros). 2 M triangles, the default triangle
 # limit, as 32-bit indices is 24 MiB; 512 MiB leaves room for many attributes.
 MAX_DECODED_BYTES = 512 << 20
 
@@ -35,9 +36,10 @@ def available() -> bool:
     return True
 
 
-def decode_view(ext: dict[str, Any], source: bytes, index: int) -> bytes:
-    """The plain bytes of bufferView ``index`` from its compressed ``source`` slice."""
-    where = f"bufferView {index} ({EXTENSION})"
+def decode_view(ext: dict[str, Any], source: bytes, where: str) -> bytes:
+    """The plain bytes of a bufferView (``where`` names it in errors) from its compressed
+    ``source`` slice."""
+    where = f"{where} ({EXTENSION})"
     try:
         count, stride = int(ext["count"]), int(ext["byteStride"])
         mode, filter_ = str(ext["mode"]), str(ext.get("filter", "NONE"))
@@ -55,6 +57,6 @@ def decode_view(ext: dict[str, Any], source: bytes, index: int) -> bytes:
         rows = meshopt.decode_gltf_buffer(
             source, count, stride, mode, None if filter_ == "NONE" else filter_
         )
-    except Exception as exc:  # the binding raises ValueError or RuntimeError on bad data
-        raise MeshError(f"{where} could not be decoded ({exc})") from None
+    except Exception:  # the binding raises ValueError or RuntimeError on bad data
+        raise MeshError(f"{where} could not be decoded: its compressed data is damaged") from None
     return np.ascontiguousarray(rows).tobytes()

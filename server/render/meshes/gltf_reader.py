@@ -274,7 +274,7 @@ class _Reader:
         ext = (view.get("extensions") or {}).get(gltf_meshopt.EXTENSION)
         if ext is not None and gltf_meshopt.available():
             source = self.slice(self.buffer(ext["buffer"]), ext, f"bufferView {index}'s source")
-            data = gltf_meshopt.decode_view(ext, source, index)
+            data = gltf_meshopt.decode_view(ext, source, f"{self.invalid}: bufferView {index}")
         else:
             data = self.slice(self.buffer(view["buffer"]), view, f"bufferView {index}")
         self.views[index] = data
@@ -294,6 +294,8 @@ class _Reader:
         if ctype not in COMPONENTS or kind not in WIDTHS or count < 0:
             raise MeshError(f"{self.invalid}: accessor {index} has an unknown type")
         dtype, width = np.dtype(COMPONENTS[ctype]), WIDTHS[kind]
+        if count * width * 8 > gltf_meshopt.MAX_DECODED_BYTES:  # read as float64
+            raise MeshError(f"{self.invalid}: accessor {index} holds {count} values, too many")
         if "bufferView" in acc:
             values = self.strided(acc, dtype, width, count, index)
         else:
@@ -440,7 +442,9 @@ class _Reader:
         draco = (prim.get("extensions") or {}).get(gltf_draco.EXTENSION)
         if draco is not None and gltf_draco.available():
             stream = self.view(draco["bufferView"])
-            faces, values = gltf_draco.decode_primitive(draco, stream, names, where)
+            faces, values = gltf_draco.decode_primitive(
+                draco, stream, names, f"{self.invalid}: {where}"
+            )
             for name in values:
                 acc = self.item("accessors", attributes.get(name), where)
                 ctype = COMPONENTS.get(acc.get("componentType"))
