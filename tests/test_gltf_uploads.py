@@ -102,6 +102,7 @@ def test_other_formats_name_what_works(client, name):
     assert r.status_code == 422
     detail = r.json()["detail"]
     assert detail["error"] == "format"
+    assert detail["message"].startswith(f"unsupported format '{name.split('.')[1]}': this is ")
     assert "obj, ply, stl, glb, gltf" in detail["message"]
     assert "export the model as GLB" in detail["message"]
 

@@ -92,9 +92,10 @@ async def upload_mesh(
     """Upload a mesh file as the raw request body (application/octet-stream). The answer says
     what was read: triangles, vertices, materials, the glTF extensions decoded and ignored, and
     the bounding box as the file places it (before normalising to the unit sphere)."""
-    other = OTHER_MESH_FORMATS.get(filename.rsplit(".", 1)[-1].lower())
-    if other is not None:
-        raise api_error(422, "format", other_format_message(other))
+    given = filename.rsplit(".", 1)[-1].lower()
+    if given in OTHER_MESH_FORMATS:
+        what = f"unsupported format {given!r}: this is {OTHER_MESH_FORMATS[given]}"
+        raise api_error(422, "format", other_format_message(what))
     suffix = upload_suffix(filename, MESH_SUFFIXES)
     data = await read_body(request, settings.max_upload_bytes)
     try:

@@ -36,5 +36,6 @@ OTHER_MESH_FORMATS = {
 
 
 def other_format_message(what: str) -> str:
-    """Why a file of another format is refused, naming the formats that work."""
-    return f"this is {what}; toonlab reads {', '.join(MESH_SUFFIXES)}: {EXPORT_AS_GLB}"
+    """Why a file of another format is refused (``what``: "this is an FBX file"), naming the
+    formats that work."""
+    return f"{what}; toonlab reads {', '.join(MESH_SUFFIXES)}: {EXPORT_AS_GLB}"

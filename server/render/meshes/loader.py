@@ -83,7 +83,7 @@ def read_mesh_file(
         )
     for magic, what in OTHER_FORMATS:
         if data.startswith(magic):
-            raise MeshError(other_format_message(f"{what}, not a {suffix.upper()} file"))
+            raise MeshError(other_format_message(f"this is {what}, not a {suffix.upper()} file"))
     if suffix in ("glb", "gltf"):
         # The container by its first bytes: a GLB saved as .gltf (or JSON as .glb) still reads.
         kind = "glb" if data[:4] == b"glTF" else "gltf" if data.lstrip()[:1] == b"{" else suffix
