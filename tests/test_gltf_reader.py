@@ -8,6 +8,7 @@ node transforms written out by hand."""
 
 from __future__ import annotations
 
+import io
 import json
 import struct
 from pathlib import Path
@@ -310,3 +311,39 @@ def test_a_huge_accessor_without_data_is_refused_before_allocating():
 def test_the_triangle_limit_holds_for_gltf():
     with pytest.raises(MeshError, match="more than 1000 triangles"):
         read("torus-draco.glb", max_triangles=1000)
+
+
+PUBLISHED = Path(__file__).parent / "fixtures" / "gltf-published"
+
+
+def test_suzanne_as_published_on_npm_reads_as_trimesh_and_draco_read_it():
+    """The Draco Suzanne of the issue against an independent reader: trimesh's own glTF
+    loader with its Draco handler (DracoPy), welded the same way."""
+    import trimesh
+
+    from server.render.meshes.geometry import weld
+    from server.render.meshes.mesh import make_mesh
+
+    data = (PUBLISHED / "suzanne-draco.glb").read_bytes()
+    ours = read_mesh_file(data, "glb", "suzanne", 10**6)
+    assert ours.decoded == ("KHR_draco_mesh_compression",)
+    parts = trimesh.load(io.BytesIO(data), file_type="glb", force="scene", process=False).dump()
+    offsets = np.cumsum([0] + [len(p.vertices) for p in parts[:-1]])
+    theirs = weld(
+        make_mesh(
+            np.concatenate([p.vertices for p in parts]),
+            np.concatenate([p.faces + o for p, o in zip(parts, offsets, strict=True)]),
+        )
+    )
+    assert ours.mesh.triangle_count == theirs.triangle_count == 3936
+    assert ours.mesh.vertex_count == theirs.vertex_count
+    assert edge_table(ours.mesh, 60.0).counts() == edge_table(theirs, 60.0).counts()
+
+
+def test_suzanne_without_a_draco_decoder_is_refused_by_name(monkeypatch):
+    """What the issue met was "only degenerate triangles" (the accessors' zeros, read as if
+    the required extension were not there)."""
+    monkeypatch.setattr(gltf_draco, "available", lambda: False)
+    data = (PUBLISHED / "suzanne-draco.glb").read_bytes()
+    with pytest.raises(MeshError, match="requires the glTF extension KHR_draco_mesh_compression"):
+        read_mesh_file(data, "glb", "suzanne", 10**6)
