@@ -30,6 +30,7 @@ FIXTURES = Path(__file__).parent / "fixtures" / "gltf"
 SEG, RING = 32, 16
 TWINS = (
     "torus-draco.glb",
+    "torus-draco-per-primitive.glb",  # quantized on a grid a primitive: the seams stored apart
     "torus-draco-sequential.glb",
     "torus-meshopt.glb",
     "torus-quantized.glb",
@@ -114,6 +115,27 @@ def test_compressed_twins_have_the_plain_triangles_and_edge_classes(name):
     for t, p in zip(tc, pc[nearest], strict=True):
         assert same_points(t, p, 2e-3)
     assert np.array_equal(twin.face_material, plain.face_material[nearest])
+
+
+def test_seams_close_only_between_draco_primitives_and_within_reach():
+    """Two squares side by side, the shared side's copies 1e-5 apart (a quantization step of
+    a unit primitive at 14 bits is 6e-5), and a third square's side 0.01 from the second's:
+    the first seam closes, the gap stays, and a primitive's own border never closes on itself."""
+    square = np.array([[0, 1, 2], [0, 2, 3]])
+
+    def quad(x0, x1):
+        return np.array([[x0, 0, 0], [x1, 0, 0], [x1, 1, 0], [x0, 1, 0]], dtype=float)
+
+    positions = [quad(0, 1), quad(1 + 1e-5, 2), quad(2.01, 3)]
+    faces = [square, square, square]
+    moved = gltf_draco.close_seams(positions, faces, [True, True, True])
+    assert moved == 2
+    assert np.array_equal(positions[1][[0, 3]], positions[0][[1, 2]])  # the seam, one point each
+    assert np.allclose(positions[2], quad(2.01, 3))  # 0.01 away: left as stored
+    thin = [np.array([[0, 0, 0], [1, 0, 0], [1, 1e-5, 0]], dtype=float)]
+    assert gltf_draco.close_seams(thin, [np.array([[0, 1, 2]])], [True]) == 0
+    plain = [quad(0, 1), quad(1 + 1e-5, 2)]
+    assert gltf_draco.close_seams(plain, [square, square], [False, False]) == 0
 
 
 def test_what_was_decoded_is_named():

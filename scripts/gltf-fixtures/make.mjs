@@ -131,9 +131,9 @@ async function gltf(name, doc, { external = false, edit = (json) => json } = {})
   writeFileSync(join(OUT, name), `${JSON.stringify(edit(json), null, 1)}\n`);
 }
 
-// 1. The plain twin and its compressed forms. Draco quantizes on one grid for the scene: with
-//    its default grid a primitive ('mesh'), the seam between the two halves would be stored as
-//    two rows of points up to a grid step apart, not one (glTF Transform's note on the option).
+// 1. The plain twin and its compressed forms. Draco quantizes on one grid for the scene in the
+//    first two; with its default, a grid a primitive ('mesh', the third), the seam between the
+//    two halves is stored as two rows of points up to a grid step apart, not one.
 await glb('torus-plain.glb', torusDocument());
 {
   const doc = torusDocument();
@@ -144,6 +144,11 @@ await glb('torus-plain.glb', torusDocument());
   const doc = torusDocument();
   await doc.transform(draco({ method: 'sequential', quantizationVolume: 'scene' }));
   await glb('torus-draco-sequential.glb', doc);
+}
+{
+  const doc = torusDocument();
+  await doc.transform(draco());
+  await glb('torus-draco-per-primitive.glb', doc);
 }
 {
   const doc = torusDocument();

@@ -65,6 +65,7 @@ class GltfParts:
     faces: list[np.ndarray] = field(default_factory=list)  # (F, 3) int64, local to each
     materials: list[int] = field(default_factory=list)  # index into material_names, each
     material_names: list[str] = field(default_factory=list)
+    draco: list[bool] = field(default_factory=list)  # each primitive: decoded from Draco
     decoded: list[str] = field(default_factory=list)
     ignored: list[str] = field(default_factory=list)
 
@@ -353,6 +354,7 @@ class _Reader:
             self.skinned_mesh(node_index, node)
         if not self.parts.faces:
             raise MeshError(f"{self.invalid}: its scene holds no triangles")
+        gltf_draco.close_seams(self.parts.positions, self.parts.faces, self.parts.draco)
 
     def walk(self, indices: list[Any], parent: np.ndarray, path: tuple[int, ...]) -> None:
         if len(path) > MAX_DEPTH:
@@ -417,6 +419,7 @@ class _Reader:
             mode = prim.get("mode", 4)
             if mode not in (4, 5, 6):
                 continue  # points and lines: nothing to shade
+            self.parts.draco.append(False)
             pos, faces, extra = self.primitive(prim, where, joints is not None)
             if weights:
                 pos = self.morphed(prim, pos, weights, where)
@@ -450,11 +453,9 @@ class _Reader:
                 ctype = COMPONENTS.get(acc.get("componentType"))
                 if acc.get("normalized") and ctype is not None and np.dtype(ctype).kind in "iu":
                     values[name] = values[name] / float(np.iinfo(ctype).max)
-            pos = values["POSITION"]
-            mode = prim.get("mode", 4)
-            faces = triangles(faces.reshape(-1), mode) if mode != 4 else faces
+            self.parts.draco[-1] = True  # the primitive being read (add_mesh appended it)
             extra = {k: v for k, v in values.items() if k != "POSITION"}
-            return pos, faces, extra if len(extra) == 2 else {}
+            return values["POSITION"], faces, extra if len(extra) == 2 else {}
         pos = self.accessor(attributes["POSITION"], where)
         if pos.shape[1] != 3:
             raise MeshError(f"{self.invalid}: {where}'s POSITION is not VEC3")
