@@ -57,7 +57,7 @@ def decode_primitive(
 
 
 # How far apart two primitives' copies of one seam point may be stored: Draco quantizes each
-# primitive on a grid over its own bounds (glTF Transform's and Blender's default), 2**14 - 1
+# primitive on a grid over its own bounds (glTF Transform's default), 2**14 - 1
 # steps by default, so the two copies lie up to a step apart. Border points of two different
 # Draco primitives closer than this (a 1/4096 of the larger primitive, 4 steps at 14 bits) are
 # one point.
