@@ -4,7 +4,8 @@ Scenes: ``torus`` (issue 17's: the default preset's two-tone cel on the built-in
 128, 65,536 triangles, 512x512, 1 sample) or ``teapot`` (bench/reference.py: the default preset
 with the teapot at detail 32, 65,280 triangles, 4x MSAA unless --samples).
 
-The floor is one process doing what a request needs: render + readback + Pillow PNG (level 1).
+The floor is one process doing what a request needs: render + readback + PNG (the worker's encoder,
+server/render/png.py: encode_frame).
 The server is a running `toonlab serve` asked by one client, one request at a time. The two are
 measured in alternating rounds (this machine is shared: both see the same background).
 
@@ -60,17 +61,17 @@ def p95(xs: list[float]) -> float:
 
 
 def floor(renderer, preset: Preset, runs: int, parts: dict[str, list[float]]) -> list[float]:  # noqa: ANN001
-    from server.render.png import encode_png
+    from server.render.png import encode_frame
 
     for _ in range(3):  # warm: compile, upload, allocate
-        encode_png(renderer.render(preset).pixels)
+        encode_frame(renderer.render(preset).pixels)
     times = []
     cpu = time.process_time()
     for _ in range(runs):
         start = time.perf_counter()
         frame = renderer.render(preset)
         encoded = time.perf_counter()
-        encode_png(frame.pixels)
+        encode_frame(frame.pixels)  # the worker's encoder
         end = time.perf_counter()
         times.append((end - start) * 1000)
         parts.setdefault("render", []).append(frame.render_ms)

@@ -12,7 +12,7 @@ from server.config import REPO_ROOT
 from server.pipeline import build_graph
 from server.preset import Preset
 from server.render.gl_context import create_context
-from server.render.png import encode_png
+from server.render.png import encode_frame
 from server.render.renderer import Renderer
 
 
@@ -29,7 +29,7 @@ def main(out: Path, names: list[str]) -> None:
             textures_dir=REPO_ROOT / "textures",
             planner=build_graph,
         )
-        (out / f"{name}.png").write_bytes(encode_png(renderer.render(preset).pixels))
+        (out / f"{name}.png").write_bytes(encode_frame(renderer.render(preset).pixels))
         renderer.cache.release()
         renderer.pool.clear()
         ctx.release()

@@ -1,6 +1,7 @@
 """An image is a function of its preset: every preset renders to the same PNG bytes (a) alone
 on a fresh renderer, (b) in one renderer after the others, in a seeded shuffled order, twice
-over, and (c) through the Ray backend (actors that render in whatever order Ray gives them)."""
+over, and (c) through the Ray backend (actors that render in whatever order Ray gives them).
+The bytes are the worker's encoder's (server/render/png.py, encode_frame) in each."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ import pytest
 
 from server.config import REPO_ROOT
 from server.preset import Preset
-from server.render.png import encode_png
+from server.render.png import encode_frame
 
 from .conftest import PRESETS
 
@@ -46,7 +47,7 @@ def test_every_preset_is_the_same_alone_and_after_the_others_in_any_order(fresh,
     random.Random(SEED).shuffle(order)
     differ = set()
     for name in order:
-        if encode_png(renderer.render(load(name)).pixels) != fresh[name]:
+        if encode_frame(renderer.render(load(name)).pixels) != fresh[name]:  # the worker's encoder
             differ.add(name)
     assert not differ, f"seed {SEED}: these differ from a fresh renderer: {sorted(differ)}"
 

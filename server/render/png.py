@@ -1,16 +1,45 @@
 """PNG encoding of rendered frames.
 
-Pillow's zlib at level 1 (the default, TOONLAB_PNG_COMPRESS_LEVEL) with no optimisation pass:
-toon images are large flat areas, so level 1 already compresses them well, and higher levels
-cost several times the encode time for a few per cent of size (see bench/README.md).
+Two encoders, chosen by measurement (bench/png_encoders.py, bench/README.md issue 25):
+
+- ``encode_frame``, every frame the worker sends (REST, the stream, ``toonlab render -o``,
+  regress, sweep cells): the PNG written here, rows unfiltered, deflated by ISA-L (the ``isal``
+  package) at its level 1. On the presets' frames it is ~20× faster than Pillow at level 1
+  (0.13 against 4.1 ms for the default preset at 512²) for the same total size (toon frames are
+  flat areas, which deflate's matches take whole without a row filter; gradient-heavy frames
+  come out up to ~1.35× larger, flat ones up to 0.8×). Pillow does it instead where ``isal``
+  does not import, for an array this writer does not take (16-bit, anything but (H, W),
+  (H, W, 3) or (H, W, 4) uint8), and for a compression level other than 0 or 1
+  (``TOONLAB_PNG_COMPRESS_LEVEL``: above 1 asks for smaller frames at Pillow's cost).
+- ``encode_png``, Pillow's zlib(-ng) with no optimisation pass: contact sheets, regress diff
+  images, the SVG underlay, and the fallback above.
+
+Both decode to the same pixels (tests/test_png.py).
 """
 
 from __future__ import annotations
 
 import io
+import struct
+import zlib
+from collections.abc import Callable
 
 import numpy as np
 from PIL import Image
+
+try:
+    from isal import isal_zlib as _isal
+except ImportError:  # not installed (or no wheel for this platform): Pillow encodes
+    _isal = None
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+# PNG colour types by channel count: greyscale, RGB, RGBA (8 bits each)
+_COLOUR_TYPES = {1: 0, 3: 2, 4: 6}
+
+
+def fast_encoder() -> str:
+    """The encoder ``encode_frame`` uses at level 0 or 1 on this installation."""
+    return "isal" if _isal is not None else "pillow"
 
 
 def encode_png(pixels: np.ndarray | Image.Image, compress_level: int = 1) -> bytes:
@@ -18,6 +47,45 @@ def encode_png(pixels: np.ndarray | Image.Image, compress_level: int = 1) -> byt
     buf = io.BytesIO()
     image.save(buf, format="PNG", compress_level=compress_level, optimize=False)
     return buf.getvalue()
+
+
+def encode_frame(pixels: np.ndarray, compress_level: int = 1) -> bytes:
+    """A frame as PNG, fast (the module's note says when it is Pillow's instead)."""
+    channels = 1 if pixels.ndim == 2 else pixels.shape[-1] if pixels.ndim == 3 else 0
+    if (
+        _isal is None
+        or compress_level not in (0, 1)
+        or pixels.dtype != np.uint8
+        or channels not in _COLOUR_TYPES
+        or pixels.size == 0
+    ):
+        return encode_png(pixels, compress_level)
+    isal = _isal
+    return assemble_png(pixels, lambda rows: isal.compress(rows, compress_level))
+
+
+def assemble_png(pixels: np.ndarray, deflate: Callable[[np.ndarray], bytes]) -> bytes:
+    """(H, W), (H, W, 3) or (H, W, 4) uint8 as a PNG: rows with filter type None, ``deflate``
+    making the zlib stream of them (bench/png_encoders.py tries other deflaters through it)."""
+    channels = 1 if pixels.ndim == 2 else pixels.shape[2]
+    height, width = pixels.shape[:2]
+    rows = np.empty((height, 1 + width * channels), np.uint8)
+    rows[:, 0] = 0  # filter type None on every row
+    rows[:, 1:] = pixels.reshape(height, width * channels)
+    header = struct.pack(">IIBBBBB", width, height, 8, _COLOUR_TYPES[channels], 0, 0, 0)
+    return b"".join(
+        (
+            PNG_SIGNATURE,
+            _chunk(b"IHDR", header),
+            _chunk(b"IDAT", deflate(rows)),
+            _chunk(b"IEND", b""),
+        )
+    )
+
+
+def _chunk(kind: bytes, data: bytes) -> bytes:
+    crc = zlib.crc32(data, zlib.crc32(kind))
+    return b"".join((struct.pack(">I", len(data)), kind, data, struct.pack(">I", crc)))
 
 
 def decode_png(data: bytes) -> np.ndarray:

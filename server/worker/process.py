@@ -29,7 +29,7 @@ from ..render.meshes import disk_cache
 from ..render.meshes.edges import DEFAULT_CREASE_ANGLE, edge_table
 from ..render.meshes.loader import MeshError, parse_mesh_bytes
 from ..render.plan import GBUFFER
-from ..render.png import encode_png
+from ..render.png import encode_frame
 from ..render.renderer import DrawRefusedError, Frame, Renderer, TargetError, UniformError
 from ..render.shader_errors import ShaderBuildError
 from ..render.shader_source import SourceError
@@ -184,7 +184,7 @@ def _render(
 def render_job(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dict[str, Any]:
     preset, frame = _render(renderer, job)
     start = time.perf_counter()
-    png = encode_png(frame.pixels, config.png_compress_level)
+    png = encode_frame(frame.pixels, config.png_compress_level)
     encode_ms = (time.perf_counter() - start) * 1000.0
     error = renderer.ctx.error
     return {
