@@ -125,7 +125,10 @@ class RenderService:
             taken = take()
             if taken is None:
                 return None
-            return await asyncio.to_thread(self.pool.call, taken.job(), None)
+            begun = perf_counter()
+            reply = await asyncio.to_thread(self.pool.call, taken.job(), None)
+            reply["roundtrip_ms"] = (perf_counter() - begun) * 1000.0  # as render()'s
+            return reply
 
         reply = await self.turns.run(INTERACTIVE, start)
         if taken is None or reply is None:

@@ -318,6 +318,8 @@ class StreamSession:
             "seq": prepared.seq,
             "render_ms": round(reply["render_ms"], 2),
             "encode_ms": round(reply["encode_ms"], 2),
+            "readback_ms": round(reply.get("readback_ms", 0.0), 2),  # of render_ms
+            "roundtrip_ms": round(reply.get("roundtrip_ms", 0.0), 2),  # the job, pipe included
             "built": reply["built"],
             "passes": reply.get("passes", []),  # [{name, ms}]: GPU time of each pass
             "width": reply["width"],

@@ -65,6 +65,7 @@ class Frame:
     built: dict[str, int] = field(default_factory=dict)  # what this render had to create
     passes: list[dict[str, float | str | None]] = field(default_factory=list)  # GPU ms each
     target_bytes: int = 0  # the most render-target memory in use at once during the frame
+    readback_ms: float = 0.0  # of render_ms: glReadPixels (it waits for the draws) and the copy
 
 
 class Renderer:
@@ -157,7 +158,9 @@ class Renderer:
             self.last_targets = {graph.node_of(k): live[graph.node_of(k)] for k in (target, *keep)}
             node = graph.node_of(target)
             self.last_output = out = live[node]
+            read_start = clock.perf_counter()
             pixels = self._read(out, over_white=graph.node(node).over_white)
+            readback_ms = (clock.perf_counter() - read_start) * 1000.0
             peak = self.pool.peak_bytes
             self._check_gl(preset)
         finally:
@@ -166,7 +169,7 @@ class Renderer:
         after = self.cache.stats.snapshot()
         built = {k: after[k] - before[k] for k in after}
         built["framebuffers_created"] = self.pool.created - created
-        return Frame(pixels, elapsed, built, self.timer.results(), peak)
+        return Frame(pixels, elapsed, built, self.timer.results(), peak, readback_ms)
 
     def _check_gl(self, preset: Preset) -> None:
         """A GL error during the frame: the edited GLSL's doing (a 422 naming it) or a bug."""

@@ -193,6 +193,7 @@ def render_job(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) ->
         "width": preset.width,
         "height": preset.height,
         "render_ms": frame.render_ms,
+        "readback_ms": frame.readback_ms,
         "encode_ms": encode_ms,
         "built": frame.built,
         "passes": frame.passes,
