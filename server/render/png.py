@@ -4,7 +4,7 @@ Two encoders, chosen by measurement (bench/png_encoders.py, bench/README.md issu
 
 - ``encode_frame``, every frame the worker sends (REST, the stream, ``toonlab render -o``,
   regress, sweep cells): the PNG written here, rows unfiltered, deflated by ISA-L (the ``isal``
-  package) at its level 1. On the presets' frames it is ~20× faster than Pillow at level 1
+  package) at its level 1. On the presets' frames it is 20–45× faster than Pillow at level 1
   (0.13 against 4.1 ms for the default preset at 512²) for the same total size (toon frames are
   flat areas, which deflate's matches take whole without a row filter; gradient-heavy frames
   come out up to ~1.35× larger, flat ones up to 0.8×). Pillow does it instead where ``isal``
