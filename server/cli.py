@@ -1,4 +1,4 @@
-"""The ``toonlab`` command: serve, render (frames too), regress, sweep, gl."""
+"""The toonlab command: serve, render (frames too), regress, sweep, gl."""
 
 from __future__ import annotations
 
@@ -98,6 +98,32 @@ def _parse_size(text: str) -> tuple[int, int]:
 VECTOR_SUFFIXES = {".svg": "svg", ".pdf": "pdf"}
 
 
+def _render_suffixes() -> str:
+    """The suffixes ``render -o`` writes (the suffix is the format), for a refusal."""
+    from .render.image_formats import SUFFIXES
+
+    return ", ".join([*SUFFIXES, *VECTOR_SUFFIXES])
+
+
+def _image_options_problem(args: argparse.Namespace, fmt: str) -> str | None:
+    """Why ``--quality`` or ``--depth`` do not fit a raster ``-o`` of format ``fmt``, or None."""
+    from .render.image_formats import MAX_QUALITY, MIN_QUALITY, PNG16_TARGETS, QUALITY_FORMATS
+
+    if args.quality is not None:
+        if fmt not in QUALITY_FORMATS:
+            return "--quality is for .jpg, .jpeg and .webp (lossy); the others are lossless"
+        if not MIN_QUALITY <= args.quality <= MAX_QUALITY:
+            return f"--quality must be within {MIN_QUALITY}..{MAX_QUALITY}, not {args.quality}"
+    if args.depth == 16 and fmt != "png":
+        return "--depth 16 is for a .png"
+    if args.depth == 16 and args.target not in PNG16_TARGETS:
+        return (
+            f"--depth 16 is for --target {' or '.join(PNG16_TARGETS)} (the G-buffer's views), "
+            f"not {args.target}"
+        )
+    return None
+
+
 def _pool(settings: Settings):  # noqa: ANN202 - the pool type pulls in multiprocessing
     from .worker.pool import WorkerPool
     from .worker.protocol import WorkerConfig
@@ -192,15 +218,33 @@ def cmd_render(args: argparse.Namespace) -> int:
     if problem:
         return _fail(problem)
     if args.frames is not None:
+        if args.quality is not None or args.depth != 8:
+            return _fail("--quality and --depth are for one image, not --frames")
         return _render_frames(args, preset, settings)
-    vector = VECTOR_SUFFIXES.get(Path(args.output).suffix.lower())
+    from .render.image_formats import SUFFIXES
+
+    suffix = Path(args.output).suffix.lower()
+    vector = VECTOR_SUFFIXES.get(suffix)
     if (args.hidden or args.underlay) and vector is None:
         return _fail("--hidden and --underlay are for a vector drawing: -o FILE.svg or .pdf")
     if vector is not None and args.target != "final":
         return _fail(f"a .{vector} drawing is of the final frame's edges; --target is for PNG")
     output = Path(args.output)
     if is_folder(args.output):
-        return _fail(f"cannot write {args.output}: a folder; name a .png, .svg or .pdf file")
+        return _fail(f"cannot write {args.output}: a folder; name a file: {_render_suffixes()}")
+    if vector is None and suffix not in SUFFIXES:
+        return _fail(
+            f"cannot write {args.output}: the suffix is the format; use {_render_suffixes()}"
+        )
+    image = None  # the worker's "image" format; None: the 8-bit PNG ("render") or a vector
+    if vector is None:
+        problem = _image_options_problem(args, SUFFIXES[suffix])
+        if problem:
+            return _fail(problem)
+        image = "png16" if args.depth == 16 else SUFFIXES[suffix]
+        image = None if image == "png" else image
+    elif args.quality is not None or args.depth != 8:
+        return _fail("--quality and --depth are for an image, not a vector drawing")
     problem = _unwritable(output.parent)
     if problem:
         return _fail(problem)
@@ -212,6 +256,8 @@ def cmd_render(args: argparse.Namespace) -> int:
     }
     if vector is not None:
         job.update(format=vector, hidden=args.hidden, underlay=args.underlay)
+    elif image is not None:  # anything but the 8-bit PNG (render/image_formats.py)
+        job.update(op="image", format=image, quality=args.quality)
     try:
         pool = _pool(settings)
     except WorkerError as exc:
@@ -223,7 +269,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     finally:
         pool.close()
     try:
-        write_atomic(output, reply["png"] if vector is None else reply["data"])
+        write_atomic(output, reply["png"] if vector is None and image is None else reply["data"])
     except OSError as exc:
         return _fail(f"cannot write {args.output}: {exc.strerror or exc}", 1)
     if vector is not None:
@@ -331,7 +377,7 @@ def _add_backend_options(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--address",
-        help="Ray cluster: 'auto' (one started with `ray start`) or ray://HOST:PORT; "
+        help="Ray cluster: 'auto' (one started with 'ray start') or ray://HOST:PORT; "
         "unset: start a Ray on this machine for the batch",
     )
     parser.add_argument(
@@ -555,15 +601,30 @@ def build_parser() -> argparse.ArgumentParser:
     serve.set_defaults(func=cmd_serve)
 
     render = sub.add_parser(
-        "render", help="render a preset file to PNG, or its visible edges to SVG or PDF"
+        "render",
+        help="render a preset file to an image (PNG, JPEG, WebP, TIFF, OpenEXR), or its "
+        "visible edges to SVG or PDF",
     )
     render.add_argument("preset", help="preset JSON file")
     render.add_argument(
         "-o",
         "--output",
         required=True,
-        help="output PNG, or .svg / .pdf for the visible edges as vectors "
-        "(with --frames: animation or DIR/)",
+        help="output file; its suffix is the format: .png, .jpg/.jpeg, .webp, .tif/.tiff, "
+        ".exr (the target's stored values, float), or .svg / .pdf for the visible edges as "
+        "vectors (with --frames: .webp, .gif, .apng or DIR/)",
+    )
+    render.add_argument(
+        "--quality",
+        type=int,
+        help=".jpg/.jpeg: 1..100 (default 90); .webp: lossy at this quality (default lossless)",
+    )
+    render.add_argument(
+        "--depth",
+        type=int,
+        choices=(8, 16),
+        default=8,
+        help=".png bits per channel; 16 for --target normal or depth (the G-buffer's values)",
     )
     render.add_argument("--size", type=_parse_size, help="override the size, WIDTHxHEIGHT")
     render.add_argument("--target", default="final", help="render target (default final)")

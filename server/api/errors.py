@@ -110,6 +110,7 @@ STATUS_BY_KIND = {
     "target": 422,
     "uniform": 422,
     "probe": 422,
+    "format": 422,
     "image": 422,
     "limit": 422,
     "gl": 422,

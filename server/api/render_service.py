@@ -110,6 +110,17 @@ class RenderService:
         reply["roundtrip_ms"] = (perf_counter() - start) * 1000.0
         return reply
 
+    async def image(
+        self, preset: Preset, target: str, time: float, fmt: str, quality: int | None = None
+    ) -> dict[str, Any]:
+        """The target as an image file other than the 8-bit PNG (``fmt``: a key of
+        render/image_formats.py's FORMATS), made in the worker as a request."""
+        job = {**render_job(preset.model_dump(mode="json"), target, time), "op": "image"}
+        start = perf_counter()
+        reply = await self.call({**job, "format": fmt, "quality": quality})
+        reply["roundtrip_ms"] = (perf_counter() - start) * 1000.0
+        return reply
+
     async def render_newest(
         self, take: Callable[[], Args | None]
     ) -> tuple[Args, dict[str, Any]] | None:

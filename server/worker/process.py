@@ -16,6 +16,7 @@ from multiprocessing.connection import Connection
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from pydantic import ValidationError
 
 from ..pipeline import build_graph
@@ -23,6 +24,15 @@ from ..preset import MeshSpec, Preset, clean_errors
 from ..render import malloc_tuning
 from ..render.camera import camera_matrices
 from ..render.gl_context import create_context, describe
+from ..render.image_formats import (
+    EIGHT_BIT_FORMATS,
+    FORMATS,
+    PNG16_TARGETS,
+    encode_8bit,
+    encode_exr,
+    encode_png16,
+    to_uint16,
+)
 from ..render.image_refs import ImageError
 from ..render.images import load_user_image
 from ..render.meshes import disk_cache
@@ -33,6 +43,7 @@ from ..render.png import encode_png
 from ..render.renderer import DrawRefusedError, Frame, Renderer, TargetError, UniformError
 from ..render.shader_errors import ShaderBuildError
 from ..render.shader_source import SourceError
+from ..render.target_pool import Target
 from ..render.vector import VectorLimitError
 from .protocol import WorkerConfig, recv_message, send_message
 from .vector_job import VectorSourceError, vector_job
@@ -42,12 +53,17 @@ class ProbeError(ValueError):
     """A probe outside the image."""
 
 
+class ImageFormatError(ValueError):
+    """An image format that cannot be written, or not of that target."""
+
+
 # Errors caused by what the user sent, by kind (server/api/errors.py maps kinds to statuses).
 USER_ERRORS: tuple[tuple[type[Exception], str], ...] = (
     (MeshError, "mesh"),
     (TargetError, "target"),
     (UniformError, "uniform"),
     (ProbeError, "probe"),
+    (ImageFormatError, "format"),
     (VectorLimitError, "limit"),
     (VectorSourceError, "vector"),
     (DrawRefusedError, "gl"),
@@ -120,6 +136,8 @@ def handle(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dic
             return render_job(renderer, job, config)
         if op == "probe":
             return probe_job(renderer, job)
+        if op == "image":  # JPEG, WebP, TIFF, OpenEXR, 16-bit PNG (render/image_formats.py)
+            return image_job(renderer, job, config)
         if op == "vector":  # the visible edges as SVG or PDF (vector_job.py)
             return vector_job(renderer, job, config)
         if op == "inspect_mesh":  # parse an upload here, where a hostile file can be killed
@@ -200,29 +218,99 @@ def render_job(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) ->
     }
 
 
+def _render_stored(renderer: Renderer, job: dict[str, Any]) -> tuple[Preset, Frame, Target]:
+    """Render the job's target and give the target that holds its stored values: the asked
+    one, or for normal and depth the G-buffer itself (depth's view is only a picture)."""
+    target = job.get("target", "final")
+    keep = ("normal",) if target in PNG16_TARGETS else ()
+    preset, frame = _render(renderer, job, keep)
+    source = renderer.last_targets[GBUFFER] if target in PNG16_TARGETS else renderer.last_output
+    assert source is not None
+    return preset, frame, source
+
+
+def precision(target: Target) -> str:
+    """What a target's texels hold: "8-bit" (steps of 1/255), "float16" or "float32"."""
+    return {"f1": "8-bit", "f2": "float16"}.get(target.textures[0].dtype, "float32")
+
+
+# What each channel of an EXR holds, by target (others: the target's own RGBA).
+EXR_CHANNELS = {
+    "normal": "R, G, B: view-space normal n * 0.5 + 0.5; A: linear depth, 0 at the near plane "
+    "and 1 at the far (the G-buffer)",
+    "depth": "A: linear depth, 0 at the near plane and 1 at the far; R, G, B: view-space "
+    "normal n * 0.5 + 0.5 (the G-buffer)",
+}
+
+
+def image_job(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dict[str, Any]:
+    """The target as JPEG, WebP or TIFF (the 8-bit frame, as the PNG shows it), as OpenEXR
+    (its stored values: half or float as the target holds them, an 8-bit one's as value/255,
+    read as json-probe reads them), or as a 16-bit PNG of the G-buffer's normal or depth."""
+    fmt = job["format"]
+    target = job.get("target", "final")
+    if fmt not in FORMATS:
+        raise ImageFormatError(f"unknown image format {fmt!r}; use one of {', '.join(FORMATS)}")
+    if fmt == "png16" and target not in PNG16_TARGETS:
+        raise ImageFormatError(
+            f"a 16-bit PNG is of the G-buffer's {' or '.join(PNG16_TARGETS)}, not {target!r}"
+        )
+    if fmt in EIGHT_BIT_FORMATS:
+        preset, frame = _render(renderer, job)
+        start = time.perf_counter()
+        data = encode_8bit(frame.pixels, fmt, job.get("quality"))
+        held = "8-bit"
+    else:
+        preset, frame, source = _render_stored(renderer, job)
+        start = time.perf_counter()
+        values = renderer.read_float(source)
+        held = precision(source)
+        if fmt == "png16":
+            g = to_uint16(values[..., 3] if target == "depth" else values[..., :3])
+            data = encode_png16(g)
+        else:
+            attributes = {
+                "toonlab:target": target,
+                "toonlab:precision": held,
+                "toonlab:channels": EXR_CHANNELS.get(target, "R, G, B, A: the target's RGBA"),
+                "toonlab:renderer": str(renderer.ctx.info.get("GL_RENDERER")),
+                "toonlab:preset": preset.name,
+                "toonlab:time": f"{float(job.get('time', 0.0)):g}",
+            }
+            stored = values.astype(np.float16) if held == "float16" else values
+            data = encode_exr(stored, attributes)
+    return {
+        "ok": True,
+        "data": data,
+        "format": fmt,
+        "media_type": FORMATS[fmt],
+        "precision": held,
+        "width": preset.width,
+        "height": preset.height,
+        "render_ms": frame.render_ms,
+        "encode_ms": (time.perf_counter() - start) * 1000.0,
+        "built": frame.built,
+        "passes": frame.passes,
+    }
+
+
 def probe_job(renderer: Renderer, job: dict[str, Any]) -> dict[str, Any]:
     """The raw float values of the asked target at one pixel (x right, y down from the top):
     the target's RGBA as stored (8-bit targets in steps of 1/255), the normal as the vector,
     depth as the G-buffer's linear depth."""
     target = job.get("target", "final")
-    # normal and depth are read from the G-buffer itself (depth's view is only a picture).
-    keep = ("normal",) if target in ("normal", "depth") else ()
-    preset, frame = _render(renderer, job, keep)
+    preset, frame, source = _render_stored(renderer, job)
     x, y = int(job["x"]), int(job["y"])
     if not (0 <= x < preset.width and 0 <= y < preset.height):
         raise ProbeError(f"x, y must be inside the {preset.width}x{preset.height} image")
-    source = renderer.last_output
-    if target in ("normal", "depth"):
-        source = renderer.last_targets[GBUFFER]
     value = [float(v) for v in renderer.read_float(source)[y, x]]
-    tex = source.textures[0]
     reply: dict[str, Any] = {
         "ok": True,
         "target": target,
         "x": x,
         "y": y,
         "rgba": value,
-        "precision": {"f1": "8-bit", "f2": "float16"}.get(tex.dtype, "float32"),
+        "precision": precision(source),
         "render_ms": frame.render_ms,
         "passes": frame.passes,
     }

@@ -16,6 +16,7 @@ from starlette.types import Message
 
 from ...config import Settings
 from ...preset import Preset
+from ...render.image_formats import PNG16_TARGETS
 from ...targets import TARGET_DESCRIPTIONS, available_targets, frame_targets
 from ...worker.protocol import WorkerError
 from ..deps import JsonDep, ServiceDep, SettingsDep, sends_json
@@ -98,6 +99,23 @@ def png_response(reply: dict[str, Any]) -> Response:
     )
 
 
+def image_response(reply: dict[str, Any]) -> Response:
+    """An image file other than the 8-bit PNG (the worker's "image" job)."""
+    return Response(
+        reply["data"],
+        media_type=reply["media_type"],
+        headers={
+            "X-Render-Ms": f"{reply['render_ms']:.2f}",
+            "X-Encode-Ms": f"{reply['encode_ms']:.2f}",
+            "X-Roundtrip-Ms": f"{reply.get('roundtrip_ms', 0.0):.2f}",
+            # What the target's texels hold: 8-bit, float16 or float32.
+            "X-Precision": reply["precision"],
+            "X-Pass-Ms": json.dumps(reply.get("passes", []), separators=(",", ":")),
+            "Cache-Control": "no-store",
+        },
+    )
+
+
 def vector_response(reply: dict[str, Any]) -> Response:
     return Response(
         reply["data"],
@@ -123,10 +141,13 @@ TargetQuery = Annotated[
 ]
 TimeQuery = Annotated[float, Query(ge=0.0, le=1e6, description="Seconds, for animation")]
 FormatQuery = Annotated[
-    Literal["png", "json-probe", "svg", "pdf"],
+    Literal["png", "json-probe", "svg", "pdf", "exr", "png16"],
     Query(
         description="png: the image; json-probe: the raw values of the target at (x, y); "
-        "svg, pdf: the visible edges (explicit-edges classes) as vector strokes"
+        "svg, pdf: the visible edges (explicit-edges classes) as vector strokes; "
+        "exr: the target's stored values as OpenEXR (RGBA, half or float as the target "
+        "holds them, linear, unclamped); png16: the G-buffer's normal (RGB) or depth (grey) "
+        "as a 16-bit PNG"
     ),
 ]
 XQuery = Annotated[int | None, Query(ge=0, description="json-probe: column from the left")]
@@ -265,6 +286,15 @@ async def render(
             raise http_error(exc) from None
         reply.pop("ok", None)
         return JSONResponse(json_numbers(reply), headers={"Cache-Control": "no-store"})
+    if format in ("exr", "png16"):
+        if format == "png16" and target not in PNG16_TARGETS:
+            msg = f"format=png16 is for target {' or '.join(PNG16_TARGETS)} (the G-buffer's views)"
+            raise HTTPException(422, [_problem(["query", "target"], msg)])
+        try:
+            reply = await unless_disconnected(request, service.image(preset, target, time, format))
+        except WorkerError as exc:
+            raise http_error(exc) from None
+        return image_response(reply)
     try:
         # A render still queued when its client hangs up leaves the queue (api/disconnect.py).
         reply = await unless_disconnected(request, service.render(preset, target, time))
@@ -292,9 +322,11 @@ router.add_api_route(
                 "application/json": {"schema": {"type": "object"}},
                 "image/svg+xml": {"schema": {"type": "string"}},
                 "application/pdf": {"schema": {"type": "string", "format": "binary"}},
+                "image/x-exr": {"schema": {"type": "string", "format": "binary"}},
             },
-            "description": "The rendered image, (format=json-probe) one pixel's values, or "
-            "(format=svg, pdf) the visible edges as a vector drawing",
+            "description": "The rendered image, (format=json-probe) one pixel's values, "
+            "(format=svg, pdf) the visible edges as a vector drawing, (format=exr) the "
+            "target's stored values as OpenEXR, or (format=png16) a 16-bit PNG",
         },
     },
     dependencies=[JsonDep],
