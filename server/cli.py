@@ -163,6 +163,12 @@ def _unrenderable(preset: Preset, target: str, settings: Settings) -> str | None
     return None
 
 
+def _why(exc: OSError) -> str:
+    """What the OS said, in the words the API uses ("No space left on device"), no errno or
+    path; a message of ours (a folder in the way) as it is."""
+    return exc.strerror or str(exc)
+
+
 def _unwritable(folder: Path, names: Sequence[str] = ()) -> str | None:
     """Why files cannot be written into ``folder`` (tried before anything renders), or None:
     no folder there and none can be made, no room or no permission, or a name taken by a
@@ -172,7 +178,7 @@ def _unwritable(folder: Path, names: Sequence[str] = ()) -> str | None:
     try:
         check_writable(folder)
     except OSError as exc:
-        return f"cannot write into {folder}: {exc.strerror or exc}"
+        return f"cannot write into {folder}: {_why(exc)}"
     for name in names:
         if (folder / name).is_dir():
             return f"cannot write {folder / name}: a folder is in the way"
@@ -271,7 +277,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     try:
         write_atomic(output, reply["png"] if vector is None and image is None else reply["data"])
     except OSError as exc:
-        return _fail(f"cannot write {args.output}: {exc.strerror or exc}", 1)
+        return _fail(f"cannot write {args.output}: {_why(exc)}", 1)
     if vector is not None:
         paths = ", ".join(f"{n} {k}" for k, n in reply["paths"].items())
         print(
@@ -360,7 +366,7 @@ def _render_frames(args: argparse.Namespace, preset: Preset, settings: Settings)
     try:
         written = write_animation(results, args.output, args.fps)
     except OSError as exc:
-        return _fail(f"cannot write {args.output}: {exc}; nothing written", 1)
+        return _fail(f"cannot write {args.output}: {_why(exc)}; nothing written", 1)
     where = args.output if len(written) == 1 else f"{len(written)} PNGs in {args.output}"
     print(
         f"wrote {where} ({args.frames} frames at {args.fps:g} fps, {preset.width}x{preset.height})"
@@ -542,7 +548,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         staged.commit()
     except OSError as exc:
         staged.discard()
-        return _fail(f"cannot write into {out}: {exc}; nothing written", 1)
+        return _fail(f"cannot write into {out}: {_why(exc)}; nothing written", 1)
     bad = [r for r in results if not r.ok]
     for r in bad:
         print(f"cell {r.label}: {r.status} {r.kind}: {_one_line(r.message)}", file=sys.stderr)

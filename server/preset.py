@@ -396,12 +396,24 @@ def json_path(loc: tuple | list) -> list:
     return out
 
 
+# Pydantic's words before a validator's own message ("Value error, width and height must
+# be ..."), also where one message carries another's (a nested model's first error).
+LIBRARY_PREFIX_RE = re.compile(r"\b(?:Value error|Assertion failed), ")
+
+
+def plain_message(msg: str) -> str:
+    """A validation message as the validator wrote it, without pydantic's prefixes."""
+    return LIBRARY_PREFIX_RE.sub("", msg)
+
+
 def clean_errors(errors: list[dict]) -> list[dict]:
-    """Pydantic errors for an answer: JSON paths, no echoed input, no doc links."""
+    """Pydantic errors for an answer: JSON paths, no echoed input, no doc links, no library
+    prefixes in the messages."""
     return [
         {
             **{k: v for k, v in e.items() if k not in ("input", "url", "ctx")},
             "loc": json_path(e["loc"]),
+            **({"msg": plain_message(e["msg"])} if isinstance(e.get("msg"), str) else {}),
         }
         for e in errors
     ]
@@ -414,5 +426,5 @@ def error_summary(errors: list[dict[str, Any]], whole: str = "request") -> str:
         return f"the {whole} is invalid"
     first = errors[0]
     where = ".".join(str(p) for p in first.get("loc") or ()) or whole
-    text = f"{where}: {first.get('msg') or first.get('message') or 'invalid'}"
+    text = f"{where}: {plain_message(str(first.get('msg') or first.get('message') or 'invalid'))}"
     return text + (f" (and {len(errors) - 1} more)" if len(errors) > 1 else "")

@@ -16,7 +16,7 @@ from pydantic import ValidationError
 from pydantic_core import PydanticCustomError
 
 from .atomic import fsync_dir, remove_stale_temps, write_atomic
-from .preset import NAME_RE, Preset, json_path
+from .preset import NAME_RE, Preset, json_path, plain_message
 
 
 class PresetNameError(ValueError):
@@ -112,7 +112,8 @@ def reason(exc: ValidationError) -> str:
     first = errors[0]
     where = ".".join(str(part) for part in json_path(first["loc"]))
     more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
-    return f"{where}: {first['msg']}{more}" if where else f"{first['msg']}{more}"
+    msg = plain_message(first["msg"])
+    return f"{where}: {msg}{more}" if where else f"{msg}{more}"
 
 
 SCALAR_LIST_RE = re.compile(r"\[\s+([^\[\]{}]*?)\s+\]")

@@ -8,6 +8,7 @@ on, and no body carries a path of the server's machine (paths relative to the co
 
 from __future__ import annotations
 
+import errno
 import logging
 import re
 from collections.abc import Iterable
@@ -69,13 +70,16 @@ ERROR_DESCRIPTIONS = {
     502: "The render worker crashed; it was replaced",
     503: "The render service is busy or starting; try again shortly",
     504: "The render ran past the deadline; the worker was replaced",
+    507: "The server's disk is full: a file could not be written (nothing was left behind)",
 }
 
 # What the render worker can answer, on every route that calls it.
 WORKER_CODES = (422, 502, 503, 504)
 # A JSON body: unreadable, too large, wrong type, invalid.
 JSON_BODY_CODES = (400, 413, 415, 422)
-UPLOAD_CODES = (403, 413, 415, 422, *WORKER_CODES)
+# A file written in the server's folders: one that cannot be (409), a full disk (507).
+WRITE_CODES = (409, 507)
+UPLOAD_CODES = (403, 413, 415, 422, *WORKER_CODES, *WRITE_CODES)
 
 
 def error_responses(*codes: int) -> dict[int | str, dict[str, Any]]:
@@ -101,6 +105,20 @@ def field_error(
     """A 4xx naming one field, in the shape of a validation error."""
     where = ".".join(str(p) for p in loc)
     return api_error(status, kind, f"{where}: {msg}", [{"loc": loc, "msg": msg, "type": kind}])
+
+
+# What a write fails with when the disk (or the user's quota) has no room left.
+DISK_FULL_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT})
+
+
+def write_error(what: str, exc: OSError) -> HTTPException:
+    """A file the server could not write, naming it and why: 507 Insufficient Storage when
+    the disk is full, 409 when the OS refuses it otherwise (no permission, a folder in the
+    way, a read-only filesystem)."""
+    message = f"{what} cannot be written: {exc.strerror or exc}"
+    if exc.errno in DISK_FULL_ERRNOS:
+        return api_error(507, "insufficient_storage", message)
+    return api_error(409, "unusable_file", message)
 
 
 STATUS_BY_KIND = {

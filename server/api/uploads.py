@@ -10,6 +10,7 @@ from pathlib import Path
 from fastapi import HTTPException, Request
 
 from ..atomic import write_atomic
+from .errors import write_error
 
 FILENAME_RE = re.compile(r"^[A-Za-z0-9_\-. ]{1,128}$")
 
@@ -57,9 +58,13 @@ def content_name(data: bytes, suffix: str) -> str:
     return f"{hashlib.sha256(data).hexdigest()[:32]}.{suffix}"
 
 
-def store(folder: Path, name: str, data: bytes) -> Path:
-    """Store atomically unless the same content (same name) is already there."""
+def store(folder: Path, name: str, data: bytes, filename: str) -> Path:
+    """Store atomically unless the same content (same name) is already there. A write that
+    fails (a full disk: 507, else 409) names the user's ``filename``; nothing is left."""
     path = folder / name
     if not path.exists():
-        write_atomic(path, data)
+        try:
+            write_atomic(path, data)
+        except OSError as exc:
+            raise write_error(f"the upload {filename}", exc) from None
     return path

@@ -39,7 +39,7 @@ async def upload_image(
     # The worker reads images from the uploads folder, so the file is stored first and
     # removed again if it is not a usable PNG (unless an earlier upload had stored it).
     existed = (settings.uploads_dir / name).exists()
-    path = store(settings.uploads_dir, name, data)
+    path = store(settings.uploads_dir, name, data, filename)
     try:
         info = await service.call({"op": "inspect_image", "ref": f"upload:{name}"})
     except WorkerError as exc:

@@ -92,7 +92,7 @@ async def upload_mesh(
     except WorkerError as exc:
         raise http_error(exc) from None
     name = content_name(data, suffix)
-    store(settings.uploads_dir, name, data)
+    store(settings.uploads_dir, name, data, filename)
     return {
         "source": f"upload:{name}",
         "filename": filename,

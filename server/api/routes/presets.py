@@ -13,7 +13,15 @@ from ...preset_store import PresetNameError, PresetStore
 from ...worker.protocol import WorkerError
 from ..deps import JsonDep, ServiceDep, SettingsDep, StoreDep, TokenDep, anchored_pattern
 from ..disconnect import unless_disconnected
-from ..errors import JSON_BODY_CODES, api_error, error_responses, http_error, scrub
+from ..errors import (
+    JSON_BODY_CODES,
+    WRITE_CODES,
+    api_error,
+    error_responses,
+    http_error,
+    scrub,
+    write_error,
+)
 from .render import PNG_RESPONSES, check_renderable, png_response
 
 router = APIRouter(prefix="/api/presets", tags=["presets"])
@@ -132,7 +140,7 @@ async def get_preset(name: NameParam, store: StoreDep) -> dict[str, Any]:
     dependencies=[TokenDep, JsonDep],
     responses={
         201: {"description": "Created: a new preset"},
-        **error_responses(403, 409, *JSON_BODY_CODES),
+        **error_responses(403, *WRITE_CODES, *JSON_BODY_CODES),
     },
 )
 async def put_preset(
@@ -146,8 +154,8 @@ async def put_preset(
     preset = preset.model_copy(update={"name": name})
     try:
         created = store.save(preset)
-    except OSError as exc:
-        raise _unusable(name, exc, "written") from None
+    except OSError as exc:  # a full disk is a 507, other refusals a 409
+        raise write_error(f"preset file {name}.json", exc) from None
     response.status_code = 201 if created else 200
     return preset.model_dump(mode="json")
 
