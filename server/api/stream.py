@@ -326,6 +326,8 @@ class StreamSession:
             "time": prepared.time,
             "draft": prepared.draft,
             "bytes": len(reply["png"]),
+            # What the target's texels hold (8-bit, float16, float32): the page offers EXR.
+            "precision": reply.get("precision"),
         }
         return meta, reply["png"]
 

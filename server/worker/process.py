@@ -212,6 +212,7 @@ def render_job(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) ->
         "height": preset.height,
         "render_ms": frame.render_ms,
         "encode_ms": encode_ms,
+        "precision": precision(renderer.last_output),  # the page offers EXR of a float one
         "built": frame.built,
         "passes": frame.passes,
         "gl_error": error,

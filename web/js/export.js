@@ -14,11 +14,12 @@ function save(blob, filename) {
   setTimeout(() => URL.revokeObjectURL(url), 10_000);
 }
 
-/** Download the preset's visible edges as vectors: POST /api/render?format=svg|pdf. */
-export async function downloadVector({ preset, time, format, filename }) {
+/** Download the preset's visible edges as vectors (POST /api/render?format=svg|pdf), or a
+ * target's stored values as OpenEXR (format=exr, with its target). */
+export async function downloadVector({ preset, time, format, filename, target = "final" }) {
   let reply;
   try {
-    reply = await renderPreset(preset, { format, time: String(time) });
+    reply = await renderPreset(preset, { format, time: String(time), target });
   } catch (e) {
     toast(`Could not export ${format.toUpperCase()}: ${e.message}`, "error");
     return;

@@ -258,6 +258,16 @@ async function boot() {
       filename: `${doc.name || "frame"}-${target}.png`,
     });
   });
+  // EXR where the view shows a float target (the frame's meta says what its texels hold).
+  const exrButton = $("btn-export-exr");
+  preview.el.addEventListener("painted", (e) => {
+    exrButton.hidden = !String(e.detail.meta.precision ?? "").startsWith("float");
+  });
+  exrButton.addEventListener("click", () => {
+    const target = preview.lastMeta?.target || targetSelect.value;
+    const time = preview.lastMeta?.time ?? timeline.time;
+    downloadVector({ preset: doc.preset, time, format: "exr", target, filename: `${doc.name || "frame"}-${target}.exr` });
+  });
   for (const format of ["svg", "pdf"]) {
     $(`btn-export-${format}`).addEventListener("click", () =>
       downloadVector({ preset: doc.preset, time: timeline.time, format, filename: `${doc.name || "frame"}.${format}` }),
