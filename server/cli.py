@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import errno
 import ipaddress
 import json
 import logging
@@ -161,6 +162,10 @@ def _unrenderable(preset: Preset, target: str, settings: Settings) -> str | None
     except HTTPException as exc:
         return str(exc.detail[0]["msg"] if isinstance(exc.detail, list) else exc.detail)
     return None
+
+
+# What only a write fails with: a full disk, a spent quota, a read-only filesystem.
+WRITE_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EROFS})
 
 
 def _why(exc: OSError) -> str:
@@ -455,12 +460,17 @@ def cmd_regress(args: argparse.Namespace) -> int:
         print(f"{len(outcomes)} goldens written by {renderer}")
     else:
         print(f"regress: {passed} passed, {len(bad)} failed")
-    if args.junit:
-        write_junit(outcomes, Path(args.junit))
-        print(f"JUnit report: {args.junit}")
-    if args.json:
-        write_json(outcomes, renderer, Path(args.json))
-        print(f"JSON report: {args.json}")
+    for path, write, kind in (
+        (args.junit, lambda p: write_junit(outcomes, p), "JUnit"),
+        (args.json, lambda p: write_json(outcomes, renderer, p), "JSON"),
+    ):
+        if not path:
+            continue
+        try:
+            write(Path(path))
+        except OSError as exc:
+            return _fail(f"cannot write {path}: {_why(exc)}", 1)
+        print(f"{kind} report: {path}")
     return 1 if bad or broken else 0
 
 
@@ -574,7 +584,10 @@ def cmd_gl(args: argparse.Namespace) -> int:
         found.append({"device": index, **info})
         print(f"device {index}: {info['renderer']} | {info['version']}")
     if args.json:
-        Path(args.json).write_text(json.dumps(found, indent=2, default=str))
+        try:
+            Path(args.json).write_text(json.dumps(found, indent=2, default=str))
+        except OSError as exc:
+            return _fail(f"cannot write {args.json}: {_why(exc)}", 1)
     return 0
 
 
@@ -713,6 +726,11 @@ def main(argv: list[str] | None = None) -> int:
         return int(args.func(args) or 0)
     except KeyboardInterrupt:
         return _fail("interrupted; nothing written", 130)
+    except OSError as exc:  # a report, a golden, gl --json: the words, not a traceback
+        if exc.errno not in WRITE_ERRNOS:
+            raise
+        where = f"cannot write {exc.filename}" if exc.filename else "a write failed"
+        return _fail(f"{where}: {_why(exc)}", 1)
 
 
 if __name__ == "__main__":

@@ -21,6 +21,7 @@ import server.atomic
 from server.cli import build_parser, main
 
 from .conftest import PRESETS
+from .test_cli import toonlab
 
 TOKEN = {"X-Toonlab-Token": "test-token"}
 OCTET = {"content-type": "application/octet-stream", **TOKEN}
@@ -189,3 +190,16 @@ def test_the_cli_on_a_full_disk_exits_1_with_the_same_words(tmp_path, monkeypatc
     assert code == 1, err
     assert err.strip() == f"toonlab: cannot write {out}: {NO_SPACE}"
     assert everything_in(out.parent) == set()
+
+
+def test_a_command_whose_report_meets_a_full_device_says_so_without_a_traceback():
+    # Every write to /dev/full is ENOSPC: a full disk without filling one.
+    for args in (
+        ["gl", "--json", "/dev/full"],
+        ["regress", "--preset", "cel-two-tone-teapot", "--junit", "/dev/full"],
+        ["regress", "--preset", "cel-two-tone-teapot", "--json", "/dev/full"],
+    ):
+        done = toonlab(*args)
+        assert done.returncode == 1, done.stderr
+        assert done.stderr.splitlines()[-1] == f"toonlab: cannot write /dev/full: {NO_SPACE}"
+        assert "Traceback" not in done.stderr
