@@ -65,6 +65,22 @@ def test_exr_encoder_keeps_every_value_as_it_is():
         assert np.array_equal(got, values.astype(dtype), equal_nan=True)
 
 
+# -- the worker's job ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("fmt", "target", "words"),
+    [("bmp", "final", "unknown image format 'bmp'"), ("png16", "color", "not 'color'")],
+)
+def test_the_worker_refuses_a_format_it_cannot_write_as_a_user_error(renderer, fmt, target, words):
+    from server.worker.process import handle
+
+    job = {"op": "image", "preset": {"size": [16, 16]}, "target": target, "format": fmt}
+    reply = handle(renderer, job, None)  # type: ignore[arg-type] - the image job needs none
+    assert reply["ok"] is False and reply["kind"] == "format"
+    assert words in reply["detail"]
+
+
 # -- over REST -----------------------------------------------------------------------------------
 
 

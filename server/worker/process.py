@@ -137,7 +137,7 @@ def handle(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dic
         if op == "probe":
             return probe_job(renderer, job)
         if op == "image":  # JPEG, WebP, TIFF, OpenEXR, 16-bit PNG (render/image_formats.py)
-            return image_job(renderer, job, config)
+            return image_job(renderer, job)
         if op == "vector":  # the visible edges as SVG or PDF (vector_job.py)
             return vector_job(renderer, job, config)
         if op == "inspect_mesh":  # parse an upload here, where a hostile file can be killed
@@ -244,7 +244,7 @@ EXR_CHANNELS = {
 }
 
 
-def image_job(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dict[str, Any]:
+def image_job(renderer: Renderer, job: dict[str, Any]) -> dict[str, Any]:
     """The target as JPEG, WebP or TIFF (the 8-bit frame, as the PNG shows it), as OpenEXR
     (its stored values: half or float as the target holds them, an 8-bit one's as value/255,
     read as json-probe reads them), or as a 16-bit PNG of the G-buffer's normal or depth."""
