@@ -229,8 +229,8 @@ def cmd_render(args: argparse.Namespace) -> int:
     if problem:
         return _fail(problem)
     if args.frames is not None:
-        if args.quality is not None or args.depth != 8:
-            return _fail("--quality and --depth are for one image, not --frames")
+        if args.depth != 8:
+            return _fail("--depth is for one image, not --frames")
         return _render_frames(args, preset, settings)
     from .render.image_formats import SUFFIXES
 
@@ -335,10 +335,13 @@ def _start_backend(args: argparse.Namespace, settings: Settings):  # noqa: ANN20
 
 def _render_frames(args: argparse.Namespace, preset: Preset, settings: Settings) -> int:
     from .batch.animation import (
+        FORMATS_TEXT,
         check_frames,
         frame_jobs,
         frame_names,
+        frames_folder,
         output_format,
+        sequence_format,
         write_animation,
     )
     from .batch.progress import Progress
@@ -348,9 +351,15 @@ def _render_frames(args: argparse.Namespace, preset: Preset, settings: Settings)
         return _fail(problem)
     fmt = output_format(args.output)
     if fmt is None:
-        return _fail(f"cannot write {args.output}: use .webp, .gif, .apng or a folder ending in /")
+        return _fail(f"cannot write {args.output}: {FORMATS_TEXT}")
+    still = sequence_format(args.output)
+    if args.quality is not None:
+        problem = _image_options_problem(args, still or "an animation")
+        if problem:
+            return _fail(f"{problem} (with --frames: a numbered sequence of them)")
     if fmt == "DIR":
-        problem = _unwritable(Path(args.output), frame_names(args.frames))
+        folder, pattern = frames_folder(args.output)
+        problem = _unwritable(folder, frame_names(args.frames, pattern))
     else:
         problem = _unwritable(Path(args.output).parent)
     if problem:
@@ -369,10 +378,10 @@ def _render_frames(args: argparse.Namespace, preset: Preset, settings: Settings)
     if bad:
         return _fail(f"{len(bad)} of {len(jobs)} frames failed; nothing written", 1)
     try:
-        written = write_animation(results, args.output, args.fps)
+        written = write_animation(results, args.output, args.fps, args.quality)
     except OSError as exc:
         return _fail(f"cannot write {args.output}: {_why(exc)}; nothing written", 1)
-    where = args.output if len(written) == 1 else f"{len(written)} PNGs in {args.output}"
+    where = f"{len(written)} frames as {args.output}" if fmt == "DIR" else args.output
     print(
         f"wrote {where} ({args.frames} frames at {args.fps:g} fps, {preset.width}x{preset.height})"
     )
@@ -631,7 +640,8 @@ def build_parser() -> argparse.ArgumentParser:
         required=True,
         help="output file; its suffix is the format: .png, .jpg/.jpeg, .webp, .tif/.tiff, "
         ".exr (the target's stored values, float), or .svg / .pdf for the visible edges as "
-        "vectors (with --frames: .webp, .gif, .apng or DIR/)",
+        "vectors (with --frames: .webp, .gif, .apng, DIR/ or a numbered sequence such as "
+        "DIR/ripple-%%04d.jpg)",
     )
     render.add_argument(
         "--quality",
@@ -651,7 +661,8 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument(
         "--frames",
         type=int,
-        help="render N frames (frame k at time k/FPS) to -o .webp, .gif, .apng or DIR/",
+        help="render N frames (frame k at time k/FPS) to -o .webp, .gif, .apng, DIR/ or "
+        "DIR/NAME-%%04d.png|.jpg|.webp|.tif",
     )
     render.add_argument("--fps", type=float, default=24.0, help="frames per second (default 24)")
     render.add_argument(

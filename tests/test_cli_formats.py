@@ -5,6 +5,8 @@ and options that do not fit the suffix, exit 2 naming what works, before anythin
 
 from __future__ import annotations
 
+import io
+
 import numpy as np
 import OpenEXR
 import png as pypng
@@ -117,7 +119,6 @@ def test_png_depth_16_writes_the_normal_at_16_bits(tmp_path, capsys):
         ("x.jpg", ("--depth", "16"), ["--depth 16 is for a .png"]),
         ("x.png", ("--depth", "16"), ["--depth 16 is for --target normal or depth"]),
         ("x.svg", ("--quality", "80"), ["not a vector drawing"]),
-        ("x.webp", ("--frames", "2", "--quality", "80"), ["not --frames"]),
         ("x.exr", ("--frames", "2"), ["use .webp, .gif, .apng"]),
     ],
 )
@@ -128,3 +129,53 @@ def test_refused_suffixes_and_options_exit_2_naming_what_works(tmp_path, capsys,
     assert len(lines) == 1 and "done," not in err  # one line; nothing rendered
     assert all(w in lines[0] for w in words), lines[0]
     assert not (tmp_path / name).exists()
+
+
+RIPPLE = PRESETS / "post-ripple-artefact.json"  # animated by u_time
+
+
+def test_a_numbered_sequence_writes_its_suffixs_format(tmp_path, capsys):
+    """Frames into a folder in the still format the pattern's suffix names: TIFF holds the
+    same pixels as the folder of PNGs; JPEG takes --quality."""
+    common = ["render", str(RIPPLE), "--size", "40x40", "--frames", "3", "--fps", "8"]
+    assert main([*common, "-o", f"{tmp_path}/pngs/"]) == 0
+    assert main([*common, "-o", f"{tmp_path}/tifs/r-%03d.tif"]) == 0
+    assert main([*common, "-o", f"{tmp_path}/jpgs/r-%d.jpg", "--quality", "85"]) == 0
+    capsys.readouterr()
+    pngs = sorted((tmp_path / "pngs").iterdir())
+    assert [p.name for p in pngs] == ["frame-0000.png", "frame-0001.png", "frame-0002.png"]
+    tifs = sorted((tmp_path / "tifs").iterdir())
+    assert [p.name for p in tifs] == ["r-000.tif", "r-001.tif", "r-002.tif"]
+    jpgs = sorted((tmp_path / "jpgs").iterdir())
+    assert [p.name for p in jpgs] == ["r-0.jpg", "r-1.jpg", "r-2.jpg"]
+    for png, tif, jpg in zip(pngs, tifs, jpgs, strict=True):
+        _, want = rgb(png)
+        fmt, got = rgb(tif)
+        assert fmt == "TIFF" and np.array_equal(got, want)
+        fmt, lossy = rgb(jpg)
+        assert fmt == "JPEG" and np.abs(lossy - want).mean() < 12.0
+        # At the asked quality: Pillow's own JPEG of the PNG frame at 85 is the same file.
+        buf = io.BytesIO()
+        Image.fromarray(want.astype(np.uint8)).save(buf, format="JPEG", quality=85)
+        assert jpg.read_bytes() == buf.getvalue()
+    assert not np.array_equal(rgb(tifs[0])[1], rgb(tifs[1])[1])  # the ripple moves
+
+
+@pytest.mark.parametrize(
+    ("output", "args", "words"),
+    [
+        ("seq/r-%04d.exr", (), ["numbered sequence", ".png, .jpg, .jpeg, .webp, .tif, .tiff"]),
+        ("seq/r-%04d.gif", (), ["numbered sequence"]),  # GIF is an animation's, not a frame's
+        ("anim.webp", ("--quality", "80"), ["--quality is for .jpg, .jpeg and .webp"]),
+        ("seq/r-%04d.tif", ("--quality", "80"), ["--quality is for", "numbered sequence"]),
+        ("seq/r-%04d.png", ("--depth", "16"), ["--depth is for one image"]),
+    ],
+)
+def test_refused_frame_outputs_exit_2(tmp_path, capsys, output, args, words):
+    out = f"{tmp_path}/{output}"
+    code = main(["render", str(RIPPLE), "--size", "32x32", "--frames", "2", "-o", out, *args])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert len(err.strip().splitlines()) == 1 and "done," not in err
+    assert all(w in err for w in words), err
+    assert not (tmp_path / "seq").exists() and not (tmp_path / "anim.webp").exists()
