@@ -84,27 +84,29 @@ async def targets(preset: Preset) -> dict[str, list[dict[str, str]]]:
 
 
 def png_response(reply: dict[str, Any]) -> Response:
-    return Response(reply["png"], media_type="image/png", headers=render_headers(reply))
-
-
-def render_headers(reply: dict[str, Any]) -> dict[str, str]:
-    """What a rendered image's answer says about its render."""
-    return {
-        "X-Render-Ms": f"{reply['render_ms']:.2f}",
-        "X-Encode-Ms": f"{reply['encode_ms']:.2f}",
-        "X-Roundtrip-Ms": f"{reply.get('roundtrip_ms', 0.0):.2f}",
-        "X-Built": json.dumps(reply["built"], separators=(",", ":")),
-        # Each pass's GPU time (GL timer queries): [{"name": target, "ms": float|null}].
-        "X-Pass-Ms": json.dumps(reply.get("passes", []), separators=(",", ":")),
-        "Cache-Control": "no-store",
-    }
+    return Response(
+        reply["png"],
+        media_type="image/png",
+        headers={
+            "X-Render-Ms": f"{reply['render_ms']:.2f}",
+            "X-Encode-Ms": f"{reply['encode_ms']:.2f}",
+            "X-Roundtrip-Ms": f"{reply.get('roundtrip_ms', 0.0):.2f}",
+            "X-Built": json.dumps(reply["built"], separators=(",", ":")),
+            # Each pass's GPU time (GL timer queries): [{"name": target, "ms": float|null}].
+            "X-Pass-Ms": json.dumps(reply.get("passes", []), separators=(",", ":")),
+            "Cache-Control": "no-store",
+        },
+    )
 
 
 def image_response(reply: dict[str, Any]) -> Response:
-    """An image file other than the 8-bit PNG (the worker's "image" job), with what the
-    target's texels hold (X-Precision: 8-bit, float16 or float32)."""
-    headers = {**render_headers(reply), "X-Precision": reply["precision"]}
-    return Response(reply["data"], media_type=reply["media_type"], headers=headers)
+    """An image file other than the 8-bit PNG (the worker's "image" job): the PNG answer's
+    headers about the render, its own media type, and what the target's texels hold
+    (X-Precision: 8-bit, float16 or float32)."""
+    response = png_response({**reply, "png": reply["data"]})
+    response.headers["content-type"] = reply["media_type"]
+    response.headers["X-Precision"] = reply["precision"]
+    return response
 
 
 def vector_response(reply: dict[str, Any]) -> Response:
