@@ -1,8 +1,9 @@
-"""The ``toonlab`` command: serve, render (frames too), regress, sweep, gl."""
+"""The toonlab command: serve, render (frames too), regress, sweep, gl."""
 
 from __future__ import annotations
 
 import argparse
+import errno
 import ipaddress
 import json
 import logging
@@ -98,6 +99,32 @@ def _parse_size(text: str) -> tuple[int, int]:
 VECTOR_SUFFIXES = {".svg": "svg", ".pdf": "pdf"}
 
 
+def _render_suffixes() -> str:
+    """The suffixes ``render -o`` writes (the suffix is the format), for a refusal."""
+    from .render.image_formats import SUFFIXES
+
+    return ", ".join([*SUFFIXES, *VECTOR_SUFFIXES])
+
+
+def _image_options_problem(args: argparse.Namespace, fmt: str) -> str | None:
+    """Why ``--quality`` or ``--depth`` do not fit a raster ``-o`` of format ``fmt``, or None."""
+    from .render.image_formats import MAX_QUALITY, MIN_QUALITY, PNG16_TARGETS, QUALITY_FORMATS
+
+    if args.quality is not None:
+        if fmt not in QUALITY_FORMATS:
+            return "--quality is for .jpg, .jpeg and .webp (lossy); the others are lossless"
+        if not MIN_QUALITY <= args.quality <= MAX_QUALITY:
+            return f"--quality must be within {MIN_QUALITY}..{MAX_QUALITY}, not {args.quality}"
+    if args.depth == 16 and fmt != "png":
+        return "--depth 16 is for a .png"
+    if args.depth == 16 and args.target not in PNG16_TARGETS:
+        return (
+            f"--depth 16 is for --target {' or '.join(PNG16_TARGETS)} (the G-buffer's views), "
+            f"not {args.target}"
+        )
+    return None
+
+
 def _pool(settings: Settings):  # noqa: ANN202 - the pool type pulls in multiprocessing
     from .worker.pool import WorkerPool
     from .worker.protocol import WorkerConfig
@@ -137,6 +164,16 @@ def _unrenderable(preset: Preset, target: str, settings: Settings) -> str | None
     return None
 
 
+# What only a write fails with: a full disk, a spent quota, a read-only filesystem.
+WRITE_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EROFS})
+
+
+def _why(exc: OSError) -> str:
+    """What the OS said, in the words the API uses ("No space left on device"), no errno or
+    path; a message of ours (a folder in the way) as it is."""
+    return exc.strerror or str(exc)
+
+
 def _unwritable(folder: Path, names: Sequence[str] = ()) -> str | None:
     """Why files cannot be written into ``folder`` (tried before anything renders), or None:
     no folder there and none can be made, no room or no permission, or a name taken by a
@@ -146,7 +183,7 @@ def _unwritable(folder: Path, names: Sequence[str] = ()) -> str | None:
     try:
         check_writable(folder)
     except OSError as exc:
-        return f"cannot write into {folder}: {exc.strerror or exc}"
+        return f"cannot write into {folder}: {_why(exc)}"
     for name in names:
         if (folder / name).is_dir():
             return f"cannot write {folder / name}: a folder is in the way"
@@ -192,15 +229,33 @@ def cmd_render(args: argparse.Namespace) -> int:
     if problem:
         return _fail(problem)
     if args.frames is not None:
+        if args.depth != 8:
+            return _fail("--depth is for one image, not --frames")
         return _render_frames(args, preset, settings)
-    vector = VECTOR_SUFFIXES.get(Path(args.output).suffix.lower())
+    from .render.image_formats import SUFFIXES
+
+    suffix = Path(args.output).suffix.lower()
+    vector = VECTOR_SUFFIXES.get(suffix)
     if (args.hidden or args.underlay) and vector is None:
         return _fail("--hidden and --underlay are for a vector drawing: -o FILE.svg or .pdf")
     if vector is not None and args.target != "final":
         return _fail(f"a .{vector} drawing is of the final frame's edges; --target is for PNG")
     output = Path(args.output)
     if is_folder(args.output):
-        return _fail(f"cannot write {args.output}: a folder; name a .png, .svg or .pdf file")
+        return _fail(f"cannot write {args.output}: a folder; name a file: {_render_suffixes()}")
+    if vector is None and suffix not in SUFFIXES:
+        return _fail(
+            f"cannot write {args.output}: the suffix is the format; use {_render_suffixes()}"
+        )
+    image = None  # the worker's "image" format; None: the 8-bit PNG ("render") or a vector
+    if vector is None:
+        problem = _image_options_problem(args, SUFFIXES[suffix])
+        if problem:
+            return _fail(problem)
+        image = "png16" if args.depth == 16 else SUFFIXES[suffix]
+        image = None if image == "png" else image
+    elif args.quality is not None or args.depth != 8:
+        return _fail("--quality and --depth are for an image, not a vector drawing")
     problem = _unwritable(output.parent)
     if problem:
         return _fail(problem)
@@ -212,6 +267,8 @@ def cmd_render(args: argparse.Namespace) -> int:
     }
     if vector is not None:
         job.update(format=vector, hidden=args.hidden, underlay=args.underlay)
+    elif image is not None:  # anything but the 8-bit PNG (render/image_formats.py)
+        job.update(op="image", format=image, quality=args.quality)
     try:
         pool = _pool(settings)
     except WorkerError as exc:
@@ -223,9 +280,9 @@ def cmd_render(args: argparse.Namespace) -> int:
     finally:
         pool.close()
     try:
-        write_atomic(output, reply["png"] if vector is None else reply["data"])
+        write_atomic(output, reply["png"] if vector is None and image is None else reply["data"])
     except OSError as exc:
-        return _fail(f"cannot write {args.output}: {exc.strerror or exc}", 1)
+        return _fail(f"cannot write {args.output}: {_why(exc)}", 1)
     if vector is not None:
         paths = ", ".join(f"{n} {k}" for k, n in reply["paths"].items())
         print(
@@ -278,10 +335,13 @@ def _start_backend(args: argparse.Namespace, settings: Settings):  # noqa: ANN20
 
 def _render_frames(args: argparse.Namespace, preset: Preset, settings: Settings) -> int:
     from .batch.animation import (
+        FORMATS_TEXT,
         check_frames,
         frame_jobs,
         frame_names,
+        frames_folder,
         output_format,
+        sequence_format,
         write_animation,
     )
     from .batch.progress import Progress
@@ -291,9 +351,15 @@ def _render_frames(args: argparse.Namespace, preset: Preset, settings: Settings)
         return _fail(problem)
     fmt = output_format(args.output)
     if fmt is None:
-        return _fail(f"cannot write {args.output}: use .webp, .gif, .apng or a folder ending in /")
+        return _fail(f"cannot write {args.output}: {FORMATS_TEXT}")
+    still = sequence_format(args.output)
+    if args.quality is not None:
+        problem = _image_options_problem(args, still or "an animation")
+        if problem:
+            return _fail(f"{problem} (with --frames: a numbered sequence of them)")
     if fmt == "DIR":
-        problem = _unwritable(Path(args.output), frame_names(args.frames))
+        folder, pattern = frames_folder(args.output)
+        problem = _unwritable(folder, frame_names(args.frames, pattern))
     else:
         problem = _unwritable(Path(args.output).parent)
     if problem:
@@ -312,10 +378,10 @@ def _render_frames(args: argparse.Namespace, preset: Preset, settings: Settings)
     if bad:
         return _fail(f"{len(bad)} of {len(jobs)} frames failed; nothing written", 1)
     try:
-        written = write_animation(results, args.output, args.fps)
+        written = write_animation(results, args.output, args.fps, args.quality)
     except OSError as exc:
-        return _fail(f"cannot write {args.output}: {exc}; nothing written", 1)
-    where = args.output if len(written) == 1 else f"{len(written)} PNGs in {args.output}"
+        return _fail(f"cannot write {args.output}: {_why(exc)}; nothing written", 1)
+    where = f"{len(written)} frames as {args.output}" if fmt == "DIR" else args.output
     print(
         f"wrote {where} ({args.frames} frames at {args.fps:g} fps, {preset.width}x{preset.height})"
     )
@@ -331,7 +397,7 @@ def _add_backend_options(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--address",
-        help="Ray cluster: 'auto' (one started with `ray start`) or ray://HOST:PORT; "
+        help="Ray cluster: 'auto' (one started with 'ray start') or ray://HOST:PORT; "
         "unset: start a Ray on this machine for the batch",
     )
     parser.add_argument(
@@ -403,12 +469,17 @@ def cmd_regress(args: argparse.Namespace) -> int:
         print(f"{len(outcomes)} goldens written by {renderer}")
     else:
         print(f"regress: {passed} passed, {len(bad)} failed")
-    if args.junit:
-        write_junit(outcomes, Path(args.junit))
-        print(f"JUnit report: {args.junit}")
-    if args.json:
-        write_json(outcomes, renderer, Path(args.json))
-        print(f"JSON report: {args.json}")
+    for path, write, kind in (
+        (args.junit, lambda p: write_junit(outcomes, p), "JUnit"),
+        (args.json, lambda p: write_json(outcomes, renderer, p), "JSON"),
+    ):
+        if not path:
+            continue
+        try:
+            write(Path(path))
+        except OSError as exc:
+            return _fail(f"cannot write {path}: {_why(exc)}", 1)
+        print(f"{kind} report: {path}")
     return 1 if bad or broken else 0
 
 
@@ -496,7 +567,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         staged.commit()
     except OSError as exc:
         staged.discard()
-        return _fail(f"cannot write into {out}: {exc}; nothing written", 1)
+        return _fail(f"cannot write into {out}: {_why(exc)}; nothing written", 1)
     bad = [r for r in results if not r.ok]
     for r in bad:
         print(f"cell {r.label}: {r.status} {r.kind}: {_one_line(r.message)}", file=sys.stderr)
@@ -522,7 +593,10 @@ def cmd_gl(args: argparse.Namespace) -> int:
         found.append({"device": index, **info})
         print(f"device {index}: {info['renderer']} | {info['version']}")
     if args.json:
-        Path(args.json).write_text(json.dumps(found, indent=2, default=str))
+        try:
+            Path(args.json).write_text(json.dumps(found, indent=2, default=str))
+        except OSError as exc:
+            return _fail(f"cannot write {args.json}: {_why(exc)}", 1)
     return 0
 
 
@@ -555,15 +629,31 @@ def build_parser() -> argparse.ArgumentParser:
     serve.set_defaults(func=cmd_serve)
 
     render = sub.add_parser(
-        "render", help="render a preset file to PNG, or its visible edges to SVG or PDF"
+        "render",
+        help="render a preset file to an image (PNG, JPEG, WebP, TIFF, OpenEXR), or its "
+        "visible edges to SVG or PDF",
     )
     render.add_argument("preset", help="preset JSON file")
     render.add_argument(
         "-o",
         "--output",
         required=True,
-        help="output PNG, or .svg / .pdf for the visible edges as vectors "
-        "(with --frames: animation or DIR/)",
+        help="output file; its suffix is the format: .png, .jpg/.jpeg, .webp, .tif/.tiff, "
+        ".exr (the target's stored values, float), or .svg / .pdf for the visible edges as "
+        "vectors (with --frames: .webp, .gif, .apng, DIR/ or a numbered sequence such as "
+        "DIR/ripple-%%04d.jpg)",
+    )
+    render.add_argument(
+        "--quality",
+        type=int,
+        help=".jpg/.jpeg: 1..100 (default 90); .webp: lossy at this quality (default lossless)",
+    )
+    render.add_argument(
+        "--depth",
+        type=int,
+        choices=(8, 16),
+        default=8,
+        help=".png bits per channel; 16 for --target normal or depth (the G-buffer's values)",
     )
     render.add_argument("--size", type=_parse_size, help="override the size, WIDTHxHEIGHT")
     render.add_argument("--target", default="final", help="render target (default final)")
@@ -571,7 +661,8 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument(
         "--frames",
         type=int,
-        help="render N frames (frame k at time k/FPS) to -o .webp, .gif, .apng or DIR/",
+        help="render N frames (frame k at time k/FPS) to -o .webp, .gif, .apng, DIR/ or "
+        "DIR/NAME-%%04d.png|.jpg|.webp|.tif",
     )
     render.add_argument("--fps", type=float, default=24.0, help="frames per second (default 24)")
     render.add_argument(
@@ -646,6 +737,11 @@ def main(argv: list[str] | None = None) -> int:
         return int(args.func(args) or 0)
     except KeyboardInterrupt:
         return _fail("interrupted; nothing written", 130)
+    except OSError as exc:  # a report, a golden, gl --json: the words, not a traceback
+        if exc.errno not in WRITE_ERRNOS:
+            raise
+        where = f"cannot write {exc.filename}" if exc.filename else "a write failed"
+        return _fail(f"{where}: {_why(exc)}", 1)
 
 
 if __name__ == "__main__":

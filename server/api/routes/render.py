@@ -16,6 +16,7 @@ from starlette.types import Message
 
 from ...config import Settings
 from ...preset import Preset
+from ...render.image_formats import PNG16_TARGETS
 from ...targets import TARGET_DESCRIPTIONS, available_targets, frame_targets
 from ...worker.protocol import WorkerError
 from ..deps import JsonDep, ServiceDep, SettingsDep, sends_json
@@ -99,6 +100,16 @@ def png_response(reply: dict[str, Any]) -> Response:
     )
 
 
+def image_response(reply: dict[str, Any]) -> Response:
+    """An image file other than the 8-bit PNG (the worker's "image" job): the PNG answer's
+    headers about the render, its own media type, and what the target's texels hold
+    (X-Precision: 8-bit, float16 or float32)."""
+    response = png_response({**reply, "png": reply["data"]})
+    response.headers["content-type"] = reply["media_type"]
+    response.headers["X-Precision"] = reply["precision"]
+    return response
+
+
 def vector_response(reply: dict[str, Any]) -> Response:
     return Response(
         reply["data"],
@@ -124,10 +135,13 @@ TargetQuery = Annotated[
 ]
 TimeQuery = Annotated[float, Query(ge=0.0, le=1e6, description="Seconds, for animation")]
 FormatQuery = Annotated[
-    Literal["png", "json-probe", "svg", "pdf"],
+    Literal["png", "json-probe", "svg", "pdf", "exr", "png16"],
     Query(
         description="png: the image; json-probe: the raw values of the target at (x, y); "
-        "svg, pdf: the visible edges (explicit-edges classes) as vector strokes"
+        "svg, pdf: the visible edges (explicit-edges classes) as vector strokes; "
+        "exr: the target's stored values as OpenEXR (RGBA, half or float as the target "
+        "holds them, linear, unclamped); png16: the G-buffer's normal (RGB) or depth (grey) "
+        "as a 16-bit PNG"
     ),
 ]
 XQuery = Annotated[int | None, Query(ge=0, description="json-probe: column from the left")]
@@ -266,6 +280,15 @@ async def render(
             raise http_error(exc) from None
         reply.pop("ok", None)
         return JSONResponse(json_numbers(reply), headers={"Cache-Control": "no-store"})
+    if format in ("exr", "png16"):
+        if format == "png16" and target not in PNG16_TARGETS:
+            msg = f"format=png16 is for target {' or '.join(PNG16_TARGETS)} (the G-buffer's views)"
+            raise HTTPException(422, [_problem(["query", "target"], msg)])
+        try:
+            reply = await unless_disconnected(request, service.image(preset, target, time, format))
+        except WorkerError as exc:
+            raise http_error(exc) from None
+        return image_response(reply)
     try:
         # A render still queued when its client hangs up leaves the queue (api/disconnect.py).
         reply = await unless_disconnected(request, service.render(preset, target, time))
@@ -293,9 +316,11 @@ router.add_api_route(
                 "application/json": {"schema": {"type": "object"}},
                 "image/svg+xml": {"schema": {"type": "string"}},
                 "application/pdf": {"schema": {"type": "string", "format": "binary"}},
+                "image/x-exr": {"schema": {"type": "string", "format": "binary"}},
             },
-            "description": "The rendered image, (format=json-probe) one pixel's values, or "
-            "(format=svg, pdf) the visible edges as a vector drawing",
+            "description": "The rendered image, (format=json-probe) one pixel's values, "
+            "(format=svg, pdf) the visible edges as a vector drawing, (format=exr) the "
+            "target's stored values as OpenEXR, or (format=png16) a 16-bit PNG",
         },
     },
     dependencies=[JsonDep],
