@@ -10,12 +10,13 @@ and hands them over; the command line and the API name the formats through ``SUF
 from __future__ import annotations
 
 import io
-import struct
 import zlib
 from collections.abc import Mapping
 
 import numpy as np
 from PIL import Image
+
+from .png import assemble_png
 
 # A file suffix and the format it writes (``toonlab render -o``): the suffix is the format.
 SUFFIXES = {
@@ -78,24 +79,7 @@ def encode_png16(values: np.ndarray, compress_level: int = 6) -> bytes:
         raise ValueError("a 16-bit PNG is made from (H, W) or (H, W, 3) uint16")
     if values.ndim == 3 and values.shape[2] != 3:
         raise ValueError("a 16-bit PNG is made from (H, W) or (H, W, 3) uint16")
-    height, width = values.shape[:2]
-    colour_type = 0 if values.ndim == 2 else 2  # greyscale, truecolour
-    rows = values.astype(">u2").reshape(height, -1).view(np.uint8)
-    raw = np.concatenate([np.zeros((height, 1), np.uint8), rows], axis=1).tobytes()
-
-    def chunk(kind: bytes, data: bytes) -> bytes:
-        crc = zlib.crc32(kind + data)
-        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", crc)
-
-    header = struct.pack(">IIBBBBB", width, height, 16, colour_type, 0, 0, 0)
-    return b"".join(
-        (
-            b"\x89PNG\r\n\x1a\n",
-            chunk(b"IHDR", header),
-            chunk(b"IDAT", zlib.compress(raw, compress_level)),
-            chunk(b"IEND", b""),
-        )
-    )
+    return assemble_png(values, lambda rows: zlib.compress(rows.tobytes(), compress_level))
 
 
 def encode_exr(rgba: np.ndarray, attributes: Mapping[str, str]) -> bytes:

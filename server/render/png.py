@@ -33,7 +33,7 @@ except ImportError:  # not installed (or no wheel for this platform): Pillow enc
     _isal = None
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-# PNG colour types by channel count: greyscale, RGB, RGBA (8 bits each)
+# PNG colour types by channel count: greyscale, RGB, RGBA
 _COLOUR_TYPES = {1: 0, 3: 2, 4: 6}
 
 
@@ -65,14 +65,18 @@ def encode_frame(pixels: np.ndarray, compress_level: int = 1) -> bytes:
 
 
 def assemble_png(pixels: np.ndarray, deflate: Callable[[np.ndarray], bytes]) -> bytes:
-    """(H, W), (H, W, 3) or (H, W, 4) uint8 as a PNG: rows with filter type None, ``deflate``
-    making the zlib stream of them (bench/png_encoders.py tries other deflaters through it)."""
+    """(H, W), (H, W, 3) or (H, W, 4) uint8 or uint16 as a PNG of 8 or 16 bits a channel: rows
+    with filter type None, ``deflate`` making the zlib stream of them (bench/png_encoders.py
+    tries other deflaters through it; image_formats.encode_png16 writes 16-bit files with it)."""
     channels = 1 if pixels.ndim == 2 else pixels.shape[2]
     height, width = pixels.shape[:2]
-    rows = np.empty((height, 1 + width * channels), np.uint8)
+    depth = 16 if pixels.dtype == np.uint16 else 8
+    samples = pixels.astype(">u2").view(np.uint8) if depth == 16 else pixels
+    row_bytes = width * channels * depth // 8
+    rows = np.empty((height, 1 + row_bytes), np.uint8)
     rows[:, 0] = 0  # filter type None on every row
-    rows[:, 1:] = pixels.reshape(height, width * channels)
-    header = struct.pack(">IIBBBBB", width, height, 8, _COLOUR_TYPES[channels], 0, 0, 0)
+    rows[:, 1:] = samples.reshape(height, row_bytes)
+    header = struct.pack(">IIBBBBB", width, height, depth, _COLOUR_TYPES[channels], 0, 0, 0)
     return b"".join(
         (
             PNG_SIGNATURE,
