@@ -1,4 +1,4 @@
-"""Batch benchmark (issue 11): the local worker pool against a local Ray cluster.
+"""Batch benchmark: the local worker pool against a local Ray cluster.
 
 Measures, on this machine, (1) a regression render of every preset, (2) a 9x9 sweep of the
 reference teapot at 128x128 cells, each on the local pool (one worker) and on Ray with one

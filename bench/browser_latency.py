@@ -15,7 +15,7 @@ The reference scene: two-tone cel (cel-two-tone-teapot) at 512x512 on builtin:te
    no backlog. Measured twice: full quality (no pointer held: the same scene as the floor), then
    as a person's drag with the pointer held, when the page asks for drafts (no multisampling).
 
-Targets (issue 4): p95 latency <= 2x the floor's frame time; sustained fps >= 0.9 / floor.
+Targets: p95 latency <= 2x the floor's frame time; sustained fps >= 0.9 / floor.
 """
 
 from __future__ import annotations

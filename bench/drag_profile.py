@@ -1,4 +1,4 @@
-"""Where the page's main thread goes during a draft drag, in Chromium (issue 15, item 11).
+"""Where the page's main thread goes during a draft drag, in Chromium.
 
     PYTHONPATH=. python bench/drag_profile.py [--seconds 8] [--rounds 2] [--top 15] [--web DIR]
 

@@ -35,7 +35,7 @@ METHODS: dict[str, list[dict]] = {
     "sobel": [{"technique": "sobel"}],
     "explicit_edges": [{"technique": "explicit_edges"}],
 }
-# Issue 17: Sobel within 1.6x of the frame, every other method 1.4x.
+# The goals: Sobel within 1.6x of the frame, every other method 1.4x.
 GOALS = {"sobel": 1.6}
 
 

@@ -1,4 +1,4 @@
-"""Mesh preparation speed (issue 7, item 4): weld + normals + index rows at ~1 M triangles.
+"""Mesh preparation speed: weld + normals + index rows at ~1 M triangles.
 
 Meshes: the sphere at detail 512 (1,046,528 triangles) and the cube at detail 289 (1,002,252),
 each welded from a triangle soup (three vertices a triangle, as an STL file arrives), and a

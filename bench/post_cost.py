@@ -34,7 +34,7 @@ from server.preset import Preset  # noqa: E402
 # An area of 10% of the frame: a square of side sqrt(0.1) = 0.316 of the image.
 SIDE = 0.1**0.5
 AREA = [0.3, 0.3, 0.3 + SIDE, 0.3 + SIDE]
-GOAL = 0.50  # the stencil path at most half the full-screen effect's cost (issue 17)
+GOAL = 0.50  # the stencil path at most half the full-screen effect's cost
 CHAIN = ["contrast", "grayscale", "sepia"]
 CHAIN_GOAL = 1.5  # the chain adds at most 1.5x what sepia alone adds
 

@@ -1,6 +1,6 @@
 """The in-process floor against POST /api/render through the server, and where the difference goes.
 
-Scenes: ``torus`` (issue 17's: the default preset's two-tone cel on the built-in torus at detail
+Scenes: ``torus`` (the default preset's two-tone cel on the built-in torus at detail
 128, 65,536 triangles, 512x512, 1 sample) or ``teapot`` (bench/reference.py: the default preset
 with the teapot at detail 32, 65,280 triangles, 4x MSAA unless --samples).
 
@@ -46,7 +46,7 @@ def scene(name: str, samples: int | None) -> dict:
     if name == "teapot":
         return reference_preset(samples)
     data = reference_preset(samples or 1)
-    data["description"] = "issue 17's scene: two-tone cel, the torus at detail 128, 512x512"
+    data["description"] = "the torus scene: two-tone cel, the torus at detail 128, 512x512"
     data["scene"]["mesh"] = {**data["scene"]["mesh"], "source": "builtin:torus", "detail": 128}
     return data
 

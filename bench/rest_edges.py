@@ -1,4 +1,4 @@
-"""Edge methods and a post effect through the REST API: POST /api/render of issue 17's torus
+"""Edge methods and a post effect through the REST API: POST /api/render of the torus scene
 scene (bench/render_latency.py's: two-tone cel, the torus at detail 128, 512², 1 sample) with
 one edge entry or one post entry, against the plain frame, through a running `toonlab serve`,
 PNG included. Requests alternate between the cases, one at a time; the ratios are the medians
@@ -61,7 +61,7 @@ def main() -> None:
                     client.post("/api/render", json=body).raise_for_status()
                     one.append((time.perf_counter() - start) * 1000)
                 times[name].append(statistics.median(one))
-    print("issue 17's torus, 512², 1 sample, through POST /api/render (PNG included)")
+    print("the torus scene, 512², 1 sample, through POST /api/render (PNG included)")
     print(f"{'case':16} {'median ms':>10} {'x plain':>8}  goal")
     for name, values in times.items():
         ratio = statistics.median(v / p for v, p in zip(values, times["plain"], strict=True))

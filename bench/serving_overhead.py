@@ -3,7 +3,7 @@
 The app is served by uvicorn as ``toonlab serve`` serves it (its HTTP protocol, log level and
 access log), but its worker pool is a stand-in that answers every job at once with a 7 KiB
 "PNG", so a request's time is HTTP, routing, validation, the thread hop and the response only.
-One httpx client posts issue 17's torus preset (bench/render_latency.py's body) one request at
+One httpx client posts the torus preset (bench/render_latency.py's body) one request at
 a time. Printed per run: the client's median wall time per request and the web process's CPU
 time per request (user + system over all its requests: fine-grained where render_latency.py's
 40 frames a round give 0.25 ms steps).

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The GPU check (issue 3), one short script for a machine with a GPU: list the EGL devices,
+# The GPU check, one short script for a machine with a GPU: list the EGL devices,
 # render every preset on the first one that is not llvmpipe, and compare each with its llvmpipe
 # golden at the regression tolerance (tests/golden/README.md). What it writes, under the folder
 # given (default: $OUT/gpu-check, else ./gpu-check):

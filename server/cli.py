@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, NoReturn
 
 # Nothing heavy at the top: ``serve`` starts the render workers' fork server before it imports
-# the settings and the web side (main), so that both import at once (cold start, issue 17).
+# the settings and the web side (main), so that both import at once (cold start).
 if TYPE_CHECKING:
     from .config import Settings
     from .preset import Preset

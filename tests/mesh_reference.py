@@ -1,4 +1,4 @@
-"""The mesh preparation as it was before it was made near-linear (issue 7, item 4), kept as
+"""The mesh preparation as it was before it was made near-linear, kept as
 the reference the fast versions in server/render/meshes/geometry.py must reproduce: the
 goldens were rendered with these results. Slow on purpose: every (corner, other corner of the
 same vertex) pair, and a sort of 28-byte row keys."""

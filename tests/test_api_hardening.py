@@ -1,4 +1,4 @@
-"""Issue 7 items 1, 9 and 10 at the REST boundary: no 500 and no server path in any answer, one
+"""The REST boundary: no 500 and no server path in any answer, one
 error shape everywhere and an OpenAPI that documents it, OPTIONS, and a cap on JSON bodies."""
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
-"""The command line's batch commands fail early and cleanly and leave nothing half-written
-(issue 15, item 7): arguments and the output location are checked before anything renders
-(the progress bar never starts), the caps are refused at once, each error is one line with a
-non-zero exit and no traceback, and a batch's outputs appear together or not at all."""
+"""The command line's batch commands fail early and cleanly and leave nothing half-written:
+arguments and the output location are checked before anything renders (the progress bar
+never starts), the caps are refused at once, each error is one line with a non-zero exit and
+no traceback, and a batch's outputs appear together or not at all."""
 
 from __future__ import annotations
 

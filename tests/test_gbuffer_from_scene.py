@@ -61,7 +61,7 @@ def folded(p: Preset, asked: tuple[str, ...] = ("final",)) -> bool:
     if scene.attached is None:
         assert any(n.target == GBUFFER for n in graph.nodes)
         return False
-    assert scene.attached.target == GBUFFER and scene.timing.endswith("+gbuffer")
+    assert scene.attached.target == GBUFFER and scene.timer_name.endswith("+gbuffer")
     assert all(n.target != GBUFFER for n in graph.nodes)
     return True
 

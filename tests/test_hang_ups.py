@@ -1,4 +1,4 @@
-"""A client that hangs up stops its work (issue 15, item 2), against a real `toonlab serve` and
+"""A client that hangs up stops its work, against a real `toonlab serve` and
 real sockets closed mid-request: a sheet stops after the cell in hand, a REST render still
 queued and a stream's queued job never reach the worker.
 

@@ -1,4 +1,4 @@
-"""Inspecting a frame (issue 10, items 4-7): per-pass GPU times, Shadertoy's u_mouse and
+"""Inspecting a frame: per-pass GPU times, Shadertoy's u_mouse and
 u_frame, stage replacement by a new file, the pixel probe and the golden image route."""
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ def test_every_pass_has_a_gpu_time_named_by_its_target(renderer):
     # reported under the technique's target it belongs to (a layer's composite under the
     # layer's name); sobel's two inspector steps are drawn only when asked for.
     run = graph.needed(["final"])
-    names = list(dict.fromkeys(n.timing or n.target for n in run if n in graph.nodes[3:]))
+    names = list(dict.fromkeys(n.timer_name or n.target for n in run if n in graph.nodes[3:]))
     assert names[0] == "sobel" and "sobel.edges" not in names and len(names) >= 3
     frame = renderer.render(p)
     assert [entry["name"] for entry in frame.passes] == ["color", "gbuffer", *names]

@@ -1,4 +1,4 @@
-"""The mesh cache on disk is a cache: never trusted, never fatal (issue 15, item 6). Each hostile
+"""The mesh cache on disk is a cache: never trusted, never fatal. Each hostile
 entry is recomputed (the buffers are the freshly prepared arrays), an unusable folder turns the
 cache off with one warning, and a render through the API answers 200 either way."""
 

@@ -1,4 +1,4 @@
-"""Prepared meshes on disk (issue 7, item 4): a new GPU cache (as in a restarted worker) finds
+"""Prepared meshes on disk: a new GPU cache (as in a restarted worker) finds
 them, a corrupt or truncated file is recomputed, the folder stays within its bound."""
 
 from __future__ import annotations

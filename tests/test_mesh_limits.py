@@ -1,5 +1,5 @@
 """Every built-in renders at its largest allowed detail, through the worker, within the default
-deadline (issue 7, item 4); one step beyond it is a 422-kind mesh error, not a 504."""
+deadline; one step beyond it is a 422-kind mesh error, not a 504."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Fast mesh preparation (issue 7, item 4) gives what the pairwise version gave.
+"""Fast mesh preparation gives what the pairwise version gave.
 
 tests/mesh_reference.py holds the previous weld, corner normals and row indexing; the goldens
 were rendered with their results, so the near-linear versions must reproduce them: normals

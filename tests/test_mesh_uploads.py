@@ -1,4 +1,4 @@
-"""Files that are not meshes (issue 7, item 11): a clear "not a valid FMT file" 422, never the
+"""Files that are not meshes: a clear "not a valid FMT file" 422, never the
 parser's internals ("No module named 'charset_normalizer'" was the message for a binary .obj)."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The ripple as a stencil-selected effect (issue 9's "3 = ripple"): it changes pixels only
+"""The ripple as a stencil-selected effect: it changes pixels only
 inside its area, zero amplitude is the identity, it moves with time, and its area-aware fix
 keeps the lecture's artefact out: with it no pixel of the object's area takes the colour
 around the object; without it that colour bleeds in at the silhouette."""

@@ -1,4 +1,4 @@
-"""format=json-probe on a float target holding ±Inf or NaN (issue 15, item 5): the values come
+"""format=json-probe on a float target holding ±Inf or NaN: the values come
 back as JSON can say them, the strings "inf", "-inf" and "nan", never a 500."""
 
 from __future__ import annotations

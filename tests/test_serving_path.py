@@ -1,4 +1,4 @@
-"""What serving a render adds around the worker (issue 17): no thread-pool hand-over for the
+"""What serving a render adds around the worker: no thread-pool hand-over for the
 routes' dependencies (each costs two thread wake-ups on the way of every request)."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""POST /api/sheet never stops everyone else and refuses what it cannot make (issue 15, items 1-3):
+"""POST /api/sheet never stops everyone else and refuses what it cannot make:
 the sheet is composed off the event loop, labels have a length limit and are fitted with few
 measurements, a sheet has a total time bound, and overlapping axes are resolved cell by cell
 (a 422 naming the axis, or cells that render)."""

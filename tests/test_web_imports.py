@@ -1,4 +1,4 @@
-"""The web process stays light (issue 17): it validates presets, names targets and routes
+"""The web process stays light: it validates presets, names targets and routes
 requests, and never builds a frame, a mesh or a texture, so it never loads numpy, Pillow or GL.
 A sheet composes its picture in the web process (in a thread) and loads Pillow then."""
 

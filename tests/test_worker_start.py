@@ -1,4 +1,4 @@
-"""How render workers start (issue 17): forked from a fork server that has the render core but no
+"""How render workers start: forked from a fork server that has the render core but no
 GL, the first one warmed with the default preset, the spare made after the first answer, and
 what a worker has not imported until a job needs it."""
 

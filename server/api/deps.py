@@ -2,7 +2,7 @@
 
 Each is ``async def`` though none awaits: FastAPI runs a plain ``def`` dependency in its thread
 pool, a hand-over to a thread and back per dependency per request (three for a render: a
-third of the serving cost measured in bench/README.md, issue 17), for work of a few
+third of the serving cost measured in bench/README.md), for work of a few
 attribute reads.
 """
 

@@ -55,7 +55,7 @@ class Executor:
         before = set(self.pool.in_use)  # none of this frame's yet: the held ones went back
         try:
             for i, node in enumerate(nodes):
-                with self.timer.measure(node.timing or node.target):
+                with self.timer.measure(node.timer_name or node.target):
                     if node.in_place:
                         target = self._in_place(frame, node, live)
                     elif node.attached:

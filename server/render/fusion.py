@@ -81,5 +81,5 @@ def fuse(
         uniforms={"u_p": slots},
         textures={},
         rect_inputs=first.rect_inputs,
-        timing="+".join(step.name for _, step in run),
+        timer_name="+".join(step.name for _, step in run),
     )

@@ -41,8 +41,8 @@ class StencilState:
     ref: int
 
 
-# Blend factors as GL numbers them (moderngl's names are these values; the web process builds
-# graphs for target names and never imports moderngl).
+# Blend factors as GL numbers them (moderngl's names are these values; this module describes
+# state and never imports moderngl).
 BLEND_ONE = 1
 BLEND_ONE_MINUS_SRC_ALPHA = 0x0303
 # Premultiplied "over": what a layer drawn on top of the scene blends with.
@@ -151,7 +151,7 @@ class Attached:
 class Node:
     """One target made by a clear and draws (a multisampled one is resolved after them);
     ``clear`` None: the first draw writes every pixel (a blit of the image).
-    ``timing`` is the name its GPU time is reported under (X-Pass-Ms), the technique's target
+    ``timer_name`` is the name its GPU time is reported under (X-Pass-Ms), the technique's target
     it belongs to; ``over_white``: an ink layer, transparent where there is no ink, shown over
     white when asked for."""
 
@@ -159,7 +159,7 @@ class Node:
     desc: TargetDesc
     draws: list[Draw]
     clear: Clear | None = Clear()
-    timing: str = ""
+    timer_name: str = ""
     over_white: bool = False
     # Draw into this earlier target's texture (with a depth-stencil of its own) and take it
     # over under this node's name: no copy of it. Its only reader is this node, nobody asks for

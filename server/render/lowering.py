@@ -89,7 +89,7 @@ class GraphBuilder:
         self.nodes.append(Node("color", desc, [draw], Clear((*background, 1.0), depth=1.0)))
 
     def gbuffer(self) -> None:
-        """Normal (RGB) and linear depth (A) in one float target, the seed's layout."""
+        """Normal (RGB) and linear depth (A) in one float target, the lecture's layout."""
         draw = Draw(GBUFFER_PROGRAM, "mesh", state=SCENE_STATE)
         desc = self.desc(dtype="f4", depth="own")
         self.nodes.append(Node(GBUFFER, desc, [draw], Clear((0.5, 0.5, 1.0, 1.0), depth=1.0)))
@@ -159,7 +159,7 @@ class GraphBuilder:
             for d in layer.draws:
                 draw = self._mesh_draw(d, True)
                 scene.draws.append(replace(draw, state=replace(draw.state, blend=over.blend)))
-            scene.timing = f"{scene.timing or scene.target}+{layer.name}"
+            scene.timer_name = f"{scene.timer_name or scene.target}+{layer.name}"
             self.folded.add(layer.name)
             return
         desc = self.desc(
@@ -174,7 +174,7 @@ class GraphBuilder:
             over = Draw(COMPOSITE_PROGRAM, inputs={"u_image": self.image, "u_layer": layer.name})
             name = f"composite:{layer.name}"
             desc = self.desc(dtype=self.image_dtype("f1"))
-            self.nodes.append(Node(name, desc, [over], timing=layer.name))
+            self.nodes.append(Node(name, desc, [over], timer_name=layer.name))
             self.image = name
 
     @staticmethod
@@ -255,8 +255,8 @@ class GraphBuilder:
                 # (marks first, stencil only) instead of into a copy of it.
                 effects = [replace(d, feedback=True) for d in draws[len(marks) + 1 :]]
                 node = Node(first.name, desc, [*marks, *effects], Clear(color=None, stencil=0),
-                            timing=first.timing, in_place=source)  # fmt: skip
-                fallback = Node(first.name, desc, draws, clear, timing=first.timing)
+                            timer_name=first.timer_name, in_place=source)  # fmt: skip
+                fallback = Node(first.name, desc, draws, clear, timer_name=first.timer_name)
                 self._in_place.append((node, fallback))
                 self.nodes.append(node)
                 if advances:
@@ -268,7 +268,7 @@ class GraphBuilder:
                 raise ValueError(f"{first.name}: stencil group {first.stencil.group!r} unmarked")
             desc = self.desc(dtype=dtype, depth="share", share_depth=owner)
             clear = None if whole else Clear((0.0, 0.0, 0.0, 1.0))
-        self.nodes.append(Node(first.name, desc, draws, clear, timing=first.timing))
+        self.nodes.append(Node(first.name, desc, draws, clear, timer_name=first.timer_name))
         if advances:
             self.image = first.name
 
@@ -309,7 +309,7 @@ class GraphBuilder:
         assert gbuffer.clear is not None
         clear = replace(gbuffer.clear, depth=None)  # the scene's depth buffer, cleared by it
         scene.attached = Attached(GBUFFER, replace(gbuffer.desc, depth="none"), clear)
-        scene.timing = f"{scene.timing or scene.target}+{GBUFFER}"
+        scene.timer_name = f"{scene.timer_name or scene.target}+{GBUFFER}"
 
     def finish(self, targets: list[TargetInfo]) -> FrameGraph:
         """The graph of the nodes added, checked against the listed ``targets``: each is a

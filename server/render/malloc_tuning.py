@@ -1,4 +1,4 @@
-"""glibc's malloc, tuned for a render process (issue 17, bench/README.md "The serving path").
+"""glibc's malloc, tuned for a render process (bench/README.md "The serving path").
 
 llvmpipe does a draw's vertex work on the calling thread in buffers it allocates and frees
 each frame, tens of MiB for a 65 k-triangle mesh. With glibc's defaults the freed top of the heap

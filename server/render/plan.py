@@ -204,7 +204,7 @@ class ScreenPass:
     # input is copied into a rectangle texture by raw GL (render/raw_gl.py) and bound there.
     rect_inputs: tuple[str, ...] = ()
     stencil: StencilUse | None = None
-    timing: str = ""  # the name its GPU time is reported under; its own name if empty
+    timer_name: str = ""  # the name its GPU time is reported under; its own name if empty
     # Draw only inside this box (x, y, width, height in pixels from the bottom-left): a
     # stencil area's bounding box, so a small area costs its size, not the screen's.
     scissor: tuple[int, int, int, int] | None = None

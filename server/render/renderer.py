@@ -37,7 +37,7 @@ if TYPE_CHECKING:  # the preset model imports the technique registry; only its t
     from ..preset import Preset
 
 # (preset, scene, the targets asked for) -> the frame's graph
-GraphBuilder = Callable[["Preset", SceneInfo, Collection[str]], FrameGraph]
+FramePlanner = Callable[["Preset", SceneInfo, Collection[str]], FrameGraph]
 
 __all__ = [
     "DrawRefusedError",
@@ -77,7 +77,7 @@ class Renderer:
         max_triangles: int = 2_000_000,
         textures_dir: Path | None = None,
         *,
-        planner: GraphBuilder,
+        planner: FramePlanner,
         target_cache_bytes: int = DEFAULT_BUDGET,
     ) -> None:
         self.ctx = ctx

@@ -1,15 +1,15 @@
-"""Cel shading, the whole family of the seed lecture, as one technique with modes.
+"""Cel shading, the whole family of the lecture, as one technique with modes.
 
 - single: the material colour, no lighting at all;
 - two_tone: lit above a threshold of n·l, shadow below; by a conditional in the shader (the
-  seed's way on shader hardware) or by a classic 1D texture lookup;
+  lecture's way on shader hardware) or by a classic 1D texture lookup;
 - three_tone: shadow, lit and highlight, by conditional or texture;
 - lake_ramp: Lake et al. 2000: a 1D ramp that is half shadow, almost half lit and a one-texel
   highlight, NEAREST filtered and sampled at texel centres (linear filtering is offered only to
   show the trap: the highlight smears).
 
 The tone input is ``max(0, n·l)`` of the key light (the first light), computed per vertex and
-interpolated (the seed's method) or per fragment.
+interpolated (the lecture's method) or per fragment.
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ class CelParams(BaseModel):
     )
     lighting: Literal["per_vertex", "per_fragment"] = Field(
         "per_vertex",
-        description="n·l per vertex and interpolated (the seed's method) or per fragment",
+        description="n·l per vertex and interpolated (the lecture's method) or per fragment",
         json_schema_extra=active_when({"mode": ["two_tone", "three_tone", "lake_ramp"]}),
     )
     lit_color: Color = Field("#f08c3c", description="Lit tone; the only colour in single mode")

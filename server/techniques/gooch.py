@@ -5,7 +5,7 @@ instead of light to dark.
     t = (1 + n·l) / 2                 colour = t k_warm + (1 - t) k_cool
 
 so the side facing the key light (the first light) is warm and the side facing away is cool
-(the transcription that swaps them is wrong). Following the seed, t comes from n·l computed per
+(the transcription that swaps them is wrong). Following the lecture, t comes from n·l computed per
 vertex and interpolated (or per fragment), and the colour is looked up per fragment in a 1D
 blue-green to yellow-orange gradient texture built from b, y, α, β and k_d (each channel clamped
 to 0..1), or from user gradient stops (position 0 is the cool end, t = 0). Defaults b = 0.55,
@@ -41,7 +41,7 @@ if TYPE_CHECKING:  # imported where data is built, in the worker (techniques/__i
 
 
 def _default_stops() -> list[GradientStop]:
-    # Blue-green (cool, t = 0) to yellow-orange (warm, t = 1), the seed's description.
+    # Blue-green (cool, t = 0) to yellow-orange (warm, t = 1), the lecture's description.
     return stops_from_pairs([(0.0, "#1f6f8b"), (0.5, "#8fb39a"), (1.0, "#f2a93b")])
 
 
@@ -99,7 +99,7 @@ class GoochParams(BaseModel):
     )
     lighting: Literal["per_vertex", "per_fragment"] = Field(
         "per_vertex",
-        description="n·l per vertex and interpolated (the seed's method) or per fragment; "
+        description="n·l per vertex and interpolated (the lecture's method) or per fragment; "
         "t = (1 + n·l)/2",
     )
     highlight: bool = Field(False, description="Add a Phong-style highlight")

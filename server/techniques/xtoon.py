@@ -4,7 +4,7 @@
 - tone (the map's x, left to right): ``max(0, n·l)`` of the key light (the first light), per
   fragment or per vertex and interpolated;
 - detail D (the map's y, bottom to top), one of
-  - orientation: ``D = max(0, n·v)^s`` (the seed's form): D falls toward silhouettes, giving
+  - orientation: ``D = max(0, n·v)^s`` (the lecture's form): D falls toward silhouettes, giving
     rim light and backlighting;
   - depth: ``D = 1 - log(z / z_min) / log(z_max / z_min)``, clamped to 0..1, with z the view
     depth (distance along the camera axis): the paper's depth-based detail for levels of
@@ -49,7 +49,7 @@ class XToonParams(BaseModel):
     detail: Literal["orientation", "depth", "highlight"] = Field(
         "orientation",
         description="How the detail D (the tone map's y) is computed: orientation "
-        "D = max(0, n·v)^s (rim light, backlight; the seed's form); depth "
+        "D = max(0, n·v)^s (rim light, backlight; the lecture's form); depth "
         "D = 1 - log(z/z_min)/log(z_max/z_min) clamped to 0..1, z the view depth (levels of "
         "abstraction, aerial perspective); highlight D = max(0, r·v)^s, r = reflect(-l, n)",
     )
@@ -100,7 +100,7 @@ class XToonParams(BaseModel):
     )
     lighting: Literal["per_vertex", "per_fragment"] = Field(
         "per_fragment",
-        description="The tone n·l per fragment, or per vertex and interpolated (the seed's "
+        description="The tone n·l per fragment, or per vertex and interpolated (the lecture's "
         "cel method); D is always per fragment",
     )
 

@@ -5,7 +5,7 @@ the web process must stay free of GL). The fork server is a fresh interpreter th
 render core once (``preload``: every module a worker needs, no GL context) and forks each
 worker from itself. So a worker starts in tens of milliseconds instead of the second its
 imports take on this machine, and the active worker and the warm spare share those modules'
-pages with the fork server instead of holding a copy each (bench/README.md, issue 17).
+pages with the fork server instead of holding a copy each (bench/README.md).
 """
 
 from __future__ import annotations

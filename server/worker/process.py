@@ -79,7 +79,7 @@ IDLE_TRIM_S = 2.0
 def worker_main(conn: Connection, config: WorkerConfig, dormant: bool = False) -> None:
     """What the worker process runs (through entry.py). A dormant worker (the warm spare) says
     it is there and waits for ``wake`` before it makes its GL context: a context is most of a
-    worker's memory (bench/README.md, issue 17), and making one takes tens of milliseconds."""
+    worker's memory (bench/README.md), and making one takes tens of milliseconds."""
     if dormant:
         try:
             conn.send({"ok": True, "dormant": True, "pid": os.getpid()})

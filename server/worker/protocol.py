@@ -53,7 +53,7 @@ RAW_MIN_BYTES = 256 * 1024
 def send_message(conn: Connection, message: dict[str, Any]) -> None:
     """Send a job or a reply. Its byte strings (a PNG, an SVG, an uploaded mesh) go after it
     with ``send_bytes``, not inside its pickle: pickling copies them, twice over for the
-    reader, which costs milliseconds per megabyte (bench/README.md, issue 17). Only large
+    reader, which costs milliseconds per megabyte (bench/README.md). Only large
     ones: each goes in a message of its own, and for a few KiB (a toon PNG at 512² is ~7 KiB)
     the extra send and receive cost more than the copy."""
     if RAW_KEYS in message:

@@ -4,7 +4,7 @@
 // computed here at one pixel, in the same order of operations (the kernels factor as
 // Gx = [1 2 1]^T [-1 0 1] and Gy = [-1 0 1]^T [1 2 1]; rows counted upward, GL's order; borders
 // clamp), so the mask is the same bit for bit. The composite calls it where nobody asks for
-// the steps as targets: one full-screen pass instead of three (bench/README.md, issue 17).
+// the steps as targets: one full-screen pass instead of three (bench/README.md).
 // Returns the gradient magnitude of the normal (over its three encoded channels,
 // sqrt(|Gx.rgb|² + |Gy.rgb|²)) in R, of the depth in view-space units (A times far - near) in G,
 // and the edge mask (1 where either is over its threshold) in B.

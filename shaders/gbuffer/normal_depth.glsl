@@ -1,6 +1,6 @@
 #version 330 core
 // The G-buffer's texel: view-space normal in RGB (n * 0.5 + 0.5) and linear depth in A,
-// normalised between the camera's near and far planes: the layout the seed's image-space inking
+// normalised between the camera's near and far planes: the layout the lecture's image-space inking
 // uses. Written by gbuffer/normal_depth.frag (a draw of its own) or, through gbuffer/output.glsl,
 // by a material's scene pass as a second output; both from scene/mesh.vert's v_normal and
 // v_view_depth, by this one function.

@@ -8,7 +8,7 @@ in float in_material;
 
 out vec3 v_world_pos;
 out vec3 v_normal;          // world space, interpolated (renormalise per fragment)
-out vec4 v_ndotl;           // n·l per vertex for lights 0..3 (the seed's per-vertex lighting)
+out vec4 v_ndotl;           // n·l per vertex for lights 0..3 (the lecture's per-vertex lighting)
 out float v_view_depth;     // distance along the view axis
 flat out int v_material;
 

@@ -1,4 +1,4 @@
-"""Accessible (issue 10, item 10): an axe-core scan (tests/browser/vendor/axe.min.js, vendored by
+"""Accessible: an axe-core scan (tests/browser/vendor/axe.min.js, vendored by
 scripts/build-axe.sh) of the page in each main state finds no serious or critical violation, and
 every interactive element has an accessible name."""
 

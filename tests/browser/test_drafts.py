@@ -94,9 +94,9 @@ WATCH_MUTATIONS = """() => { window.__mutations = [];
 
 
 def test_a_drag_frame_rebuilds_nothing_it_does_not_change(page, server) -> None:  # noqa: ANN001
-    # Issue 15, item 11: per painted frame and per slider step, the page used to rebuild the pass
-    # times, re-create the header's figures and the field rules' messages, and set every bounded
-    # input's min and max again: relayout and repaint of the panel and the bars on every frame.
+    # Per painted frame and per slider step the page must not rebuild the pass times, re-create
+    # the header's figures and the field rules' messages, or set every bounded input's min and
+    # max again: that would relayout and repaint the panel and the bars on every frame.
     # A drag frame changes text (figures, the sibling limit's message), the preview's data-seq,
     # the undo button's title, the sibling limit (highlight threshold's minimum follows the
     # threshold); no element is added or removed, and nothing is set to the value it had.

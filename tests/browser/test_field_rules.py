@@ -1,4 +1,4 @@
-"""Controls that explain themselves (issue 10, item 3): what a technique's schema declares
+"""Controls that explain themselves: what a technique's schema declares
 (x-active-when, x-bounds; server/techniques/schema_rules.py) shows at the controls with no page
 code per technique."""
 

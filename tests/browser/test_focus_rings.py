@@ -1,4 +1,4 @@
-"""Keyboard users see where focus is (issue 15, item 9): every Tab stop of the page, walked with
+"""Keyboard users see where focus is: every Tab stop of the page, walked with
 the Tab key, shows a focus ring whose pixels differ from the same pixels unfocused by a contrast
 ratio of at least 3:1 (WCAG 2.2 non-text contrast, 1.4.11; the focus appearance rule 2.4.13
 compares the same pixels focused and unfocused), around at least 90 % of its edge (a ring cut

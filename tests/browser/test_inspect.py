@@ -1,4 +1,4 @@
-"""The inspect bar (issue 10, items 4-7): compare views and regress's pixel rule in JS, the loupe
+"""The inspect bar: compare views and regress's pixel rule in JS, the loupe
 and the pixel probe, per-pass GPU times, u_mouse / u_frame in the stream state, a new shader file
 replacing a stage."""
 

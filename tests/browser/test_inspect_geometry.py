@@ -1,4 +1,4 @@
-"""What the inspector shows, as a person sees it (issue 18 item 1, issue 15 item 8): the loupe's
+"""What the inspector shows, as a person sees it: the loupe's
 "1:1" is one screen pixel per image pixel (times the zoom) at device pixel ratios 1 and 2, checked
 on a screenshot against the preview canvas's own pixels; and nothing the inspector shows (the
 probe's readout, the compare status, pass times) moves the image."""

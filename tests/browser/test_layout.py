@@ -1,4 +1,4 @@
-"""Nothing clips (issue 10, item 1): at 1024×700, 1280×800 and 1920×1080, with the editor as
+"""Nothing clips: at 1024×700, 1280×800 and 1920×1080, with the editor as
 narrow and as wide as the splitter allows (and a width remembered from a wider window), every
 button and menu in the header, the preview's toolbar, the editor's tab bar and its footer lies
 inside the window and is the element found at its centre and its corners (nothing covers it);

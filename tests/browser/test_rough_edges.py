@@ -1,4 +1,4 @@
-"""Small rough edges of issue 10, item 9, each as the user met it."""
+"""Small rough edges of the page, each as the user meets it."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The contact sheet view (issue 15, item 10): the sheet at 1:1 (one screen pixel per sheet
+"""The contact sheet view: the sheet at 1:1 (one screen pixel per sheet
 pixel, checked on a screenshot against the sheet PNG the server made), zoomed and panned, and a
 click on a cell opens that cell's values in the document (one undoable step)."""
 

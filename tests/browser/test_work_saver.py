@@ -102,8 +102,8 @@ def test_a_shader_edit_just_before_clicking_another_preset_is_not_dropped(page, 
     open_app(page, server)
     path = page.evaluate("() => window.toonlab.editor.active")
     # A keystroke and, in the same moment (well inside 300 ms and the editor's 250 ms
-    # debounce), a click on another preset: before the fix the switch did not ask (the edit was
-    # not in the document yet) and loading the other preset dropped it.
+    # debounce), a click on another preset: the switch must ask even though the edit is not in
+    # the document yet, or loading the other preset would drop it.
     page.evaluate(
         """(p) => {
           const view = window.toonlab.editor.tabs.get(p).view;

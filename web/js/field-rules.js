@@ -94,7 +94,7 @@ function applyBounds(rule, bounds, sibling, value) {
     notes.push(`${words} ${fmt(limit)}: ${b.message}`);
   }
   // Rules run after every change (a slider drag: every frame): the DOM is touched only where
-  // something differs, or each run would relayout and repaint the panel (issue 15, item 11).
+  // something differs, or each run would relayout and repaint the panel.
   const min = Number.isFinite(lo) ? String(lo) : "";
   const max = Number.isFinite(hi) ? String(hi) : "";
   for (const input of inputs) {

@@ -1,4 +1,4 @@
-// The inspect bar under the preview's toolbar (issue 10, items 4-7): compare with a reference,
+// The inspect bar under the preview's toolbar: compare with a reference,
 // the loupe (1:1 and zoomed), the pixel probe, each pass's GPU time, Shadertoy's u_mouse and
 // u_frame in the stream state, and the editor's "new" file button. main.js calls installInspect
 // once; the bar wraps onto more lines rather than clip.
@@ -36,7 +36,7 @@ export function installInspect({ preview, doc, live, tabs, editor, catalogue, ta
     h("div", { class: "seg", role: "group", "aria-label": "compare mode" }, ...modeButtons),
     h("label", { class: "inline" }, h("span", {}, "zoom"), zoomSelect),
     // Readouts in lines of a fixed height (cut with an ellipsis, the whole text in the tooltip):
-    // a text that wrapped would push the preview down while the pointer moves (issue 15, item 8).
+    // a text that wrapped would push the preview down while the pointer moves.
     h("div", { class: "inspect-readouts" }, probeOut, compareStatus, passTimes),
   );
   stageBar.after(bar);

@@ -6,7 +6,7 @@
 // "1:1" means one screen (device) pixel per image pixel, times the zoom, at any device pixel
 // ratio: the canvas holds SIZE x devicePixelRatio pixels, is drawn at SIZE CSS pixels inside its
 // border (content-box, so the border does not squeeze it) and sits on whole device pixels
-// (pixel-snap.js), so the browser copies it to the screen without resampling (issue 18).
+// (pixel-snap.js), so the browser copies it to the screen without resampling.
 
 import { h } from "./dom.js";
 import { deviceRatio, sizeForDevice, snapToDevicePixels } from "./pixel-snap.js";

@@ -2,7 +2,7 @@
 // ([{name, ms}], GL timer queries around the scene pass, the G-buffer and every plan pass), shown
 // beside the whole frame's render and PNG times; the target on view is marked. Called for every
 // frame painted: the spans are made again only when the passes or the target change, otherwise
-// only their numbers are set (issue 15, item 11: a drag paints 25-40 frames a second).
+// only their numbers are set (a drag paints 25-40 frames a second).
 
 import { h, setText } from "./dom.js";
 

@@ -18,7 +18,7 @@ export class PresetActions {
     this.busy = false;
     // The list is fetched from several places at once (the file watcher's messages, a delete, a
     // save): only a listing newer than the one shown is shown, and names this page is deleting
-    // stay out of any listing asked for before the deletion was done (issue 18: a stale list
+    // stay out of any listing asked for before the deletion was done (a stale list
     // put a deleted preset back, and its thumbnail was asked for: a 404).
     this.listAsked = 0; // listings asked for
     this.listShown = 0; // the newest shown

@@ -158,7 +158,7 @@ class LeanRenderRoute(APIRoute):
 
     FastAPI's generic handler (reading the body, solving three dependencies, validating the
     body and seven query parameters one by one) costs about half of the web process's time
-    per frame (bench/README.md, issue 17). For a request with a JSON content type, a JSON body
+    per frame (bench/README.md). For a request with a JSON content type, a JSON body
     that is a valid preset and valid query parameters, this route does the same with one
     validation call for the body and one for the query, then calls the endpoint with the
     values FastAPI would have given it. Anything else (another content type, no body, bad

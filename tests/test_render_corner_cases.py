@@ -1,6 +1,6 @@
-"""Defects found in review of the frame graph, fused post chains, the stencil path and the
-vector export (issue 14, 16, 17). Each test FAILS on main at b2b95b0 and says what it shows.
-Each was fixed after the review; its test stays."""
+"""Corner cases of the frame graph, fused post chains, the stencil path, the target pool and
+the probe: unbound samplers, unused edited libraries, HDR values through identity effects, a
+GL error inside a frame, the pool's release budget. Each test says what it shows."""
 
 from __future__ import annotations
 

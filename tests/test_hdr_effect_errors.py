@@ -1,5 +1,5 @@
-"""Bad input to the next lecture's effects and the HDR hook, through the API and its worker:
-a 422 naming the field."""
+"""Bad input to depth of field, tone mapping, bloom, convolution and the stencil's ripple, and
+to the HDR settings, through the API and its worker: a 422 naming the field."""
 
 from __future__ import annotations
 
