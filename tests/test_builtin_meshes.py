@@ -8,7 +8,8 @@ from functools import cache
 import numpy as np
 import pytest
 
-from server.render.meshes.builtin import BUILTIN_MESHES, DETAIL_LIMITS, load_builtin
+from server.render.meshes.builtin import BUILTIN_MESHES, load_builtin
+from server.render.meshes.catalog import DETAIL_LIMITS
 from server.render.meshes.mesh import MeshData
 from server.render.meshes.teapot_data import TEAPOT_PATCHES, TEAPOT_VERTICES
 

@@ -148,7 +148,8 @@ def test_grown_stroke_width_holds(ink_renderer, views, technique, name) -> None:
 
 
 # Orthographic views of the flat icosahedron in which some visible creases lie beside a face
-# that rises toward the eye (the half of the crease quad over that face must not be lost to the depth test).
+# that rises toward the eye (the crease quad's half over that face must not be lost to the
+# depth test).
 CREASE_VIEWS = [[-2.05, -0.04, -2.83], [2.39, -0.89, -2.4], [0.77, 3.3, 0.87]]
 
 

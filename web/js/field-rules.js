@@ -7,7 +7,7 @@
 //   message stands under the field, in red while the value is past it.
 
 import { fmt, h, setText } from "./dom.js";
-import { labelOf } from "./schema-form.js";
+import { labelOf } from "./field-labels.js";
 
 /** Apply every rule the form recorded (SchemaForm.fields pushes {el, path, parent, schema}). */
 export function applyFieldRules(form) {

@@ -12,7 +12,7 @@
 // Events: "change" (the list or the position moved).
 
 import { canonical, clone } from "./dom.js";
-import { labelOf } from "./schema-form.js";
+import { labelOf } from "./field-labels.js";
 
 const MERGE_MS = 800; // quick repeats on the same path within this are one step
 const MAX_STEPS = 300;

@@ -10,6 +10,7 @@
 // The form reads and writes a PresetDocument by path; it never owns the values.
 
 import { fmt, h } from "./dom.js";
+import { labelOf } from "./field-labels.js";
 import { applyFieldRules } from "./field-rules.js";
 
 const INDEX = "*";
@@ -627,11 +628,6 @@ function isSubsequence(small, big) {
 
 function hookKey(path) {
   return path.map((p) => (typeof p === "number" ? INDEX : p)).join(".");
-}
-
-/** 'lit_color' -> 'lit color': the schema's own names, which the shaders and docs use. */
-export function labelOf(name) {
-  return String(name).replace(/_/g, " ");
 }
 
 function toHex(rgb) {

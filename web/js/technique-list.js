@@ -9,7 +9,8 @@
 // edits are ordinary (non-structural) sets and stream live like the material's.
 
 import { h } from "./dom.js";
-import { labelOf, tagOf } from "./schema-form.js";
+import { labelOf } from "./field-labels.js";
+import { tagOf } from "./schema-form.js";
 
 export class TechniqueList {
   /**

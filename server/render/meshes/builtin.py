@@ -17,34 +17,12 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .catalog import BUILTIN_NAMES, DETAIL_LIMITS, MAX_DETAIL
-from .geometry import normalise, weld
-from .mesh import MeshData, make_mesh
+from .building import check_detail, finish, grid_faces
+from .catalog import BUILTIN_NAMES, MAX_DETAIL
+from .mesh import MeshData
+from .teapot import teapot
 
-# -- shared helpers (also used by teapot.py) ------------------------------------------------
-
-
-def grid_faces(idx: np.ndarray) -> np.ndarray:
-    """Two triangles per cell of an (R, C) vertex-index grid, wound along d/drow x d/dcol."""
-    a, b = idx[:-1, :-1], idx[1:, :-1]
-    c, d = idx[1:, 1:], idx[:-1, 1:]
-    tris = np.stack([np.stack([a, b, c], -1), np.stack([a, c, d], -1)], axis=2)
-    return tris.reshape(-1, 3)
-
-
-def finish(
-    positions: np.ndarray,
-    faces: np.ndarray,
-    name: str,
-    face_material: np.ndarray | None = None,
-    material_names: tuple[str, ...] | None = None,
-    quantum: float = 1e-5,
-) -> MeshData:
-    """Weld by position (``quantum`` in the input's units), drop degenerate triangles, and fit
-    the unit sphere. Fitting matters for odd segment counts (a 3-segment cylinder is not
-    symmetric about the origin)."""
-    mesh = make_mesh(positions, faces, face_material, material_names, name)
-    return normalise(weld(mesh, quantum))
+# -- helpers -------------------------------------------------------------------------------
 
 
 def _ring(radius: float | np.ndarray, y: float, phi: np.ndarray, sign: float) -> np.ndarray:
@@ -55,16 +33,6 @@ def _ring(radius: float | np.ndarray, y: float, phi: np.ndarray, sign: float) ->
 def _wrap(idx: np.ndarray) -> np.ndarray:
     """Append the first column so a grid closes around its periodic parameter."""
     return np.concatenate([idx, idx[:, :1]], axis=1)
-
-
-def check_detail(detail: int) -> int:
-    """The detail as an int, or ValueError outside DETAIL_LIMITS (shared by every builder)."""
-    if isinstance(detail, bool) or not isinstance(detail, int | np.integer):
-        raise ValueError(f"detail must be an integer, got {detail!r}")
-    lo, hi = DETAIL_LIMITS
-    if not lo <= detail <= hi:
-        raise ValueError(f"detail must be in [{lo}, {hi}], got {detail}")
-    return int(detail)
 
 
 # -- primitives ------------------------------------------------------------------------------
@@ -227,9 +195,6 @@ def mechanical_part(detail: int = 16) -> MeshData:
 
 
 def _teapot(detail: int | None) -> MeshData:
-    # Imported here because teapot.py uses this module's helpers (avoids an import cycle).
-    from server.render.meshes.teapot import teapot
-
     return teapot() if detail is None else teapot(detail)
 
 

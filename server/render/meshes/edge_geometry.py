@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
-    from .edges import EdgeTable
+    from .edge_table import EdgeTable
     from .mesh import MeshData
 
 # position (3), n1 (3), n2 (3), class bits (1): two rows per edge.

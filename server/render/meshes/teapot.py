@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from server.render.meshes.builtin import check_detail, finish, grid_faces
-from server.render.meshes.mesh import MeshData
-from server.render.meshes.teapot_data import TEAPOT_PATCHES, TEAPOT_VERTICES
+from .building import check_detail, finish, grid_faces
+from .mesh import MeshData
+from .teapot_data import TEAPOT_PATCHES, TEAPOT_VERTICES
 
 # The data is z-up; ours is y-up. (x, y, z) -> (x, z, -y) is a proper rotation (-90° about X,
 # determinant +1), so it keeps the winding. The spout ends up along +X, the handle along -X.

@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 if TYPE_CHECKING:
-    from .edges import EdgeTable
+    from .edge_table import EdgeTable
     from .mesh import MeshData
 
 GRAZING_MARGIN = 0.02  # of |n·v|: the view vector's turn over a face (perspective)

@@ -9,7 +9,7 @@ import time
 import numpy as np
 
 from ..camera import CameraMatrices, euler_xyz
-from ..meshes.edges import EdgeTable
+from ..meshes.edge_table import EdgeTable
 from ..meshes.mesh import MeshData
 from .chains import chain
 from .classify import NOT_DRAWN, classify, silhouette_outward, world_positions

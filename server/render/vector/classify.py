@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..meshes.edges import BORDER, CREASE, MATERIAL, NONMANIFOLD, EdgeTable
+from ..meshes.edge_table import BORDER, CREASE, MATERIAL, NONMANIFOLD, EdgeTable
 from .drawing import StrokeStyle, View
 
 NOT_DRAWN = -1

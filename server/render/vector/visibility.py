@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..meshes.edges import EdgeTable
+from ..meshes.edge_table import EdgeTable
 from .classify import NOT_DRAWN, transform
 from .drawing import BORDER, SILHOUETTE, View
 
