@@ -126,14 +126,13 @@ def _check_time(seconds: float) -> str | None:
 
 def _unrenderable(preset: Preset, target: str, settings: Settings) -> str | None:
     """The server's limits (TOONLAB_MAX_SIZE) and the target name, as the API checks them."""
-    from fastapi import HTTPException
-
-    from .api.routes.render import check_renderable
+    from .failures import Unrenderable
+    from .render_limits import check_renderable
 
     try:
         check_renderable(preset, target, settings)
-    except HTTPException as exc:
-        return str(exc.detail[0]["msg"] if isinstance(exc.detail, list) else exc.detail)
+    except Unrenderable as exc:
+        return str(exc.errors[0]["msg"])
     return None
 
 

@@ -9,7 +9,6 @@ on, and no body carries a path of the server's machine (paths relative to the co
 from __future__ import annotations
 
 import logging
-import re
 from collections.abc import Iterable
 from http import HTTPStatus
 from pathlib import Path
@@ -23,8 +22,9 @@ from pydantic import BaseModel, ConfigDict, Field
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.routing import BaseRoute, Route
 
+from ..failures import INTERNAL_MESSAGE, Failure, Unrenderable, scrub, worker_failure
 from ..preset import clean_errors, error_summary
-from ..worker.protocol import WorkerCrashed, WorkerError, WorkerTimeout
+from ..worker.protocol import WorkerError
 from .disconnect import CLIENT_GONE_STATUS, ClientGone
 
 log = logging.getLogger("toonlab.api")
@@ -103,69 +103,13 @@ def field_error(
     return api_error(status, kind, f"{where}: {msg}", [{"loc": loc, "msg": msg, "type": kind}])
 
 
-STATUS_BY_KIND = {
-    "shader": 422,
-    "preset": 422,
-    "mesh": 422,
-    "target": 422,
-    "uniform": 422,
-    "probe": 422,
-    "image": 422,
-    "limit": 422,
-    "gl": 422,
-    "vector": 422,
-    "busy": 503,
-    "closed": 503,
-    "startup": 503,
-}
-
-MESSAGES = {
-    "shader": "the shader did not compile or link",
-    "preset": "the preset is invalid",
-    "mesh": "the mesh cannot be used",
-    "target": "unknown render target",
-    "image": "a user image cannot be used",
-}
-
-INTERNAL_MESSAGE = "unexpected server error; the server's log has the details"
-
-
 def http_error(exc: WorkerError) -> HTTPException:
-    if isinstance(exc, WorkerTimeout):
-        return api_error(504, "timeout", scrub(str(exc.detail)))
-    if isinstance(exc, WorkerCrashed):
-        return api_error(502, "worker_crashed", scrub(str(exc.detail)))
-    status = STATUS_BY_KIND.get(exc.kind)
-    if status is None:
-        # A bug in the worker (kind "internal" and the like): logged, never shown, since its
-        # text may carry paths and internals.
-        log.error("render worker error %s: %s", exc.kind, exc.detail)
-        return api_error(500, "internal", INTERNAL_MESSAGE)
-    if isinstance(exc.detail, list):
-        return api_error(status, exc.kind, MESSAGES.get(exc.kind, exc.kind), scrub(exc.detail))
-    return api_error(status, exc.kind, scrub(str(exc.detail)))
+    """A worker's error as an answer: the status and text from the one failure table."""
+    return http_failure(worker_failure(exc))
 
 
-# -- no server paths in an answer ----------------------------------------------------------------
-
-# Absolute POSIX paths of two or more parts; what is left after the known folders were cut.
-ABSOLUTE_PATH_RE = re.compile(r"(?<![\w.~-])(?:/[^\s'\"/:,;()\[\]{}]+){2,}/?")
-
-
-def scrub(value: Any, roots: Iterable[Path] = ()) -> Any:
-    """``value`` (text, or lists and dicts of it) with server paths made relative: a path inside
-    one of ``roots`` (the configured folders) relative to it, a root itself by its folder name,
-    any other absolute path by its last part."""
-    if isinstance(value, str):
-        for root in roots:
-            for form in {str(root), str(root.resolve())}:
-                value = value.replace(form + "/", "").replace(form, root.name)
-        return ABSOLUTE_PATH_RE.sub(lambda m: m.group(0).rstrip("/").rsplit("/", 1)[-1], value)
-    if isinstance(value, list):
-        return [scrub(v, roots) for v in value]
-    if isinstance(value, dict):
-        return {k: scrub(v, roots) for k, v in value.items()}
-    return value
+def http_failure(failure: Failure) -> HTTPException:
+    return api_error(failure.status, failure.kind, failure.message, failure.errors)
 
 
 # -- the handlers ------------------------------------------------------------------------------
@@ -179,8 +123,8 @@ def _kind_for(status: int) -> str:
 
 
 def normalise(status: int, detail: Any) -> dict[str, Any]:
-    """Any HTTPException detail in the one shape: a list of errors (check_renderable, which the
-    stream sends as is) becomes ``errors``, a text becomes ``message``."""
+    """Any HTTPException detail in the one shape: a list of errors becomes ``errors``, a text
+    becomes ``message``."""
     if isinstance(detail, dict) and "error" in detail and "message" in detail:
         return detail
     if isinstance(detail, list):
@@ -232,6 +176,14 @@ def install_error_handlers(
         errors = clean_errors(list(exc.errors()))
         return body(
             422, {"error": "validation", "message": error_summary(errors), "errors": errors}
+        )
+
+    @app.exception_handler(Unrenderable)
+    async def unrenderable(request: Request, exc: Unrenderable) -> Response:
+        # The domain's refusal (server/render_limits.py), in the shape of a validation error.
+        errors = exc.errors
+        return body(
+            exc.status, {"error": exc.kind, "message": error_summary(errors), "errors": errors}
         )
 
     @app.exception_handler(ClientGone)

@@ -17,15 +17,16 @@ import sys
 from dataclasses import dataclass
 from typing import Any
 
-from fastapi import HTTPException, WebSocket, WebSocketDisconnect
+from fastapi import WebSocket, WebSocketDisconnect
 from pydantic import ValidationError
 
 from ..config import Settings
+from ..failures import Unrenderable
 from ..preset import Preset, clean_errors
+from ..render_limits import MAX_TIME_S, TIME_RANGE_TEXT, check_renderable
 from ..worker.protocol import WorkerError
 from .errors import http_error
 from .render_service import RenderArgs, RenderService
-from .routes.render import check_renderable
 
 log = logging.getLogger("toonlab.stream")
 
@@ -66,8 +67,9 @@ def prepare(state: dict[str, Any], settings: Settings) -> Prepared | Refusal:
     if time is None:
         time = 0.0
     # Compared before float(): an int like 10**400 would overflow it.
-    if not _is_number(time) or not 0.0 <= time <= 1e6:
-        return Refusal(seq, 422, [_field_error("time", "time must be seconds in 0..1e6")])
+    if not _is_number(time) or not 0.0 <= time <= MAX_TIME_S:
+        msg = f"time must be seconds in {TIME_RANGE_TEXT}"
+        return Refusal(seq, 422, [_field_error("time", msg)])
     draft = state.get("draft")
     if draft is not None and not isinstance(draft, bool):
         return Refusal(seq, 422, [_field_error("draft", "draft must be true or false")])
@@ -94,8 +96,8 @@ def prepare(state: dict[str, Any], settings: Settings) -> Prepared | Refusal:
     except ValidationError as exc:
         errors = clean_errors(list(exc.errors()))
         return Refusal(seq, 422, [{**e, "loc": ["preset", *e["loc"]]} for e in errors])
-    except HTTPException as exc:
-        return Refusal(seq, exc.status_code, exc.detail)
+    except Unrenderable as exc:
+        return Refusal(seq, exc.status, exc.errors)
     # A draft (asked for while the user drags): the same state without multisampling, two
     # to three times faster on llvmpipe; the page asks for the full frame on release.
     draft = draft is True and preset.samples > 1

@@ -18,6 +18,7 @@ from typing import Any
 from PIL import Image
 
 from ..atomic import StagedFiles, replacing
+from ..render_limits import MAX_TIME_S
 from ..worker.protocol import render_job
 from .jobs import Job, Result
 
@@ -26,7 +27,6 @@ MAX_FRAME_PIXELS = 128 * 2**20  # frames x width x height: 512 frames of 512x512
 # GIF and APNG keep a frame's duration in 16 bits; with MAX_FRAMES the last frame's time stays
 # far below MAX_TIME_S.
 MIN_FPS, MAX_FPS = 0.1, 1000.0
-MAX_TIME_S = 1e6  # the latest time a render may ask for, as in the API
 
 # The file suffix and Pillow's format name; a folder (a path ending in '/', or an existing
 # directory) gets frame-0000.png, frame-0001.png, ...

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
+from ..failures import worker_failure
 from ..worker.protocol import WorkerError
 
 
@@ -55,18 +56,16 @@ class Result:
 
 
 def failed(job: Job, exc: WorkerError, **where: Any) -> Result:
-    """A failed job as the API would answer it: status and message from server/api/errors.py."""
-    from ..api.errors import http_error  # the one kind-to-status table
-
-    http = http_error(exc)
-    detail = http.detail if isinstance(http.detail, dict) else {"message": str(http.detail)}
+    """A failed job as the API would answer it: status and message from the one failure table
+    (server/failures.py)."""
+    failure = worker_failure(exc)
     return Result(
         job.index,
         job.label,
-        http.status_code,
+        failure.status,
         kind=exc.kind,
-        message=detail.get("message", ""),
-        detail=detail.get("errors"),
+        message=failure.message,
+        detail=failure.errors,
         **where,
     )
 

@@ -10,11 +10,12 @@ from pydantic import ValidationError
 from ...golden_files import golden_path
 from ...preset import NAME_RE, Preset, clean_errors
 from ...preset_store import PresetNameError, PresetStore
+from ...render_limits import check_renderable
 from ...worker.protocol import WorkerError
 from ..deps import JsonDep, ServiceDep, SettingsDep, StoreDep, TokenDep, anchored_pattern
 from ..disconnect import unless_disconnected
 from ..errors import JSON_BODY_CODES, api_error, error_responses, http_error, scrub
-from .render import PNG_RESPONSES, check_renderable, png_response
+from .render import PNG_RESPONSES, png_response
 
 router = APIRouter(prefix="/api/presets", tags=["presets"])
 

@@ -14,18 +14,16 @@ from fastapi.routing import APIRoute
 from pydantic import BaseModel, ConfigDict
 from starlette.types import Message
 
-from ...config import Settings
+from ...failures import problem
 from ...preset import Preset
-from ...targets import TARGET_DESCRIPTIONS, available_targets, frame_targets
+from ...render_limits import MAX_TIME_S, check_renderable
+from ...targets import TARGET_DESCRIPTIONS, frame_targets
 from ...worker.protocol import WorkerError
 from ..deps import JsonDep, ServiceDep, SettingsDep, sends_json
 from ..disconnect import unless_disconnected
 from ..errors import JSON_BODY_CODES, WORKER_CODES, error_responses, http_error
 
 router = APIRouter(prefix="/api", tags=["render"])
-
-# The longest file name the OS takes (NAME_MAX): a longer one can name no file.
-MAX_FILE_NAME_BYTES = 255
 
 PNG_RESPONSES: dict[int | str, dict[str, Any]] = {
     200: {
@@ -34,28 +32,6 @@ PNG_RESPONSES: dict[int | str, dict[str, Any]] = {
     },
     **error_responses(*WORKER_CODES),
 }
-
-
-def _problem(loc: list[str | int], msg: str) -> dict[str, Any]:
-    return {"loc": loc, "msg": msg, "type": "value_error"}
-
-
-def check_renderable(preset: Preset, target: str, settings: Settings) -> None:
-    """Limits the model cannot know (server settings, the OS) and the target name.
-
-    Raises a 422 whose detail is a list of validation errors: the HTTP handler wraps it in the
-    one error shape, the stream sends it as it is."""
-    if max(preset.size) > settings.max_size:
-        msg = f"width and height must be at most {settings.max_size} (TOONLAB_MAX_SIZE)"
-        raise HTTPException(422, [_problem(["body", "size"], msg)])
-    kind, _, name = preset.scene.mesh.source.partition(":")
-    if kind == "file" and len(name.encode()) > MAX_FILE_NAME_BYTES:
-        msg = f"a mesh file name is at most {MAX_FILE_NAME_BYTES} bytes long"
-        raise HTTPException(422, [_problem(["body", "scene", "mesh", "source"], msg)])
-    known = available_targets(preset)
-    if target not in known:
-        msg = f"unknown target {target!r}; this preset has: {', '.join(known)}"
-        raise HTTPException(422, [_problem(["query", "target"], msg)])
 
 
 def json_numbers(value: Any) -> Any:
@@ -121,7 +97,7 @@ TargetQuery = Annotated[
         + "; ".join(f"{k}: {v}" for k, v in TARGET_DESCRIPTIONS.items())
     ),
 ]
-TimeQuery = Annotated[float, Query(ge=0.0, le=1e6, description="Seconds, for animation")]
+TimeQuery = Annotated[float, Query(ge=0.0, le=MAX_TIME_S, description="Seconds, for animation")]
 FormatQuery = Annotated[
     Literal["png", "json-probe", "svg", "pdf"],
     Query(
@@ -245,7 +221,7 @@ async def render(
     if format in ("svg", "pdf"):
         if target != "final":
             msg = f"format={format} draws the visible edges of the final frame; target is for png"
-            raise HTTPException(422, [_problem(["query", "target"], msg)])
+            raise HTTPException(422, [problem(["query", "target"], msg)])
         try:
             reply = await unless_disconnected(
                 request, service.vector(preset, format, time, hidden=hidden, underlay=underlay)
@@ -257,7 +233,7 @@ async def render(
         for name, value, size in (("x", x, preset.width), ("y", y, preset.height)):
             if value is None or value >= size:
                 msg = f"json-probe needs {name} in 0..{size - 1} (the image is {size} px)"
-                raise HTTPException(422, [_problem(["query", name], msg)])
+                raise HTTPException(422, [problem(["query", name], msg)])
         assert x is not None and y is not None
         try:
             reply = await unless_disconnected(request, service.probe(preset, target, time, x, y))

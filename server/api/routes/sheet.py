@@ -15,7 +15,7 @@ from collections import OrderedDict
 from functools import partial
 from typing import Annotated, Any, Literal
 
-from fastapi import APIRouter, HTTPException, Request, Response
+from fastapi import APIRouter, Request, Response
 from fastapi import Path as PathParam
 from pydantic import BaseModel, Field, ValidationError
 
@@ -32,7 +32,9 @@ from ...batch.sweep import (
     value_axis,
 )
 from ...config import Settings
+from ...failures import Unrenderable
 from ...preset import Preset, clean_errors
+from ...render_limits import MAX_TIME_S, check_renderable
 from ...worker.protocol import WorkerError
 from ..deps import JsonDep, ServiceDep, SettingsDep
 from ..disconnect import unless_disconnected
@@ -44,7 +46,6 @@ from ..errors import (
     field_error,
 )
 from ..render_service import RenderService
-from .render import check_renderable
 
 router = APIRouter(prefix="/api", tags=["sheet"])
 
@@ -73,7 +74,7 @@ class SheetRequest(BaseModel):
     params: list[SheetAxis] = Field(min_length=1, max_length=2, description="Columns, rows")
     cell_size: tuple[int, int] = Field((160, 160), description="[width, height] of each cell")
     target: str = "final"
-    time: float = Field(0.0, ge=0.0, le=1e6)
+    time: float = Field(0.0, ge=0.0, le=MAX_TIME_S)
     format: Literal["png", "json"] = "png"
 
 
@@ -135,12 +136,10 @@ def _prepare(
     for cell, preset in zip(cells, presets, strict=True):  # within the limits, with the target
         try:
             check_renderable(preset, body.target, settings)
-        except HTTPException as exc:
-            problem = exc.detail[0] if isinstance(exc.detail, list) else {}
-            loc = (
-                ["body", "target"] if problem.get("loc", [""])[0] == "query" else ["body", "params"]
-            )
-            msg = f"cell {' '.join(cell.labels)}: {problem.get('msg', exc.detail)}"
+        except Unrenderable as exc:
+            problem = exc.errors[0]
+            loc = ["body", "target"] if problem["loc"][0] == "query" else ["body", "params"]
+            msg = f"cell {' '.join(cell.labels)}: {problem['msg']}"
             raise field_error(422, loc, msg) from None
     return base, axes, cells, presets
 
