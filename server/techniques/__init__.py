@@ -1,4 +1,4 @@
-"""The technique registry: one module per technique, registered here by name.
+"""The technique registry: one module per technique, each imported by the list below.
 
 The preset schema (``server.preset``), ``GET /api/techniques`` and the page's controls are all
 generated from this table, so a new technique or parameter needs no other code.
@@ -35,9 +35,10 @@ def get(name: str) -> Technique:
         ) from None
 
 
-# Importing a technique module registers it, in this order: the materials (cel first, the
-# default), then the edge techniques in the lecture's order, then the post effects; modules
-# not named here are found by _discover below.
+# The registry's one list: importing a technique module registers it, in this order (the
+# order of GET /api/techniques and the page's lists): the materials (cel first, the default),
+# then the edge techniques in the lecture's order, then the post effects. A new technique is
+# its module and a line here (tests/test_technique_registry.py finds a module left out).
 # ruff: isort: off
 from . import cel, gooch, tf2, xtoon  # noqa: E402, F401
 from . import surface_angle, backface, edge_expansion, shell  # noqa: E402, F401
@@ -45,19 +46,7 @@ from . import sobel, explicit_edges  # noqa: E402, F401
 from . import post_blur, post_contrast, post_grayscale, post_sepia  # noqa: E402, F401
 from . import post_ripple, post_stencil  # noqa: E402, F401
 from . import post_convolution, post_dof, post_tone_mapping, post_bloom  # noqa: E402, F401
+from . import post_shockwave  # noqa: E402, F401
 # ruff: isort: on
-
-
-def _discover() -> None:
-    """Every other module of this package, so a new technique is one module (and its shaders):
-    it registers itself on import, after the ones above, in name order."""
-    import importlib
-    import pkgutil
-
-    for module in sorted(m.name for m in pkgutil.iter_modules(__path__)):
-        importlib.import_module(f"{__name__}.{module}")
-
-
-_discover()
 
 __all__ = ["REGISTRY", "SceneInfo", "Technique", "by_kind", "get", "register"]
