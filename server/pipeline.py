@@ -14,7 +14,7 @@ from typing import Literal
 from . import techniques
 from .preset import Preset
 from .render.camera import camera_matrices
-from .render.fusion import fuse
+from .render.fusion import FUSED_FRAGMENT, fuse
 from .render.graph import FrameGraph
 from .render.lowering import GraphBuilder
 from .render.plan import IMAGE, Pass, SceneInfo, ScreenPass
@@ -60,9 +60,6 @@ def build_graph(preset: Preset, info: SceneInfo, asked: Collection[str] = ()) ->
     builder.gbuffer()
     builder.show_depth(camera_matrices(preset.scene.camera, preset.width, preset.height))
     run: list[tuple[Entry, ScreenPass]] = []
-    # What an edit would take out of fusion: fused.frag includes every effect library, so an
-    # edit of any of them is in the fused program (the registry, once per frame).
-    libraries = {t.pixel_effect.library for t in techniques.by_kind("post") if t.pixel_effect}
 
     def flush() -> None:
         if len(run) > 1:
@@ -84,7 +81,7 @@ def build_graph(preset: Preset, info: SceneInfo, asked: Collection[str] = ()) ->
                 f"targets {sorted(declared)}"
             )
         passes = _renamed(built, entry.suffix, names)
-        if _fusable(entry, passes, edited, libraries):
+        if _fusable(entry, passes, edited):
             run.append((entry, passes[0]))  # type: ignore[arg-type]
             if passes[0].name in asked:  # asked for: the run ends with it
                 flush()
@@ -95,15 +92,15 @@ def build_graph(preset: Preset, info: SceneInfo, asked: Collection[str] = ()) ->
     return builder.finish(frame_targets(preset))
 
 
-def _fusable(entry: Entry, passes: list[Pass], edited: frozenset[str], libraries: set[str]) -> bool:
+def _fusable(entry: Entry, passes: list[Pass], edited: frozenset[str]) -> bool:
     """A per-pixel effect in one plain pass of the image, its shaders as the project has them
     (an edited one runs as the user wrote it: ``edited`` the preset's overridden and redirected
-    files, ``libraries`` every effect's, which fused.frag includes)."""
+    files; the fused pass includes only its run's libraries, each among its technique's files)."""
     tech = entry.technique
     if tech.pixel_effect is None or len(passes) != 1:
         return False
     step = passes[0]
-    files = {*tech.shader_files, *libraries, "post/fused.frag"}
+    files = {*tech.shader_files, FUSED_FRAGMENT}
     return (
         isinstance(step, ScreenPass)
         and step.advances

@@ -56,8 +56,8 @@ def test_an_unbound_sampler_reads_transparent_black_on_a_fresh_renderer(renderer
         second = fresh.render(edited).pixels
     finally:
         fresh.cache.release()
-    assert np.array_equal(second, plain)  # black adds nothing (holds on main)
-    assert np.array_equal(first, plain)  # fails on main: the first frame adds a target's texel
+    assert np.array_equal(second, plain)  # black adds nothing
+    assert np.array_equal(first, plain)  # nor on the first frame: no stale texel
 
 
 def test_unbound_samplers_of_two_types_still_draw(renderer):
@@ -72,7 +72,7 @@ def test_unbound_samplers_of_two_types_still_draw(renderer):
     renderer.render(edited)  # the first frame's targets are made; then compare the next one
     again = renderer.render(edited).pixels
     error = renderer.ctx.error
-    assert error == "GL_NO_ERROR"  # fails on main: GL_INVALID_OPERATION
+    assert error == "GL_NO_ERROR"  # not GL_INVALID_OPERATION
     assert np.array_equal(again, plain)
 
 
@@ -80,10 +80,9 @@ def test_unbound_samplers_of_two_types_still_draw(renderer):
 
 
 def test_a_fused_chain_does_not_compile_an_unused_effects_edited_library(renderer):
-    """post/fused.frag #includes all four effect libraries, and _fusable only checks the run's
-    own files: editing post/tone_mapping.glsl (valid alone, e.g. a helper named like another
-    library's function) breaks a contrast+sepia chain that never tone-maps. Unfused (an
-    intermediate asked for) it renders; fused it is a shader error naming tone_mapping.glsl."""
+    """A fused chain compiles only its own effects' libraries: an edit of post/tone_mapping.glsl
+    (valid alone, e.g. a helper named like another library's function) leaves a contrast+sepia
+    chain that never tone-maps as it is, fused or unfused (an intermediate asked for)."""
     library = (REPO_ROOT / "shaders" / "post" / "tone_mapping.glsl").read_text()
     edit = library + "\nvec4 sepia_effect(vec4 c, float a, float b) { return c; }\n"
     post = [{"technique": "contrast"}, {"technique": "sepia"}]
@@ -91,8 +90,8 @@ def test_a_fused_chain_does_not_compile_an_unused_effects_edited_library(rendere
     plain = renderer.render(preset(**base)).pixels
     edited = preset(**base, shaders={"post/tone_mapping.glsl": edit})
     unfused = renderer.render(edited, keep=available_targets(edited)[4:]).pixels
-    assert np.array_equal(unfused, plain)  # holds on main
-    fused = renderer.render(edited).pixels  # fails on main: ShaderBuildError
+    assert np.array_equal(unfused, plain)
+    fused = renderer.render(edited).pixels
     assert np.array_equal(fused, plain)
 
 
@@ -110,7 +109,7 @@ def test_a_ripple_that_moves_nothing_keeps_an_hdr_frames_values(renderer):
     assert renderer.read_float(renderer.last_targets["color"])[..., :3].max() > 2.0
     ripple = {"technique": "ripple", "params": {"amplitude": 0.0, "opacity": 0.0}}
     again = renderer.render(Preset.model_validate({**data, "post": [ripple, *data["post"]]}))
-    assert np.array_equal(again.pixels, reference)  # fails on main: clamped at 1
+    assert np.array_equal(again.pixels, reference)  # not clamped at 1
 
 
 # -- 4. a stencil area's effect stores at the frame's format, not its own -----------------------
@@ -129,7 +128,7 @@ def test_a_stencil_areas_effect_on_an_hdr_frame_is_the_full_screen_effect(render
     dof = effect_params(sp.areas[0], sp).model_dump(mode="json")
     stencil = renderer.render(preset(**base, post=[{"technique": "stencil", "params": params}]))
     full = renderer.render(preset(**base, post=[{"technique": "dof", "params": dof}]))
-    assert np.array_equal(stencil.pixels, full.pixels)  # fails on main
+    assert np.array_equal(stencil.pixels, full.pixels)
 
 
 # -- 5. a schema-valid stencil preset that is a 500 ---------------------------------------------
@@ -145,7 +144,7 @@ def test_an_area_params_that_clash_with_the_stencils_shorthand_are_a_422(client)
     body = {"size": [48, 48], "post": [stencil]}
     for path in ("/api/targets", "/api/render"):
         r = client.post(path, json=body, headers=TOKEN)
-        assert r.status_code == 422, (path, r.status_code, r.text)  # 500 on main
+        assert r.status_code == 422, (path, r.status_code, r.text)  # never a 500
         assert "radius" in r.text
 
 
@@ -170,7 +169,7 @@ def test_end_frame_releases_no_more_than_the_budget_asks():
     for obj in (owner, other, sharer):
         pool.free[obj.serial] = (obj.pool_key, obj)
     pool.end_frame()  # 300 free, budget 100: owner goes and takes sharer with it; 100 remain
-    assert sorted(released) == ["owner", "sharer"]  # fails on main: 'other' released too
+    assert sorted(released) == ["owner", "sharer"]  # 'other' stays held
     assert pool.free_bytes() == 100
 
 

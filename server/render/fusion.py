@@ -5,8 +5,9 @@ A per-pixel effect reads only its own pixel of the image, so a chain of them (co
 black & white, then sepia) needs to read and write the image only once. Such an effect is a
 GLSL function of the colour and its arguments (``PixelEffect``: post/sepia.glsl's
 ``sepia_effect(c, amount, ceiling)``), which its own shader calls with its uniforms;
-post/fused.frag calls the functions of a run in order, with every argument packed in one
-``vec4 u_p[]`` (one slot an argument), so a parameter change is a uniform, never a recompile.
+post/fused.frag includes the run's libraries and calls their functions in order, with every
+argument packed in one ``vec4 u_p[]`` (one slot an argument), so a parameter change is a
+uniform, never a recompile.
 Between two effects the fused pass rounds the colour as the unfused chain's target would have
 stored it (8-bit steps, half floats, nothing on rgba32f), so fused and unfused give the same
 pixels.
@@ -73,7 +74,10 @@ def fuse(
     defines = dict(first.program.defines)  # the first one's addressing: all read one texel
     quantize = HALF[half_rounding] if dtype == "f2" else QUANTIZE[dtype]
     defines.update(FUSED_CHAIN=" ".join(calls), FUSED_SLOTS=str(len(slots)), QUANTIZE=str(quantize))
-    program = ProgramSpec(first.program.vertex, FUSED_FRAGMENT, defines=tuple(defines.items()))
+    libraries = tuple(dict.fromkeys(effect.library for effect, _ in run))
+    program = ProgramSpec(
+        first.program.vertex, FUSED_FRAGMENT, defines=tuple(defines.items()), libraries=libraries
+    )
     return replace(
         last,
         program=program,

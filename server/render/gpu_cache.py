@@ -161,7 +161,8 @@ class GpuCache:
         for stage, _ in STAGES:
             path = getattr(spec, stage)
             if path:
-                sources[stage] = assemble(files, files.stage(path), stage, defines)
+                libraries = spec.libraries if stage == "fragment" else ()
+                sources[stage] = assemble(files, files.stage(path), stage, defines, libraries)
         key = hashlib.sha256("\0".join(s.text for s in sources.values()).encode()).hexdigest()
         used = tuple(dict.fromkeys(f for src in sources.values() for f in src.files))
         self._assembled[memo] = (key, tuple((f, files.stamp(f)) for f in used))

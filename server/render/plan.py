@@ -32,6 +32,9 @@ class ProgramSpec:
     fragment: str
     geometry: str | None = None
     defines: tuple[tuple[str, str], ...] = ()
+    # Library files included into the fragment stage before its own text, as if it began with
+    # their #include lines: a fused post pass's effects (render/fusion.py).
+    libraries: tuple[str, ...] = ()
 
     def files(self) -> list[str]:
         return [p for p in (self.vertex, self.geometry, self.fragment) if p]

@@ -12,6 +12,8 @@ Conventions (documented in shaders/README.md):
   (it is dropped when included, so a library file can also be checked on its own);
 - ``#include "lib/name.glsl"`` paths are relative to the shaders folder, each file is included at
   most once per program (an implicit include guard), a cycle is an error;
+- a ``#pragma libraries`` line includes the program's listed libraries (ProgramSpec.libraries)
+  there, so a generic stage (post/fused.frag) takes the files its caller names;
 - defines are injected right after ``#version``.
 """
 
@@ -30,6 +32,8 @@ SHADER_PATH_RE = re.compile(
     r"^[A-Za-z0-9_\-]{1,64}(/[A-Za-z0-9_\-]{1,64}){0,7}\.(vert|frag|geom|glsl)$"
 )
 INCLUDE_RE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*(//.*)?$')
+# Where a program's listed libraries (ProgramSpec.libraries) are included.
+LIBRARIES_RE = re.compile(r"^\s*#\s*pragma\s+libraries\s*(//.*)?$")
 VERSION_RE = re.compile(r"^\s*#\s*version\s+(\d+)(\s+\w+)?\s*$")
 MAX_SOURCE_BYTES = 256 * 1024
 LINE_STRIDE = 100_000  # no shader file may be this long
@@ -157,9 +161,15 @@ class AssembledSource:
 
 
 def assemble(
-    files: ShaderFiles, path: str, stage: str, defines: Mapping[str, object] | None = None
+    files: ShaderFiles,
+    path: str,
+    stage: str,
+    defines: Mapping[str, object] | None = None,
+    libraries: tuple[str, ...] = (),
 ) -> AssembledSource:
-    """Assemble one stage's source: resolve includes, inject defines, add #line directives."""
+    """Assemble one stage's source: resolve includes, inject defines, add #line directives.
+    ``libraries`` are included where the file has its ``#pragma libraries`` line, as #include
+    lines there would be (a fused post pass's effects: render/fusion.py)."""
     ids: dict[str, int] = {}
     out: list[str] = []
     included: set[str] = set()
@@ -189,33 +199,41 @@ def assemble(
         out.append(f"#line {me * LINE_STRIDE + start} {me}")
         for number, text in enumerate(body[start - 1 :], start=start):
             match = INCLUDE_RE.fullmatch(text)
-            if not match:
+            if match:
+                include(name, number, match.group(1), stack)
+            elif LIBRARIES_RE.fullmatch(text):
+                for library in libraries:
+                    include(name, number, library, stack)
+            else:
                 out.append(text)
                 continue
-            target = match.group(1)
-            try:
-                target = check_shader_path(target)
-            except ValueError as exc:
-                raise SourceError(name, number, stage, str(exc)) from None
-            if target in stack:
-                cycle = " -> ".join((*stack, target))
-                raise SourceError(name, number, stage, f"include cycle: {cycle}")
-            if target not in included:
-                included.add(target)
-                try:
-                    source = files.read(target)
-                except ShaderReadError as exc:
-                    raise SourceError(name, number, stage, str(exc)) from None
-                if source is None:
-                    raise SourceError(name, number, stage, f"included file {target!r} not found")
-                inc = source.splitlines()
-                first = 2 if inc and VERSION_RE.fullmatch(inc[0]) else 1
-                if first == 2:
-                    inc[0] = ""
-                emit(target, inc, first, (*stack, target))
             # Keep the include line itself (as a blank) so that numbering stays 1:1.
             out.append(f"#line {me * LINE_STRIDE + number} {me}")
             out.append("")
+
+    def include(name: str, number: int, target: str, stack: tuple[str, ...]) -> None:
+        """``target`` in place of line ``number`` of ``name`` (once per program)."""
+        try:
+            target = check_shader_path(target)
+        except ValueError as exc:
+            raise SourceError(name, number, stage, str(exc)) from None
+        if target in stack:
+            cycle = " -> ".join((*stack, target))
+            raise SourceError(name, number, stage, f"include cycle: {cycle}")
+        if target in included:
+            return
+        included.add(target)
+        try:
+            source = files.read(target)
+        except ShaderReadError as exc:
+            raise SourceError(name, number, stage, str(exc)) from None
+        if source is None:
+            raise SourceError(name, number, stage, f"included file {target!r} not found")
+        inc = source.splitlines()
+        first = 2 if inc and VERSION_RE.fullmatch(inc[0]) else 1
+        if first == 2:
+            inc[0] = ""
+        emit(target, inc, first, (*stack, target))
 
     emit(path, lines, 2, (path,))
     text = "\n".join(out) + "\n"

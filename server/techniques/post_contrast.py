@@ -7,22 +7,9 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..render.fusion import PixelEffect
-from ..render.plan import SceneInfo, ScreenPass
 from ..schema_types import Float
 from . import register
-from .base import Technique
-from .post_common import (
-    SCREEN_QUAD,
-    SOURCE_LIB,
-    Addressing,
-    addressing_field,
-    ceiling,
-    image_pass,
-)
-
-LIBRARY = "post/contrast.glsl"
-FRAGMENT = "post/contrast.frag"
+from .post_common import Addressing, addressing_field, ceiling, per_pixel_effect
 
 
 class ContrastParams(BaseModel):
@@ -36,35 +23,25 @@ class ContrastParams(BaseModel):
     addressing: Addressing = addressing_field()
 
 
-def build(params: ContrastParams, scene: SceneInfo) -> list[ScreenPass]:
-    uniforms = {
-        "u_contrast": params.contrast,
-        "u_pivot": params.pivot,
-        "u_brightness": params.brightness,
-        "u_ceiling": ceiling(scene),
-    }
-    return [image_pass("contrast", FRAGMENT, params.addressing, uniforms=uniforms)]
-
-
 register(
-    Technique(
-        name="contrast",
-        kind="post",
+    per_pixel_effect(
+        "contrast",
         title="Contrast enhancement",
         description=__doc__ or "",
         params=ContrastParams,
-        build=build,
-        shader_files=(SCREEN_QUAD, FRAGMENT, LIBRARY, SOURCE_LIB),
-        pixel_effect=PixelEffect(
-            LIBRARY,
-            "contrast_effect",
-            (
-                ("u_contrast", "float"),
-                ("u_pivot", "float"),
-                ("u_brightness", "float"),
-                ("u_ceiling", "float"),
-            ),
+        function="contrast_effect",
+        arguments=(
+            ("u_contrast", "float"),
+            ("u_pivot", "float"),
+            ("u_brightness", "float"),
+            ("u_ceiling", "float"),
         ),
-        targets=("contrast",),
+        uniforms=lambda p, scene: {
+            "u_contrast": p.contrast,
+            "u_pivot": p.pivot,
+            "u_brightness": p.brightness,
+            "u_ceiling": ceiling(scene),
+        },
+        fragment="post/contrast.frag",
     )
 )

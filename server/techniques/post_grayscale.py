@@ -9,22 +9,10 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..render.fusion import PixelEffect
-from ..render.plan import SceneInfo, ScreenPass
 from ..schema_types import Float
 from . import register
-from .base import Technique
-from .post_common import (
-    SCREEN_QUAD,
-    SOURCE_LIB,
-    Addressing,
-    addressing_field,
-    amount_field,
-    image_pass,
-)
+from .post_common import Addressing, addressing_field, amount_field, per_pixel_effect
 
-LIBRARY = "post/grayscale.glsl"
-FRAGMENT = "post/grayscale.frag"
 LUMA = {"rec601": (0.299, 0.587, 0.114), "rec709": (0.2126, 0.7152, 0.0722)}
 
 
@@ -38,23 +26,15 @@ class GrayscaleParams(BaseModel):
     addressing: Addressing = addressing_field()
 
 
-def build(params: GrayscaleParams, scene: SceneInfo) -> list[ScreenPass]:
-    uniforms = {"u_luma": LUMA[params.weights], "u_amount": params.amount}
-    return [image_pass("grayscale", FRAGMENT, params.addressing, uniforms=uniforms)]
-
-
 register(
-    Technique(
-        name="grayscale",
-        kind="post",
+    per_pixel_effect(
+        "grayscale",
         title="Black & white (luma)",
         description=__doc__ or "",
         params=GrayscaleParams,
-        build=build,
-        shader_files=(SCREEN_QUAD, FRAGMENT, LIBRARY, SOURCE_LIB),
-        pixel_effect=PixelEffect(
-            LIBRARY, "grayscale_effect", (("u_luma", "vec3"), ("u_amount", "float"))
-        ),
-        targets=("grayscale",),
+        function="grayscale_effect",
+        arguments=(("u_luma", "vec3"), ("u_amount", "float")),
+        uniforms=lambda p, scene: {"u_luma": LUMA[p.weights], "u_amount": p.amount},
+        fragment="post/grayscale.frag",
     )
 )

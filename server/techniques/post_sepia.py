@@ -8,23 +8,10 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict
 
-from ..render.fusion import PixelEffect
-from ..render.plan import SceneInfo, ScreenPass
 from ..schema_types import Float
 from . import register
-from .base import Technique
-from .post_common import (
-    SCREEN_QUAD,
-    SOURCE_LIB,
-    Addressing,
-    addressing_field,
-    amount_field,
-    ceiling,
-    image_pass,
-)
+from .post_common import Addressing, addressing_field, amount_field, ceiling, per_pixel_effect
 
-LIBRARY = "post/sepia.glsl"
-FRAGMENT = "post/sepia.frag"
 # Rows give R', G', B' (the shader's mat3 holds the transpose: GLSL constructs by columns).
 SEPIA = ((0.393, 0.769, 0.189), (0.349, 0.686, 0.168), (0.272, 0.534, 0.131))
 
@@ -36,29 +23,15 @@ class SepiaParams(BaseModel):
     addressing: Addressing = addressing_field()
 
 
-def build(params: SepiaParams, scene: SceneInfo) -> list[ScreenPass]:
-    return [
-        image_pass(
-            "sepia",
-            FRAGMENT,
-            params.addressing,
-            uniforms={"u_amount": params.amount, "u_ceiling": ceiling(scene)},
-        )
-    ]
-
-
 register(
-    Technique(
-        name="sepia",
-        kind="post",
+    per_pixel_effect(
+        "sepia",
         title="Sepia tone",
         description=__doc__ or "",
         params=SepiaParams,
-        build=build,
-        shader_files=(SCREEN_QUAD, FRAGMENT, LIBRARY, SOURCE_LIB),
-        pixel_effect=PixelEffect(
-            LIBRARY, "sepia_effect", (("u_amount", "float"), ("u_ceiling", "float"))
-        ),
-        targets=("sepia",),
+        function="sepia_effect",
+        arguments=(("u_amount", "float"), ("u_ceiling", "float")),
+        uniforms=lambda p, scene: {"u_amount": p.amount, "u_ceiling": ceiling(scene)},
+        fragment="post/sepia.frag",
     )
 )

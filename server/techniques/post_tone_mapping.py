@@ -20,15 +20,10 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..render.fusion import PixelEffect
-from ..render.plan import SceneInfo, ScreenPass
 from ..schema_types import Float
 from . import register
-from .base import Technique
-from .post_common import SCREEN_QUAD, SOURCE_LIB, Addressing, addressing_field, image_pass
+from .post_common import Addressing, addressing_field, per_pixel_effect
 
-LIBRARY = "post/tone_mapping.glsl"
-FRAGMENT = "post/tone_mapping.frag"
 OPERATORS = {"clamp": 0, "reinhard": 1, "aces": 2}
 LUMINANCE = (0.2126, 0.7152, 0.0722)
 
@@ -46,35 +41,25 @@ class ToneMappingParams(BaseModel):
     addressing: Addressing = addressing_field()
 
 
-def build(params: ToneMappingParams, scene: SceneInfo) -> list[ScreenPass]:
-    uniforms = {
-        "u_operator": OPERATORS[params.operator],
-        "u_exposure": params.exposure,
-        "u_white": params.white,
-        "u_luminance": LUMINANCE,
-    }
-    return [image_pass("tone_mapping", FRAGMENT, params.addressing, uniforms=uniforms)]
-
-
 register(
-    Technique(
-        name="tone_mapping",
-        kind="post",
+    per_pixel_effect(
+        "tone_mapping",
         title="Tone mapping (Reinhard, ACES filmic, exposure)",
         description=__doc__ or "",
         params=ToneMappingParams,
-        build=build,
-        shader_files=(SCREEN_QUAD, FRAGMENT, LIBRARY, SOURCE_LIB),
-        pixel_effect=PixelEffect(
-            LIBRARY,
-            "tone_mapping_effect",
-            (
-                ("u_operator", "int"),
-                ("u_exposure", "float"),
-                ("u_white", "float"),
-                ("u_luminance", "vec3"),
-            ),
+        function="tone_mapping_effect",
+        arguments=(
+            ("u_operator", "int"),
+            ("u_exposure", "float"),
+            ("u_white", "float"),
+            ("u_luminance", "vec3"),
         ),
-        targets=("tone_mapping",),
+        uniforms=lambda p, scene: {
+            "u_operator": OPERATORS[p.operator],
+            "u_exposure": p.exposure,
+            "u_white": p.white,
+            "u_luminance": LUMINANCE,
+        },
+        fragment="post/tone_mapping.frag",
     )
 )

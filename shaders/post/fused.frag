@@ -1,8 +1,9 @@
 #version 330 core
 // Per-pixel post effects fused into one pass, as pmndrs/postprocessing's EffectPass does: each
-// effect is a function of the pixel's colour (post/contrast.glsl, grayscale, sepia,
-// tone_mapping), called in order on the image's own pixel, so a chain of them reads and writes
-// the image once. server/render/fusion.py writes the defines:
+// effect is a function of the pixel's colour (its library, e.g. post/sepia.glsl), called in
+// order on the image's own pixel, so a chain of them reads and writes the image once.
+// server/render/fusion.py names the run's libraries (included at "#pragma libraries") and
+// writes the defines:
 //   FUSED_CHAIN  the calls, e.g. c = q(sepia_effect(c, u_p[0].x, u_p[1].x)); c = ...;
 //   FUSED_SLOTS  the length of u_p: each effect's arguments, one vec4 slot per argument;
 //   QUANTIZE     what the unfused chain's targets store between two effects, so the pixels are
@@ -13,10 +14,7 @@
 #extension GL_ARB_shading_language_packing : require
 #endif
 #include "post/source.glsl"
-#include "post/contrast.glsl"
-#include "post/grayscale.glsl"
-#include "post/sepia.glsl"
-#include "post/tone_mapping.glsl"
+#pragma libraries
 in vec2 v_pixel;
 uniform vec4 u_p[FUSED_SLOTS];
 out vec4 frag_color;
