@@ -200,77 +200,117 @@ class GraphBuilder:
         )
 
     def _screen(self, run: list[ScreenPass], groups: dict[str, str], read: set[str]) -> None:
+        """One node for a run of screen passes into one target: a plain pass, a stencil
+        group's marks, the group's image with its marks folded in, or an effect sharing the
+        group's stencil."""
         first = run[0]
         advances = any(p.advances for p in run)
         dtype = self.image_dtype(first.dtype) if advances else first.dtype
         if advances and first.stencil is not None:  # a group stores its widest effect's format
             dtype = max((self.image_dtype(p.dtype) for p in run), key=DTYPE_BYTES.__getitem__)
-        draws = [
-            Draw(
-                p.program,
-                "blit" if p.blit else "screen",
-                uniforms=dict(p.uniforms),
-                inputs=self._inputs(p.inputs),
-                textures=dict(p.textures),
-                rect_inputs=p.rect_inputs,
-                state=GLState(
-                    stencil=StencilState(p.stencil.op, p.stencil.ref) if p.stencil else None,
-                    scissor=p.scissor,
-                ),
-            )
-            for p in run
-        ]
-        clear: Clear | None = Clear()
-        # A blit of the whole image first leaves no colour to clear.
-        whole = first.blit and first.scissor is None
+        draws = [self._screen_draw(p) for p in run]
         if first.stencil is None:
-            desc = self.desc(dtype=dtype, outputs=first.outputs)
-            clear = None if whole else clear
+            node: Node | None = self._plain_node(first, draws, dtype)
         elif any(p.stencil and p.stencil.op == "mark" for p in run):
-            if first.name not in read and first.name not in self.asked:
-                # Nobody looks at the marks' colour: the group's image node draws them.
-                masked = GLState(color_mask=(False,) * 4)
-                self._marks[first.stencil.group] = [
-                    replace(d, state=replace(d.state, color_mask=masked.color_mask)) for d in draws
-                ]
-                self.folded.add(first.name)
-                return
-            groups[first.stencil.group] = first.name
-            desc = self.desc(dtype=dtype, depth="stencil")
-            clear = Clear(stencil=0)  # a mark target's alpha holds the value: 0 unmarked
+            node = self._mark_node(first, draws, dtype, groups, read)
         elif first.stencil.group in self._marks:
-            marks = self._marks.pop(first.stencil.group)
-            draws = [*marks, *draws]
-            desc = self.desc(dtype=dtype, depth="stencil")
-            clear = Clear(color=None if whole else (0.0, 0.0, 0.0, 1.0), stencil=0)
-            source = self.image
-            if (
-                self.texture_barrier
-                and whole
-                and all(p.per_pixel for p in run[1:])
-                and all(not p.rect_inputs for p in run[1:])
-                and first.inputs.get("u_image") == IMAGE
-            ):
-                # The effects read only their own pixel: draw them into the image itself
-                # (marks first, stencil only) instead of into a copy of it.
-                effects = [replace(d, feedback=True) for d in draws[len(marks) + 1 :]]
-                node = Node(first.name, desc, [*marks, *effects], Clear(color=None, stencil=0),
-                            timer_name=first.timer_name, in_place=source)  # fmt: skip
-                fallback = Node(first.name, desc, draws, clear, timer_name=first.timer_name)
-                self._in_place.append((node, fallback))
-                self.nodes.append(node)
-                if advances:
-                    self.image = first.name
-                return
+            node = self._marked_image_node(run, draws, dtype)
         else:
-            owner = groups.get(first.stencil.group)
-            if owner is None:
-                raise ValueError(f"{first.name}: stencil group {first.stencil.group!r} unmarked")
-            desc = self.desc(dtype=dtype, depth="share", share_depth=owner)
-            clear = None if whole else Clear((0.0, 0.0, 0.0, 1.0))
-        self.nodes.append(Node(first.name, desc, draws, clear, timer_name=first.timer_name))
+            node = self._stencil_effect_node(first, draws, dtype, groups)
+        if node is None:  # folded into a later node
+            return
+        self.nodes.append(node)
         if advances:
             self.image = first.name
+
+    def _screen_draw(self, p: ScreenPass) -> Draw:
+        return Draw(
+            p.program,
+            "blit" if p.blit else "screen",
+            uniforms=dict(p.uniforms),
+            inputs=self._inputs(p.inputs),
+            textures=dict(p.textures),
+            rect_inputs=p.rect_inputs,
+            state=GLState(
+                stencil=StencilState(p.stencil.op, p.stencil.ref) if p.stencil else None,
+                scissor=p.scissor,
+            ),
+        )
+
+    @staticmethod
+    def _covers(first: ScreenPass) -> bool:
+        """A blit of the whole image first leaves no colour to clear."""
+        return first.blit and first.scissor is None
+
+    def _plain_node(self, first: ScreenPass, draws: list[Draw], dtype: Dtype) -> Node:
+        desc = self.desc(dtype=dtype, outputs=first.outputs)
+        clear = None if self._covers(first) else Clear()
+        return Node(first.name, desc, draws, clear, timer_name=first.timer_name)
+
+    def _mark_node(
+        self,
+        first: ScreenPass,
+        draws: list[Draw],
+        dtype: Dtype,
+        groups: dict[str, str],
+        read: set[str],
+    ) -> Node | None:
+        """The marks of a stencil group: a target of their own where someone reads it (the
+        mask view), else kept to be drawn first by the group's image node (None)."""
+        assert first.stencil is not None
+        if first.name not in read and first.name not in self.asked:
+            # Nobody looks at the marks' colour: the group's image node draws them.
+            masked = GLState(color_mask=(False,) * 4)
+            self._marks[first.stencil.group] = [
+                replace(d, state=replace(d.state, color_mask=masked.color_mask)) for d in draws
+            ]
+            self.folded.add(first.name)
+            return None
+        groups[first.stencil.group] = first.name
+        desc = self.desc(dtype=dtype, depth="stencil")
+        clear = Clear(stencil=0)  # a mark target's alpha holds the value: 0 unmarked
+        return Node(first.name, desc, draws, clear, timer_name=first.timer_name)
+
+    def _marked_image_node(self, run: list[ScreenPass], draws: list[Draw], dtype: Dtype) -> Node:
+        """A stencil group's image with its folded marks drawn first; where the effects read
+        only their own pixel and the driver has texture barriers, drawn into the image itself
+        (with a fallback that copies, chosen in ``finish``)."""
+        first = run[0]
+        assert first.stencil is not None
+        marks = self._marks.pop(first.stencil.group)
+        draws = [*marks, *draws]
+        desc = self.desc(dtype=dtype, depth="stencil")
+        whole = self._covers(first)
+        clear = Clear(color=None if whole else (0.0, 0.0, 0.0, 1.0), stencil=0)
+        fallback = Node(first.name, desc, draws, clear, timer_name=first.timer_name)
+        if not (
+            self.texture_barrier
+            and whole
+            and all(p.per_pixel for p in run[1:])
+            and all(not p.rect_inputs for p in run[1:])
+            and first.inputs.get("u_image") == IMAGE
+        ):
+            return fallback
+        # The effects read only their own pixel: draw them into the image itself (marks first,
+        # stencil only) instead of into a copy of it.
+        effects = [replace(d, feedback=True) for d in draws[len(marks) + 1 :]]
+        node = Node(first.name, desc, [*marks, *effects], Clear(color=None, stencil=0),
+                    timer_name=first.timer_name, in_place=self.image)  # fmt: skip
+        self._in_place.append((node, fallback))
+        return node
+
+    def _stencil_effect_node(
+        self, first: ScreenPass, draws: list[Draw], dtype: Dtype, groups: dict[str, str]
+    ) -> Node:
+        """An effect through the stencil of a group whose marks have a target of their own:
+        it shares that target's depth-stencil buffer."""
+        assert first.stencil is not None
+        owner = groups.get(first.stencil.group)
+        if owner is None:
+            raise ValueError(f"{first.name}: stencil group {first.stencil.group!r} unmarked")
+        desc = self.desc(dtype=dtype, depth="share", share_depth=owner)
+        clear = None if self._covers(first) else Clear((0.0, 0.0, 0.0, 1.0))
+        return Node(first.name, desc, draws, clear, timer_name=first.timer_name)
 
     def _graph(self, targets: list[TargetInfo]) -> FrameGraph:
         """The graph of the nodes so far: 'final' is the last image, 'normal' the G-buffer."""

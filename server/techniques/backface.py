@@ -15,14 +15,17 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..render.plan import LayerPass, MeshDraw, ProgramSpec, SceneInfo
+from ..render.plan import MeshDraw, ProgramSpec
 from ..schema_types import Color, Float, rgb
 from . import register
-from .base import Technique
-from .inking import INK_FRAG, ink_field
+from .inking import ink_field, ink_layer
 from .schema_rules import active_when
 
 BIASED_VERT = "edges/biased.vert"
+
+
+# The polygon offset's fields: only the slope bias uses them.
+WHEN_SLOPE = active_when({"bias": "slope"})
 
 
 class BackfaceParams(BaseModel):
@@ -45,40 +48,37 @@ class BackfaceParams(BaseModel):
         ge=0.0,
         le=64.0,
         description="slope bias: polygon offset factor",
-        json_schema_extra=active_when({"bias": "slope"}),
+        json_schema_extra=WHEN_SLOPE,
     )
     units: Float = Field(
         4.0,
         ge=0.0,
         le=4096.0,
         description="slope bias: polygon offset units",
-        json_schema_extra=active_when({"bias": "slope"}),
+        json_schema_extra=WHEN_SLOPE,
     )
     color: Color = ink_field()
 
 
-def build(params: BackfaceParams, scene: SceneInfo) -> list[LayerPass]:
+def back_faces(params: BackfaceParams, program: ProgramSpec) -> MeshDraw:
+    # The scene's depth is the front surface's: the biased back faces show only where they come
+    # in front of it, near the silhouette.
     constant = params.bias == "constant"
-    back = MeshDraw(
-        ProgramSpec(BIASED_VERT, INK_FRAG),
+    return MeshDraw(
+        program,
         uniforms={"u_ink": rgb(params.color), "u_bias": params.delta if constant else 0.0},
         cull="front",  # draw only the back faces
         polygon_offset=(0.0, 0.0) if constant else (-params.factor, -params.units),
     )
-    # The scene's depth is the front surface's: the biased back faces show only where they come
-    # in front of it, near the silhouette.
-    return [LayerPass("backface", [back])]
 
 
 register(
-    Technique(
-        name="backface",
-        kind="edge",
+    ink_layer(
+        "backface",
         title="Silhouette: back-face biasing",
         description=__doc__ or "",
         params=BackfaceParams,
-        build=build,
-        shader_files=(BIASED_VERT, INK_FRAG),
-        targets=("backface",),
+        vertex=BIASED_VERT,
+        draw=back_faces,
     )
 )

@@ -31,6 +31,16 @@ if TYPE_CHECKING:  # imported where data is built, in the worker (techniques/__i
 MODES = ("single", "two_tone", "three_tone", "lake_ramp")
 
 
+# The Lake ramp's fields.
+WHEN_LAKE_RAMP = active_when({"mode": "lake_ramp"})
+
+# The two- and three-tone modes' fields.
+WHEN_BANDED = active_when({"mode": ["two_tone", "three_tone"]})
+
+# Every mode that lights (all but single).
+WHEN_LIT = active_when({"mode": ["two_tone", "three_tone", "lake_ramp"]})
+
+
 class CelParams(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
@@ -40,18 +50,18 @@ class CelParams(BaseModel):
     method: Literal["conditional", "texture"] = Field(
         "conditional",
         description="two/three tone: compare in the shader, or look up a 1D texture (classic)",
-        json_schema_extra=active_when({"mode": ["two_tone", "three_tone"]}),
+        json_schema_extra=WHEN_BANDED,
     )
     lighting: Literal["per_vertex", "per_fragment"] = Field(
         "per_vertex",
         description="n·l per vertex and interpolated (the lecture's method) or per fragment",
-        json_schema_extra=active_when({"mode": ["two_tone", "three_tone", "lake_ramp"]}),
+        json_schema_extra=WHEN_LIT,
     )
     lit_color: Color = Field("#f08c3c", description="Lit tone; the only colour in single mode")
     shadow_color: Color = Field(
         "#7a3a22",
         description="Shadow tone",
-        json_schema_extra=active_when({"mode": ["two_tone", "three_tone", "lake_ramp"]}),
+        json_schema_extra=WHEN_LIT,
     )
     highlight_color: Color = Field(
         "#fff4dc",
@@ -63,7 +73,7 @@ class CelParams(BaseModel):
         ge=0.0,
         le=1.0,
         description="max(0, n·l) at or above this is lit, below is shadow",
-        json_schema_extra=active_when({"mode": ["two_tone", "three_tone"]}),
+        json_schema_extra=WHEN_BANDED,
     )
     highlight_threshold: Float = Field(
         0.95,
@@ -87,7 +97,7 @@ class CelParams(BaseModel):
         ge=3,
         le=256,
         description="Lake ramp width: half shadow, the rest lit, top highlight",
-        json_schema_extra=active_when({"mode": "lake_ramp"}),
+        json_schema_extra=WHEN_LAKE_RAMP,
     )
     highlight_texels: Int = Field(
         1,
@@ -110,12 +120,12 @@ class CelParams(BaseModel):
     ramp_filter: Literal["nearest", "linear"] = Field(
         "nearest",
         description="Lake ramp filtering; linear smears the highlight (the known trap)",
-        json_schema_extra=active_when({"mode": "lake_ramp"}),
+        json_schema_extra=WHEN_LAKE_RAMP,
     )
     texel_centres: bool = Field(
         True,
         description="Lake ramp: snap lookups to texel centres (off shows edge bleeding)",
-        json_schema_extra=active_when({"mode": "lake_ramp"}),
+        json_schema_extra=WHEN_LAKE_RAMP,
     )
 
     @model_validator(mode="after")

@@ -15,11 +15,10 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict
 
-from ..render.plan import LayerPass, MeshDraw, ProgramSpec, SceneInfo
+from ..render.plan import MeshDraw, ProgramSpec
 from ..schema_types import Color, Float, rgb
 from . import register
-from .base import Technique
-from .inking import INK_FRAG, ink_field, width_field
+from .inking import ink_field, ink_layer, width_field
 
 FACE_OFFSET_VERT = "edges/face_offset.vert"
 
@@ -31,26 +30,23 @@ class EdgeExpansionParams(BaseModel):
     color: Color = ink_field()
 
 
-def build(params: EdgeExpansionParams, scene: SceneInfo) -> list[LayerPass]:
-    expanded = MeshDraw(
-        ProgramSpec(FACE_OFFSET_VERT, INK_FRAG),
+def expanded(params: EdgeExpansionParams, program: ProgramSpec) -> MeshDraw:
+    return MeshDraw(
+        program,
         geometry="expansion",
         uniforms={"u_ink": rgb(params.color), "u_width": params.width},
         cull="front",
         view_cull="silhouette",  # only the band beyond the silhouette can show
     )
-    return [LayerPass("edge_expansion", [expanded])]
 
 
 register(
-    Technique(
-        name="edge_expansion",
-        kind="edge",
+    ink_layer(
+        "edge_expansion",
         title="Silhouette: edge expansion",
         description=__doc__ or "",
         params=EdgeExpansionParams,
-        build=build,
-        shader_files=(FACE_OFFSET_VERT, INK_FRAG),
-        targets=("edge_expansion",),
+        vertex=FACE_OFFSET_VERT,
+        draw=expanded,
     )
 )

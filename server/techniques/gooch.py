@@ -45,41 +45,48 @@ def _default_stops() -> list[GradientStop]:
     return stops_from_pairs([(0.0, "#1f6f8b"), (0.5, "#8fb39a"), (1.0, "#f2a93b")])
 
 
+# The formula's fields: user gradient stops replace them.
+WHEN_FORMULA = active_when({"gradient": "formula"})
+
+# The highlight's fields: while it is on.
+WHEN_HIGHLIGHT = active_when({"highlight": True})
+
+
 class GoochParams(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     k_d: Color = Field(
         "#cccccc",
         description="k_d, the object's diffuse colour",
-        json_schema_extra=active_when({"gradient": "formula"}),
+        json_schema_extra=WHEN_FORMULA,
     )
     b: Float = Field(
         0.55,
         ge=0.0,
         le=1.0,
         description="b, blue of k_cool = (0, 0, b) + α k_d",
-        json_schema_extra=active_when({"gradient": "formula"}),
+        json_schema_extra=WHEN_FORMULA,
     )
     y: Float = Field(
         0.3,
         ge=0.0,
         le=1.0,
         description="y, yellow of k_warm = (y, y, 0) + β k_d",
-        json_schema_extra=active_when({"gradient": "formula"}),
+        json_schema_extra=WHEN_FORMULA,
     )
     alpha: Float = Field(
         0.25,
         ge=0.0,
         le=1.0,
         description="α, share of k_d in k_cool",
-        json_schema_extra=active_when({"gradient": "formula"}),
+        json_schema_extra=WHEN_FORMULA,
     )
     beta: Float = Field(
         0.5,
         ge=0.0,
         le=1.0,
         description="β, share of k_d in k_warm",
-        json_schema_extra=active_when({"gradient": "formula"}),
+        json_schema_extra=WHEN_FORMULA,
     )
     gradient: Literal["formula", "stops"] = Field(
         "formula",
@@ -108,14 +115,14 @@ class GoochParams(BaseModel):
         ge=1.0,
         le=512.0,
         description="Highlight exponent in max(0, r·v)^exponent",
-        json_schema_extra=active_when({"highlight": True}),
+        json_schema_extra=WHEN_HIGHLIGHT,
     )
     highlight_strength: Float = Field(
         0.6,
         ge=0.0,
         le=2.0,
         description="Highlight strength (times the key light's colour)",
-        json_schema_extra=active_when({"highlight": True}),
+        json_schema_extra=WHEN_HIGHLIGHT,
     )
 
 

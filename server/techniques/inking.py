@@ -10,9 +10,13 @@ filter's 3x3 footprint (see each module).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
-from pydantic import Field
+from pydantic import BaseModel, Field
+
+from ..render.plan import LayerPass, MeshDraw, ProgramSpec, SceneInfo
+from .base import Technique
 
 MESH_VERT = "scene/mesh.vert"
 INK_FRAG = "edges/ink.frag"
@@ -26,3 +30,33 @@ def ink_field(default: str = "#111111") -> Any:
 
 def width_field(default: float = 3.0, what: str = "Line width") -> Any:
     return Field(default, ge=0.5, le=MAX_WIDTH, description=f"{what} in output pixels")
+
+
+def ink_layer(
+    name: str,
+    *,
+    title: str,
+    description: str,
+    params: type[BaseModel],
+    vertex: str,
+    draw: Callable[[Any, ProgramSpec], MeshDraw],
+    fragment: str = INK_FRAG,
+) -> Technique:
+    """An edge technique that is one ink layer over the scene (depth-tested against its depth
+    buffer): ``draw(params, program)`` makes its mesh draw with the program of ``vertex`` and
+    ``fragment``; its target and layer are NAME, its shader files those two stages."""
+    program = ProgramSpec(vertex, fragment)
+
+    def build(p: Any, scene: SceneInfo) -> list[LayerPass]:
+        return [LayerPass(name, [draw(p, program)])]
+
+    return Technique(
+        name=name,
+        kind="edge",
+        title=title,
+        description=description,
+        params=params,
+        build=build,
+        shader_files=(vertex, fragment),
+        targets=(name,),
+    )

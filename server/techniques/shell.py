@@ -15,11 +15,10 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..render.plan import LayerPass, MeshDraw, ProgramSpec, SceneInfo
+from ..render.plan import MeshDraw, ProgramSpec
 from ..schema_types import Color, Float, rgb
 from . import register
-from .base import Technique
-from .inking import INK_FRAG, OFFSET_VERT, ink_field, width_field
+from .inking import OFFSET_VERT, ink_field, ink_layer, width_field
 
 
 class ShellParams(BaseModel):
@@ -34,26 +33,23 @@ class ShellParams(BaseModel):
     color: Color = ink_field()
 
 
-def build(params: ShellParams, scene: SceneInfo) -> list[LayerPass]:
-    shell = MeshDraw(
-        ProgramSpec(OFFSET_VERT, INK_FRAG),
+def hull(params: ShellParams, program: ProgramSpec) -> MeshDraw:
+    return MeshDraw(
+        program,
         geometry="smooth_mesh" if params.outline_normals == "smooth" else "mesh",
         uniforms={"u_ink": rgb(params.color), "u_width": params.width},
         cull="front",
         view_cull="silhouette",  # only the band beyond the silhouette can show
     )
-    return [LayerPass("shell", [shell])]
 
 
 register(
-    Technique(
-        name="shell",
-        kind="edge",
+    ink_layer(
+        "shell",
         title="Silhouette: shell expansion (inverted hull)",
         description=__doc__ or "",
         params=ShellParams,
-        build=build,
-        shader_files=(OFFSET_VERT, INK_FRAG),
-        targets=("shell",),
+        vertex=OFFSET_VERT,
+        draw=hull,
     )
 )

@@ -10,11 +10,10 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..render.plan import LayerPass, MeshDraw, ProgramSpec, SceneInfo
+from ..render.plan import MeshDraw, ProgramSpec
 from ..schema_types import Color, Float, rgb
 from . import register
-from .base import Technique
-from .inking import MESH_VERT, ink_field
+from .inking import MESH_VERT, ink_field, ink_layer
 
 
 class SurfaceAngleParams(BaseModel):
@@ -26,26 +25,24 @@ class SurfaceAngleParams(BaseModel):
     color: Color = ink_field()
 
 
-def build(params: SurfaceAngleParams, scene: SceneInfo) -> list[LayerPass]:
-    draw = MeshDraw(
-        ProgramSpec(MESH_VERT, "edges/surface_angle.frag"),
+def grazing(params: SurfaceAngleParams, program: ProgramSpec) -> MeshDraw:
+    return MeshDraw(
+        program,
         uniforms={"u_ink": rgb(params.color), "u_threshold": params.threshold},
         # Only faces where |n·v| can fall under the threshold ink (occlusion is the scene's
         # depth buffer's, so the rest need not be drawn).
         view_cull=("grazing", params.threshold),
     )
-    return [LayerPass("surface_angle", [draw])]
 
 
 register(
-    Technique(
-        name="surface_angle",
-        kind="edge",
+    ink_layer(
+        "surface_angle",
         title="Silhouette: surface angle",
         description=__doc__ or "",
         params=SurfaceAngleParams,
-        build=build,
-        shader_files=(MESH_VERT, "edges/surface_angle.frag"),
-        targets=("surface_angle",),
+        vertex=MESH_VERT,
+        fragment="edges/surface_angle.frag",
+        draw=grazing,
     )
 )

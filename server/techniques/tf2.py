@@ -45,6 +45,16 @@ WarpChoice = Literal[WarpName, "stops"]
 DEBUG_VIEWS = ("off", "ambient", "diffuse_warp", "specular", "rim", "up_rim")
 
 
+# The diffuse warp's fields: they matter while the diffuse term is drawn or shown alone.
+WHEN_WARPED = active_when({"debug": "off", "diffuse_term": True}, {"debug": "diffuse_warp"})
+
+# The terms' switches: they matter in the shaded view, not in a debug view.
+WHEN_SHADED = active_when({"debug": "off"})
+
+# The specular's fields: while the specular term is drawn or shown alone.
+WHEN_SPECULAR = active_when({"debug": "off", "specular_term": True}, {"debug": "specular"})
+
+
 class AmbientCube(BaseModel):
     """The six colours of the directional ambient term a(d), by the axis they face."""
 
@@ -93,9 +103,7 @@ class Tf2Params(BaseModel):
         "tf2_warm",
         description="The diffuse warp w: a built-in ramp by name (tf2_warm, tf2_cool, linear "
         "= identity, two_band, three_band) or 'stops' for warp_stops",
-        json_schema_extra=active_when(
-            {"debug": "off", "diffuse_term": True}, {"debug": "diffuse_warp"}
-        ),
+        json_schema_extra=WHEN_WARPED,
     )
     warp_stops: GradientStops = Field(
         default_factory=_default_warp_stops,
@@ -108,45 +116,35 @@ class Tf2Params(BaseModel):
     warp_filter: Literal["nearest", "linear"] = Field(
         "linear",
         description="Warp ramp filtering: linear for painted ramps, nearest for bands",
-        json_schema_extra=active_when(
-            {"debug": "off", "diffuse_term": True}, {"debug": "diffuse_warp"}
-        ),
+        json_schema_extra=WHEN_WARPED,
     )
     warp_size: Int = Field(
         256,
         ge=2,
         le=4096,
         description="Warp ramp width in texels",
-        json_schema_extra=active_when(
-            {"debug": "off", "diffuse_term": True}, {"debug": "diffuse_warp"}
-        ),
+        json_schema_extra=WHEN_WARPED,
     )
     alpha: Float = Field(
         0.5,
         ge=0.0,
         le=4.0,
         description="α, scale of n·l in (α n·l + β)^γ",
-        json_schema_extra=active_when(
-            {"debug": "off", "diffuse_term": True}, {"debug": "diffuse_warp"}
-        ),
+        json_schema_extra=WHEN_WARPED,
     )
     beta: Float = Field(
         0.5,
         ge=-2.0,
         le=2.0,
         description="β, offset in (α n·l + β)^γ",
-        json_schema_extra=active_when(
-            {"debug": "off", "diffuse_term": True}, {"debug": "diffuse_warp"}
-        ),
+        json_schema_extra=WHEN_WARPED,
     )
     gamma: Float = Field(
         1.0,
         gt=0.0,
         le=8.0,
         description="γ, the power of (α n·l + β), clamped at 0 first",
-        json_schema_extra=active_when(
-            {"debug": "off", "diffuse_term": True}, {"debug": "diffuse_warp"}
-        ),
+        json_schema_extra=WHEN_WARPED,
     )
     k_s: Color = Field(
         "#ffffff",
@@ -162,18 +160,14 @@ class Tf2Params(BaseModel):
         ge=0.0,
         le=4.0,
         description="f_s, the artist-tuned Fresnel factor of the specular",
-        json_schema_extra=active_when(
-            {"debug": "off", "specular_term": True}, {"debug": "specular"}
-        ),
+        json_schema_extra=WHEN_SPECULAR,
     )
     k_spec: Float = Field(
         24.0,
         ge=1.0,
         le=512.0,
         description="k_spec, the specular exponent, a constant",
-        json_schema_extra=active_when(
-            {"debug": "off", "specular_term": True}, {"debug": "specular"}
-        ),
+        json_schema_extra=WHEN_SPECULAR,
     )
     k_r: Float = Field(
         1.0,
@@ -198,28 +192,26 @@ class Tf2Params(BaseModel):
         description="u, world up for the (n·u) f_r k_r a(v) term (normalised)",
         json_schema_extra=active_when({"debug": "off", "up_rim_term": True}, {"debug": "up_rim"}),
     )
-    ambient_term: bool = Field(
-        True, description="Include k_d a(n)", json_schema_extra=active_when({"debug": "off"})
-    )
+    ambient_term: bool = Field(True, description="Include k_d a(n)", json_schema_extra=WHEN_SHADED)
     diffuse_term: bool = Field(
         True,
         description="Include k_d Σ c_i w((α n·l_i + β)^γ)",
-        json_schema_extra=active_when({"debug": "off"}),
+        json_schema_extra=WHEN_SHADED,
     )
     specular_term: bool = Field(
         True,
         description="Include f_s (v·r_i)^k_spec in the max()",
-        json_schema_extra=active_when({"debug": "off"}),
+        json_schema_extra=WHEN_SHADED,
     )
     rim_term: bool = Field(
         True,
         description="Include f_r k_r (v·r_i)^k_rim in the max()",
-        json_schema_extra=active_when({"debug": "off"}),
+        json_schema_extra=WHEN_SHADED,
     )
     up_rim_term: bool = Field(
         True,
         description="Include (n·u) f_r k_r a(v)",
-        json_schema_extra=active_when({"debug": "off"}),
+        json_schema_extra=WHEN_SHADED,
     )
     debug: Literal["off", "ambient", "diffuse_warp", "specular", "rim", "up_rim"] = Field(
         "off",

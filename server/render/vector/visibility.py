@@ -171,25 +171,14 @@ def split_edges(
     offset = 0.5 * depth_offset
     scene = depth[iy, ix]
 
-    # Test 1, at the pixel centre.
     centre = np.column_stack([(ix + 0.5) * (w / dw), (iy + 0.5) * (h / dh)])
-    along = (sb - sa)[owner]
-    rel = centre - sa[owner]
-    length2 = np.maximum(np.einsum("ij,ij->i", along, along), 1e-24)
-    uc = np.clip(np.einsum("ij,ij->i", rel, along) / length2, 0.0, 1.0)
-    cross = along[:, 0] * rel[:, 1] - along[:, 1] * rel[:, 0]
-    out_to_c = np.abs(cross) / np.sqrt(length2)
-    slope = np.zeros(total)
-    for j in range(2):
-        mine = side[owner, j] == np.sign(cross)
-        toward = rise[owner, j] * np.minimum(out_to_c, reach[owner, j])
-        slope = np.maximum(slope, np.where(mine, toward, 0.0))
-    visible = (1.0 - uc) * da[owner] + uc * db[owner] - DEPTH_EPSILON - slope <= scene
-    # Test 2, outlines: the nearest of what lies behind within a pixel.
+    visible = centre_visible(
+        centre, sa[owner], sb[owner], da[owner], db[owner],
+        side[owner], reach[owner], rise[owner], scene,
+    )  # fmt: skip
     if outline.any():
-        at_outline = outline[owner]
         d = (1.0 - u) * da[owner] + u * db[owner]
-        visible |= at_outline & (d - offset <= max_filter3(depth)[iy, ix])
+        visible |= outline[owner] & outline_visible(d, offset, depth, ix, iy)
 
     first = k == 0
     last = k == count[owner] - 1
@@ -214,6 +203,44 @@ def split_edges(
         np.where(on_b, edges[p_edge, 1], -2 - 2 * own).astype(np.int64),
         total,
     )
+
+
+def centre_visible(
+    centre: np.ndarray,
+    a: np.ndarray,
+    b: np.ndarray,
+    da: np.ndarray,
+    db: np.ndarray,
+    side: np.ndarray,
+    reach: np.ndarray,
+    rise: np.ndarray,
+    scene: np.ndarray,
+) -> np.ndarray:
+    """Test 1, per sample: its edge (window pixels ``a`` to ``b``, window depths ``da`` to
+    ``db``) at the nearest point to ``centre`` (its depth pixel's centre), raised toward that
+    centre by the slope of its own face on that side (``side``, ``reach``, ``rise``: per face
+    of the edge, as ``face_slopes`` gives them), is not behind ``scene`` (the depth there)."""
+    along = b - a
+    rel = centre - a
+    length2 = np.maximum(np.einsum("ij,ij->i", along, along), 1e-24)
+    uc = np.clip(np.einsum("ij,ij->i", rel, along) / length2, 0.0, 1.0)
+    cross = along[:, 0] * rel[:, 1] - along[:, 1] * rel[:, 0]
+    out_to_c = np.abs(cross) / np.sqrt(length2)
+    slope = np.zeros(len(centre))
+    for j in range(2):
+        mine = side[:, j] == np.sign(cross)
+        toward = rise[:, j] * np.minimum(out_to_c, reach[:, j])
+        slope = np.maximum(slope, np.where(mine, toward, 0.0))
+    return (1.0 - uc) * da + uc * db - DEPTH_EPSILON - slope <= scene
+
+
+def outline_visible(
+    d: np.ndarray, offset: float, depth: np.ndarray, ix: np.ndarray, iy: np.ndarray
+) -> np.ndarray:
+    """Test 2, for outline samples (silhouettes, borders: the surface ends beside them): the
+    sample's depth ``d``, less ``offset``, is not behind the farthest depth within one pixel of
+    its depth pixel (``ix``, ``iy``), i.e. what lies behind the surface's end there."""
+    return d - offset <= max_filter3(depth)[iy, ix]
 
 
 def _no_pieces() -> Pieces:
