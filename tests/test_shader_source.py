@@ -57,6 +57,29 @@ def test_each_file_included_once(tmp_path):
     assert assemble(fs, "a.frag", "fragment").text.count("float y;") == 1
 
 
+def test_listed_libraries_are_included_at_the_pragma(tmp_path):
+    fs = files(
+        tmp_path,
+        {
+            "a.frag": "#version 330 core\n#extension GL_X : enable\nfloat before;\n"
+            "#pragma libraries\nfloat after;\n",
+            "lib/x.glsl": "#version 330 core\nfloat x;\n",
+            "lib/y.glsl": '#include "lib/x.glsl"\nfloat y;\n',
+        },
+    )
+    src = assemble(fs, "a.frag", "fragment", libraries=("lib/y.glsl", "lib/x.glsl"))
+    lines = src.text.splitlines()
+    order = [lines.index(t) for t in ("#extension GL_X : enable", "float before;", "float x;",
+                                      "float y;", "float after;")]  # fmt: skip
+    assert order == sorted(order)  # at the pragma, after what precedes it
+    assert src.text.count("float x;") == 1 and "#pragma libraries" not in src.text
+    assert src.files == ("a.frag", "lib/y.glsl", "lib/x.glsl")
+    # Without libraries the pragma line is blank; without the pragma nothing is added.
+    assert "float y;" not in assemble(fs, "a.frag", "fragment").text
+    missing = assemble(fs, "lib/x.glsl", "fragment", libraries=("lib/y.glsl",))
+    assert "float y;" not in missing.text
+
+
 def test_cycle_is_reported_with_the_chain(tmp_path):
     fs = files(
         tmp_path,
