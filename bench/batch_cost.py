@@ -29,7 +29,7 @@ from server.batch.sweep import make_cells, parse_cli_axis  # noqa: E402
 from server.config import get_settings  # noqa: E402
 from server.preset import Preset  # noqa: E402
 from server.preset_store import PresetStore  # noqa: E402
-from server.worker.protocol import render_job  # noqa: E402
+from server.worker.protocol import GlJob, Op, render_job  # noqa: E402
 
 GOAL_OVERHEAD_MS = 20.0
 
@@ -50,7 +50,7 @@ def sweep_jobs(settings) -> list[Job]:  # noqa: ANN001
 
 
 def empty_jobs(n: int) -> list[Job]:
-    return [Job(i, str(i), {"op": "sleep", "seconds": 0}) for i in range(n)]
+    return [Job(i, str(i), GlJob(op=Op.GL)) for i in range(n)]  # the GL strings: no render
 
 
 def tiny_jobs(n: int) -> list[Job]:

@@ -17,6 +17,7 @@ from server.preset import Preset
 from server.worker.protocol import render_job
 
 from .conftest import PRESETS, make_settings
+from .worker_jobs import with_test_jobs
 
 ray = pytest.importorskip("ray")
 
@@ -83,11 +84,23 @@ def test_regress_on_ray_reports_node_and_renderer(ray_cluster, tmp_path):
     assert 'name="node"' in xml and 'name="renderer"' in xml
 
 
+@pytest.fixture
+def test_jobs(monkeypatch):
+    """Actors that also answer the tests' jobs (tests/worker_jobs.py): the backend takes its
+    worker config from the settings."""
+    from server.worker.protocol import WorkerConfig
+
+    made = WorkerConfig.from_settings
+    monkeypatch.setattr(WorkerConfig, "from_settings", lambda s: with_test_jobs(made(s)))
+
+
 def _sleep(seconds: float, index: int, deadline: float | None = None) -> Job:
     return Job(index, f"sleep {index}", {"op": "sleep", "seconds": seconds}, deadline)
 
 
-def test_an_actor_past_its_deadline_is_replaced_and_the_batch_goes_on(ray_cluster, settings):
+def test_an_actor_past_its_deadline_is_replaced_and_the_batch_goes_on(
+    ray_cluster, settings, test_jobs
+):
     from server.batch.ray_backend import RayBackend
 
     backend = RayBackend(settings, actors=1)
@@ -104,7 +117,9 @@ def test_an_actor_past_its_deadline_is_replaced_and_the_batch_goes_on(ray_cluste
     assert after != before
 
 
-def test_a_job_whose_actor_dies_is_retried_elsewhere_and_the_result_says_so(ray_cluster, settings):
+def test_a_job_whose_actor_dies_is_retried_elsewhere_and_the_result_says_so(
+    ray_cluster, settings, test_jobs
+):
     from server.batch.ray_backend import RayBackend
 
     backend = RayBackend(settings, actors=2)

@@ -14,6 +14,7 @@ from server.worker.protocol import WorkerConfig, WorkerError, WorkerTimeout
 
 from .conftest import make_settings
 from .helpers import ortho_sphere
+from .worker_jobs import with_test_jobs
 
 # Nested loops of real work. llvmpipe bounds how long loops run (measured: about 0.8 s for a
 # 64×64 frame whatever the trip counts), so the frame is made big enough to need ~10 s; on a
@@ -59,7 +60,9 @@ def test_worker_killed_from_outside_is_survived(fast_client):
 
 
 def test_worker_killed_during_a_job_is_retried_on_a_fresh_one(tmp_path):
-    pool = WorkerPool(WorkerConfig.from_settings(make_settings(tmp_path)), deadline=10)
+    pool = WorkerPool(
+        with_test_jobs(WorkerConfig.from_settings(make_settings(tmp_path))), deadline=10
+    )
     pool.start()
     try:
         victim = pool.active_pid
@@ -76,7 +79,9 @@ def test_worker_killed_during_a_job_is_retried_on_a_fresh_one(tmp_path):
 
 def test_pool_deadline_and_errors_directly(tmp_path):
     pool = WorkerPool(
-        WorkerConfig.from_settings(make_settings(tmp_path)), deadline=1, keep_spare=False
+        with_test_jobs(WorkerConfig.from_settings(make_settings(tmp_path))),
+        deadline=1,
+        keep_spare=False,
     )
     pool.start()
     try:

@@ -29,6 +29,7 @@ from server.worker.protocol import (
 )
 
 from .conftest import make_settings
+from .worker_jobs import with_test_jobs
 
 GL_LIBRARIES = ("libEGL", "libGL", "swrast_dri")
 
@@ -256,7 +257,7 @@ def render_workers() -> set[int]:
 def test_closing_during_the_warm_up_leaves_no_worker_behind(tmp_path):
     before = render_workers()
     pool = WorkerPool(
-        WorkerConfig.from_settings(make_settings(tmp_path)),
+        with_test_jobs(WorkerConfig.from_settings(make_settings(tmp_path))),
         deadline=30,
         start_timeout=3,
         warm_job={"op": "sleep", "seconds": 4},  # past the start timeout

@@ -1,4 +1,5 @@
-"""The FastAPI application: routers, security middleware, static page, worker lifecycle."""
+"""The FastAPI application, assembled: its state, the routers (server/api/routes/), the error
+handlers, the static page, the middleware and the worker lifecycle."""
 
 from __future__ import annotations
 
@@ -7,10 +8,9 @@ from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 from typing import Any
 
-from fastapi import FastAPI, WebSocket
-from fastapi.responses import HTMLResponse, Response
+from fastapi import FastAPI
+from fastapi.responses import Response
 from fastapi.staticfiles import StaticFiles
-from starlette.routing import Route
 
 from ..atomic import remove_stale_temps
 from ..config import Settings, get_settings
@@ -19,12 +19,10 @@ from ..worker.pool import WorkerPool, server_pool
 from .body_limit import BodyLimit
 from .errors import install_error_handlers
 from .render_service import RenderService
-from .routes import images, meshes, presets, render, shaders, sheet, system
-from .security import HostAllowList, new_token, origin_allowed, tokens_match
-from .stream import StreamHub, StreamSession
+from .routes import images, live, meshes, page, presets, render, shaders, sheet, system
+from .security import HostAllowList, new_token
+from .stream import StreamHub
 from .watch import watch_folders
-
-TOKEN_PLACEHOLDER = "{{TOONLAB_TOKEN}}"
 
 
 class RevalidatedStaticFiles(StaticFiles):
@@ -71,34 +69,9 @@ def create_app(settings: Settings | None = None, pool: WorkerPool | None = None)
     remove_stale_temps(settings.uploads_dir)  # an upload killed mid-write leaves a hidden temp
     app.state.hub = StreamHub()
 
-    routers = (render, presets, meshes, images, shaders, system, sheet)
+    routers = (render, presets, meshes, images, shaders, system, sheet, live, page)
     for module in routers:
         app.include_router(module.router)
-
-    @app.websocket("/api/stream")
-    async def stream(ws: WebSocket, token: str | None = None) -> None:
-        """Live preview: see server/api/stream.py for the protocol."""
-        if not origin_allowed(ws.headers.get("origin"), ws.headers.get("host")):
-            await ws.close(code=1008, reason="Origin must be this server")
-            return
-        if not tokens_match(token, app.state.token):
-            await ws.close(code=1008, reason="missing or wrong token")
-            return
-        await ws.accept()
-        session = StreamSession(ws, app.state.render, settings)
-        app.state.hub.sessions.add(session)
-        try:
-            await session.run()
-        finally:
-            app.state.hub.sessions.discard(session)
-
-    @app.get("/", include_in_schema=False)
-    async def index() -> HTMLResponse:
-        page = (settings.web_dir / "index.html").read_text(encoding="utf-8")
-        return HTMLResponse(
-            page.replace(TOKEN_PLACEHOLDER, app.state.token),
-            headers={"Cache-Control": "no-store"},
-        )
 
     if settings.web_dir.is_dir():
         app.mount("/", RevalidatedStaticFiles(directory=settings.web_dir), name="web")
@@ -113,10 +86,7 @@ def create_app(settings: Settings | None = None, pool: WorkerPool | None = None)
             settings.textures_dir,
             settings.web_dir,
         ),
-        routes=[
-            *(route for module in routers for route in module.router.routes),
-            *(route for route in app.router.routes if isinstance(route, Route)),
-        ],
+        routes=[route for module in routers for route in module.router.routes],
     )
 
     app.add_middleware(

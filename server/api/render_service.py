@@ -14,7 +14,16 @@ from typing import Any, TypeVar
 
 from ..preset import Preset
 from ..worker.pool import WorkerPool
-from ..worker.protocol import WorkerError, render_job
+from ..worker.protocol import (
+    GlJob,
+    Job,
+    Op,
+    ProbeJob,
+    RenderJob,
+    VectorJob,
+    WorkerError,
+    render_job,
+)
 from .turns import INTERACTIVE, REQUEST, Turns
 
 
@@ -33,9 +42,15 @@ class RenderArgs:
     mouse: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
     frame: int = 0
 
-    def job(self) -> dict[str, Any]:
-        job = render_job(self.preset.model_dump(mode="json"), self.target, self.time)
-        return {**job, "mouse": list(self.mouse), "frame": self.frame}
+    def job(self) -> RenderJob:
+        return RenderJob(
+            op=Op.RENDER,
+            preset=self.preset.model_dump(mode="json"),
+            target=self.target,
+            time=self.time,
+            mouse=list(self.mouse),
+            frame=self.frame,
+        )
 
 
 Args = TypeVar("Args", bound=RenderArgs)
@@ -50,7 +65,7 @@ class RenderService:
         self._png_cache: OrderedDict[str, dict[str, Any]] = OrderedDict()
 
     async def call(
-        self, job: dict[str, Any], deadline: float | None = None, interactive: bool = False
+        self, job: Job, deadline: float | None = None, interactive: bool = False
     ) -> dict[str, Any]:
         """Run a worker job in a thread, in turn. A live stream has at most one job queued by
         design, so only requests are capped (a 503 rather than an ever longer queue), and only
@@ -97,16 +112,26 @@ class RenderService:
         self, preset: Preset, target: str, time: float, x: int, y: int
     ) -> dict[str, Any]:
         """The raw values of ``target`` at pixel (x, y), rendered in the worker as a request."""
-        job = {**render_job(preset.model_dump(mode="json"), target, time), "op": "probe"}
-        return await self.call({**job, "x": x, "y": y})
+        body = preset.model_dump(mode="json")
+        return await self.call(
+            ProbeJob(op=Op.PROBE, preset=body, target=target, time=time, x=x, y=y)
+        )
 
     async def vector(
         self, preset: Preset, fmt: str, time: float, hidden: bool = False, underlay: bool = False
     ) -> dict[str, Any]:
         """The visible edges as SVG or PDF bytes, made in the worker as a request."""
-        job = {**render_job(preset.model_dump(mode="json"), "final", time), "op": "vector"}
+        job = VectorJob(
+            op=Op.VECTOR,
+            preset=preset.model_dump(mode="json"),
+            target="final",
+            time=time,
+            format=fmt,
+            hidden=hidden,
+            underlay=underlay,
+        )
         start = perf_counter()
-        reply = await self.call({**job, "format": fmt, "hidden": hidden, "underlay": underlay})
+        reply = await self.call(job)
         reply["roundtrip_ms"] = (perf_counter() - start) * 1000.0
         return reply
 
@@ -141,4 +166,4 @@ class RenderService:
         )
 
     async def gl_info(self) -> dict[str, Any]:
-        return (await self.call({"op": "gl"}))["gl"]
+        return (await self.call(GlJob(op=Op.GL)))["gl"]

@@ -9,9 +9,11 @@ running on llvmpipe's threads or hanging a GPU).
 
 from __future__ import annotations
 
+import importlib
 import os
 import time
 import traceback
+from collections.abc import Callable
 from multiprocessing.connection import Connection
 from pathlib import Path
 from typing import Any
@@ -34,7 +36,7 @@ from ..render.renderer import DrawRefusedError, Frame, Renderer, TargetError, Un
 from ..render.shader_errors import ShaderBuildError
 from ..render.shader_source import SourceError
 from ..render.vector import VectorLimitError
-from .protocol import WorkerConfig, recv_message, send_message
+from .protocol import Op, WorkerConfig, recv_message, send_message
 from .vector_job import VectorSourceError, vector_job
 
 
@@ -57,6 +59,8 @@ USER_ERRORS: tuple[tuple[type[Exception], str], ...] = (
 def start_renderer(config: WorkerConfig) -> Renderer:
     """This process's GL context and the render core on it (the forked worker's, and each Ray
     actor's: server/batch/ray_backend.py). Raises when no context can be made."""
+    for module in config.job_modules:  # each may add to JOBS
+        importlib.import_module(module)
     ctx = create_context(config.egl_device, config.llvmpipe_threads)
     disk_cache.configure(Path(config.cache_dir, "meshes") if config.cache_dir else None)
     return Renderer(
@@ -106,40 +110,57 @@ def worker_main(conn: Connection, config: WorkerConfig, dormant: bool = False) -
             trimmed = False
         except (EOFError, OSError):
             return
-        if job.get("op") == "stop":
+        if job.get("op") == Op.STOP:
             return
         send_message(conn, handle(renderer, job, config))
 
 
+def gl_job(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dict[str, Any]:
+    return {"ok": True, "gl": describe(renderer.ctx)}
+
+
+def inspect_mesh_job(
+    renderer: Renderer, job: dict[str, Any], config: WorkerConfig
+) -> dict[str, Any]:
+    """Parse an upload here, where a hostile file can be killed."""
+    mesh = parse_mesh_bytes(job["data"], job["suffix"], "upload", config.max_triangles)
+    return {
+        "ok": True,
+        "triangles": mesh.triangle_count,
+        "vertices": mesh.vertex_count,
+        "materials": list(mesh.material_names),
+    }
+
+
+def inspect_image_job(
+    renderer: Renderer, job: dict[str, Any], config: WorkerConfig
+) -> dict[str, Any]:
+    """Decode an upload here, for the same reason."""
+    folders = {"file": Path(config.textures_dir), "upload": Path(config.uploads_dir)}
+    pixels = load_user_image(job["ref"], folders, loc=("image",))
+    return {"ok": True, "width": int(pixels.shape[1]), "height": int(pixels.shape[0])}
+
+
+JobHandler = Callable[[Renderer, dict[str, Any], WorkerConfig], dict[str, Any]]
+# Each job's handler by its op (protocol.Op). WorkerConfig.job_modules may add more.
+JOBS: dict[str, JobHandler] = {
+    Op.GL: gl_job,
+    Op.RENDER: lambda renderer, job, config: render_job(renderer, job, config),
+    Op.PROBE: lambda renderer, job, config: probe_job(renderer, job),
+    Op.VECTOR: lambda renderer, job, config: vector_job(renderer, job, config),
+    Op.INSPECT_MESH: inspect_mesh_job,
+    Op.MESH_EDGES: lambda renderer, job, config: mesh_edges_job(renderer, job),
+    Op.INSPECT_IMAGE: inspect_image_job,
+}
+
+
 def handle(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dict[str, Any]:
     op = job.get("op")
-    try:
-        if op == "gl":
-            return {"ok": True, "gl": describe(renderer.ctx)}
-        if op == "render":
-            return render_job(renderer, job, config)
-        if op == "probe":
-            return probe_job(renderer, job)
-        if op == "vector":  # the visible edges as SVG or PDF (vector_job.py)
-            return vector_job(renderer, job, config)
-        if op == "inspect_mesh":  # parse an upload here, where a hostile file can be killed
-            mesh = parse_mesh_bytes(job["data"], job["suffix"], "upload", config.max_triangles)
-            return {
-                "ok": True,
-                "triangles": mesh.triangle_count,
-                "vertices": mesh.vertex_count,
-                "materials": list(mesh.material_names),
-            }
-        if op == "mesh_edges":  # the edge classes preprocessing finds, for the page and the API
-            return mesh_edges_job(renderer, job)
-        if op == "inspect_image":  # decode an upload here, for the same reason
-            folders = {"file": Path(config.textures_dir), "upload": Path(config.uploads_dir)}
-            pixels = load_user_image(job["ref"], folders, loc=("image",))
-            return {"ok": True, "width": int(pixels.shape[1]), "height": int(pixels.shape[0])}
-        if op == "sleep":  # test hook: a job that takes a known time
-            time.sleep(float(job.get("seconds", 0)))
-            return {"ok": True}
+    handler = JOBS.get(op) if isinstance(op, str) else None
+    if handler is None:
         return {"ok": False, "kind": "bad_job", "detail": f"unknown op {op!r}"}
+    try:
+        return handler(renderer, job, config)
     except ShaderBuildError as exc:
         return {"ok": False, "kind": "shader", "detail": [e.as_dict() for e in exc.errors]}
     except SourceError as exc:

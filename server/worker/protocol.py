@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
+from enum import StrEnum
 from multiprocessing.connection import Connection
-from typing import Any
+from typing import Any, Literal, NotRequired, TypedDict
 
 from ..config import DEFAULT_MAX_VECTOR_EDGES, Settings
 
@@ -26,6 +27,9 @@ class WorkerConfig:
     cache_dir: str | None = None  # prepared meshes on disk (server/render/meshes/disk_cache.py)
     target_cache_bytes: int = 512 * 1024 * 1024  # render targets kept between frames
     max_vector_edges: int = DEFAULT_MAX_VECTOR_EDGES  # the vector export's mesh limit
+    # Modules the worker imports at its start, each of which may add jobs to its table
+    # (server/worker/process.py, JOBS): tests/worker_jobs.py adds a job that takes a known time.
+    job_modules: tuple[str, ...] = ()
 
     @classmethod
     def from_settings(cls, s: Settings) -> WorkerConfig:
@@ -79,12 +83,81 @@ def recv_message(conn: Connection) -> dict[str, Any]:
     return message
 
 
-def render_job(preset: dict[str, Any], target: str = "final", time: float = 0.0) -> dict[str, Any]:
+class Op(StrEnum):
+    """What a job asks of a worker (its ``op``); the worker answers one reply per job."""
+
+    GL = "gl"  # the GL context's description
+    RENDER = "render"  # a frame as PNG
+    PROBE = "probe"  # one pixel's stored values
+    VECTOR = "vector"  # the visible edges as SVG or PDF
+    INSPECT_MESH = "inspect_mesh"  # parse an uploaded mesh (where a hostile file can be killed)
+    MESH_EDGES = "mesh_edges"  # the edge classes preprocessing finds
+    INSPECT_IMAGE = "inspect_image"  # decode an uploaded image
+    STOP = "stop"  # end the worker's loop (no reply)
+
+
+# The jobs, one model each: what crosses the pipe is these dicts (pickled), typed here.
+class GlJob(TypedDict):
+    op: Literal[Op.GL]
+
+
+class RenderJob(TypedDict):
+    """The preset as JSON data (the worker validates it), the target, the time; Shadertoy's
+    mouse and frame number where the stream sends them."""
+
+    op: Literal[Op.RENDER]
+    preset: dict[str, Any]
+    target: str
+    time: float
+    mouse: NotRequired[list[float]]
+    frame: NotRequired[int]
+
+
+class ProbeJob(TypedDict):
+    op: Literal[Op.PROBE]
+    preset: dict[str, Any]
+    target: str
+    time: float
+    x: int
+    y: int
+
+
+class VectorJob(TypedDict):
+    op: Literal[Op.VECTOR]
+    preset: dict[str, Any]
+    target: str
+    time: float
+    format: str
+    hidden: bool
+    underlay: bool
+
+
+class InspectMeshJob(TypedDict):
+    op: Literal[Op.INSPECT_MESH]
+    data: bytes
+    suffix: str
+
+
+class MeshEdgesJob(TypedDict):
+    op: Literal[Op.MESH_EDGES]
+    mesh: dict[str, Any]
+    crease_angle: float
+
+
+class InspectImageJob(TypedDict):
+    op: Literal[Op.INSPECT_IMAGE]
+    ref: str
+
+
+Job = GlJob | RenderJob | ProbeJob | VectorJob | InspectMeshJob | MeshEdgesJob | InspectImageJob
+
+
+def render_job(preset: dict[str, Any], target: str = "final", time: float = 0.0) -> RenderJob:
     """A render job: the preset as JSON data (the worker validates it), the target, the time."""
-    return {"op": "render", "preset": preset, "target": target, "time": time}
+    return RenderJob(op=Op.RENDER, preset=preset, target=target, time=time)
 
 
-def warm_job(settings: Settings) -> dict[str, Any] | None:
+def warm_job(settings: Settings) -> RenderJob | None:
     """The render of ``settings.warm_preset`` as it is on disk, or None when there is none or
     its file cannot be read (a preset that does not validate is still sent: the worker answers
     an error, and is warm all the same)."""

@@ -8,7 +8,7 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Query, Request
 
 from ...render.image_refs import MAX_IMAGE_BYTES
-from ...worker.protocol import WorkerError
+from ...worker.protocol import InspectImageJob, Op, WorkerError
 from ..deps import ServiceDep, SettingsDep, TokenDep
 from ..errors import UPLOAD_CODES, error_responses, http_error
 from ..uploads import content_name, read_body, store, upload_suffix
@@ -41,7 +41,7 @@ async def upload_image(
     existed = (settings.uploads_dir / name).exists()
     path = store(settings.uploads_dir, name, data)
     try:
-        info = await service.call({"op": "inspect_image", "ref": f"upload:{name}"})
+        info = await service.call(InspectImageJob(op=Op.INSPECT_IMAGE, ref=f"upload:{name}"))
     except WorkerError as exc:
         if not existed:
             path.unlink(missing_ok=True)

@@ -1,0 +1,26 @@
+"""Jobs the tests add to a render worker (WorkerConfig.job_modules): ``sleep``, a job that takes
+a known time, for deadlines, retries and start timeouts."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import replace
+from typing import Any
+
+from server.worker.process import JOBS
+from server.worker.protocol import WorkerConfig
+
+MODULE = __name__
+
+
+def sleep_job(renderer: Any, job: dict[str, Any], config: Any) -> dict[str, Any]:
+    time.sleep(float(job.get("seconds", 0)))
+    return {"ok": True}
+
+
+JOBS["sleep"] = sleep_job
+
+
+def with_test_jobs(config: WorkerConfig) -> WorkerConfig:
+    """``config`` for a worker that also answers the jobs above."""
+    return replace(config, job_modules=(*config.job_modules, MODULE))
