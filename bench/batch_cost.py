@@ -3,9 +3,9 @@
 Measures, on this machine, (1) a regression render of every preset, (2) a 9x9 sweep of the
 reference teapot at 128x128 cells, each on the local pool (one worker) and on Ray with one
 actor and with one actor per CPU, and (3) the Ray overhead per job: the same N empty jobs (the
-worker's `sleep 0` op, so only dispatch and transport are timed) and N tiny 16x16 renders
-through both backends, the difference divided by N. Then a paper estimate for 10,000 presets
-on a 4-node GPU cluster from the measured per-job costs.
+worker's `gl` job, the context's strings: only dispatch and transport are timed) and N tiny
+16x16 renders through both backends, the difference divided by N. Then a paper estimate for
+10,000 presets on a 4-node GPU cluster from the measured per-job costs.
 Run: .venv/bin/python bench/batch_cost.py [--rounds 3 --empty 300]
 """
 

@@ -4,11 +4,15 @@ from __future__ import annotations
 
 import asyncio
 import itertools
+import json
+import subprocess
+import sys
 import time
 from collections.abc import Callable, Coroutine
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any, TypeVar
 
+from server.config import REPO_ROOT
 from server.preset import Preset
 
 T = TypeVar("T")
@@ -84,3 +88,17 @@ def wait_until(condition: Callable[[], bool], timeout: float = 10.0) -> bool:
     while not condition() and time.monotonic() < deadline:
         time.sleep(0.01)
     return condition()
+
+
+def run_script(script: str, *args: str, timeout: float = 300) -> Any:
+    """Run ``script`` in a fresh interpreter at the repository root (so that what it imports
+    is all it has loaded) and answer the JSON its last line of output prints."""
+    done = subprocess.run(
+        [sys.executable, "-c", script, *args],
+        cwd=REPO_ROOT,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout.strip().splitlines()[-1])

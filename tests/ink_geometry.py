@@ -13,7 +13,8 @@ import numpy as np
 
 from server.preset import Preset
 from server.render.camera import CameraMatrices, camera_matrices
-from server.render.meshes.edges import BORDER, CREASE, DEGENERATE, MATERIAL, edge_table
+from server.render.meshes.edge_table import BORDER, CREASE, DEGENERATE, MATERIAL
+from server.render.meshes.edges import edge_table
 from server.render.meshes.mesh import MeshData
 from server.render.renderer import Renderer
 

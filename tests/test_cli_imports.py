@@ -4,13 +4,8 @@ server/render_limits.py, not in a router)."""
 
 from __future__ import annotations
 
-import json
-import subprocess
-import sys
-
-from server.config import REPO_ROOT
-
 from .conftest import PRESETS
+from .helpers import run_script
 
 SCRIPT = """
 import contextlib, io, json, sys
@@ -32,15 +27,7 @@ def test_the_cli_checks_and_renders_without_fastapi(tmp_path):
         ["render", preset, "--size", "4000x32", "-o", out],
         ["render", preset, "--size", "32x32", "-o", out],
     ]
-    done = subprocess.run(
-        [sys.executable, "-c", SCRIPT.format(runs=runs)],
-        cwd=REPO_ROOT,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert done.returncode == 0, done.stderr
-    report = json.loads(done.stdout.strip().splitlines()[-1])
+    report = run_script(SCRIPT.format(runs=runs))
     (target, target_err), (size, size_err), (render, _) = report["codes"]
     assert target == 2 and "unknown target 'nope'" in target_err
     assert size == 2 and "TOONLAB_MAX_SIZE" in size_err

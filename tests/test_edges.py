@@ -15,19 +15,16 @@ import trimesh
 
 from server.render.meshes.builtin import load_builtin
 from server.render.meshes.edge_geometry import edge_line_rows, expansion_geometry, expansion_rows
-from server.render.meshes.edges import (
+from server.render.meshes.edge_table import (
     BORDER,
-    CACHE_SIZE,
     CREASE,
     DEGENERATE,
     MATERIAL,
     NONMANIFOLD,
     EdgeClass,
     EdgeTable,
-    _sort_grouped,
-    clear_edge_cache,
-    edge_table,
 )
+from server.render.meshes.edges import CACHE_SIZE, _sort_grouped, clear_edge_cache, edge_table
 from server.render.meshes.geometry import weld
 from server.render.meshes.loader import parse_mesh_bytes
 from server.render.meshes.mesh import MeshData, make_mesh

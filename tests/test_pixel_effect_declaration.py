@@ -6,14 +6,13 @@ each against the frame computed here from the plain render."""
 
 from __future__ import annotations
 
-import json
 import shutil
-import subprocess
-import sys
 
 import numpy as np
 
 from server.config import REPO_ROOT
+
+from .helpers import run_script
 
 TINT_GLSL = """#version 330 core
 // A test effect: each channel scaled by a factor.
@@ -89,15 +88,7 @@ print(json.dumps(passes))
 def test_an_effect_declared_in_a_temporary_module_renders_alone_fused_and_in_an_area(tmp_path):
     shutil.copytree(REPO_ROOT / "shaders", tmp_path / "shaders")
     (tmp_path / "shaders" / "post" / "tint.glsl").write_text(TINT_GLSL)
-    done = subprocess.run(
-        [sys.executable, "-c", SCRIPT, str(tmp_path)],
-        cwd=REPO_ROOT,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert done.returncode == 0, done.stderr
-    passes = json.loads(done.stdout.strip().splitlines()[-1])
+    passes = run_script(SCRIPT, str(tmp_path))
     frames = np.load(tmp_path / "frames.npz")
     plain = frames["plain"].astype(np.float64)
     factor = np.array([1.0, 0.5, 0.25])

@@ -101,32 +101,31 @@ class GlJob(TypedDict):
     op: Literal[Op.GL]
 
 
-class RenderJob(TypedDict):
-    """The preset as JSON data (the worker validates it), the target, the time; Shadertoy's
-    mouse and frame number where the stream sends them."""
+class FrameJob(TypedDict):
+    """What every job that renders a frame carries: the preset as JSON data (the worker
+    validates it), the target, the time."""
 
-    op: Literal[Op.RENDER]
     preset: dict[str, Any]
     target: str
     time: float
+
+
+class RenderJob(FrameJob):
+    """A frame as PNG; Shadertoy's mouse and frame number where the stream sends them."""
+
+    op: Literal[Op.RENDER]
     mouse: NotRequired[list[float]]
     frame: NotRequired[int]
 
 
-class ProbeJob(TypedDict):
+class ProbeJob(FrameJob):
     op: Literal[Op.PROBE]
-    preset: dict[str, Any]
-    target: str
-    time: float
     x: int
     y: int
 
 
-class VectorJob(TypedDict):
+class VectorJob(FrameJob):
     op: Literal[Op.VECTOR]
-    preset: dict[str, Any]
-    target: str
-    time: float
     format: str
     hidden: bool
     underlay: bool

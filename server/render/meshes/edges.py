@@ -33,26 +33,11 @@ from collections import OrderedDict
 import numpy as np
 
 from .edge_geometry import edge_line_rows, expansion_geometry, expansion_rows
-from .edge_table import (
-    BORDER,
-    CREASE,
-    DEGENERATE,
-    MATERIAL,
-    NONMANIFOLD,
-    EdgeClass,
-    EdgeTable,
-)
+from .edge_table import EdgeClass, EdgeTable
 from .geometry import face_normals
 from .mesh import MeshData
 
 __all__ = [
-    "BORDER",
-    "CREASE",
-    "DEGENERATE",
-    "MATERIAL",
-    "NONMANIFOLD",
-    "EdgeClass",
-    "EdgeTable",
     "clear_edge_cache",
     "edge_line_rows",
     "edge_table",
