@@ -323,7 +323,7 @@ def test_xtoon_nearest(textured, mode, s, z_min, z_max):
 def test_xtoon_builtin_map_reads_like_its_picture(textured, tmp_path):
     """A generated map and the same map saved as a PNG (top row = D 1) render alike: the
     picture-reads-like-a-plot convention holds for both sources."""
-    from server.techniques.tonemaps import tonemap_data
+    from server.techniques.materials.tonemaps import tonemap_data
 
     picture = tonemap_data("backlight")[::-1]
     Image.fromarray(picture).save(tmp_path / "textures" / "backlight.png")

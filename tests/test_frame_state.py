@@ -13,7 +13,7 @@ from server.render.binding import UnsetUniformError
 from server.render.plan import ProgramSpec, ScreenPass
 from server.targets import available_targets
 from server.techniques.base import Technique
-from server.techniques.post_stencil import SHAPES, effect_names
+from server.techniques.post.stencil import SHAPES, effect_names
 
 from .conftest import PRESETS
 from .helpers import preset, switch_combinations

@@ -28,7 +28,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict
 
 from server.techniques import register
-from server.techniques.post_common import Addressing, addressing_field, per_pixel_effect
+from server.techniques.post.common import Addressing, addressing_field, per_pixel_effect
 
 
 class TintParams(BaseModel):

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from server.render.passes.screen import pixel_projection
-from server.techniques.post_blur import weights
-from server.techniques.post_grayscale import LUMA
-from server.techniques.post_sepia import SEPIA
+from server.techniques.post.blur import weights
+from server.techniques.post.grayscale import LUMA
+from server.techniques.post.sepia import SEPIA
 from tests.helpers import preset
 
 GOOCH = {"technique": "gooch", "params": {}}

@@ -7,8 +7,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from server.techniques.post_blur import weights
-from server.techniques.post_tone_mapping import LUMINANCE
+from server.techniques.post.blur import weights
+from server.techniques.post.tone_mapping import LUMINANCE
 from tests.helpers import preset
 
 from .test_post_effects import blur_numpy

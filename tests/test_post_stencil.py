@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from server.techniques.post_stencil import PALETTE
+from server.techniques.post.stencil import PALETTE
 from tests.helpers import preset
 
 SIZE = 64

@@ -14,7 +14,7 @@ from server.config import REPO_ROOT
 from server.preset import Preset
 from server.render.target_pool import TargetPool
 from server.targets import available_targets
-from server.techniques.post_stencil import StencilParams, effect_params
+from server.techniques.post.stencil import StencilParams, effect_params
 from tests.helpers import TOKEN, preset
 
 SEPIA_FRAG = (REPO_ROOT / "shaders" / "post" / "sepia.frag").read_text()

@@ -40,13 +40,13 @@ def get(name: str) -> Technique:
 # then the edge techniques in the lecture's order, then the post effects. A new technique is
 # its module and a line here (tests/test_technique_registry.py finds a module left out).
 # ruff: isort: off
-from . import cel, gooch, tf2, xtoon  # noqa: E402, F401
-from . import surface_angle, backface, edge_expansion, shell  # noqa: E402, F401
-from . import sobel, explicit_edges  # noqa: E402, F401
-from . import post_blur, post_contrast, post_grayscale, post_sepia  # noqa: E402, F401
-from . import post_ripple, post_stencil  # noqa: E402, F401
-from . import post_convolution, post_dof, post_tone_mapping, post_bloom  # noqa: E402, F401
-from . import post_shockwave  # noqa: E402, F401
+from .materials import cel, gooch, tf2, xtoon  # noqa: E402, F401
+from .edges import surface_angle, backface, edge_expansion, shell  # noqa: E402, F401
+from .edges import sobel, explicit_edges  # noqa: E402, F401
+from .post import blur, contrast, grayscale, sepia  # noqa: E402, F401
+from .post import ripple, stencil  # noqa: E402, F401
+from .post import convolution, dof, tone_mapping, bloom  # noqa: E402, F401
+from .post import shockwave  # noqa: E402, F401
 # ruff: isort: on
 
 __all__ = ["REGISTRY", "SceneInfo", "Technique", "by_kind", "get", "register"]

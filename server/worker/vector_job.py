@@ -28,7 +28,7 @@ from ..render.vector import (
     write_svg,
 )
 from ..schema_types import rgb
-from ..techniques.explicit_edges import ExplicitEdgesParams, class_styles
+from ..techniques.edges.explicit_edges import ExplicitEdgesParams, class_styles
 from .protocol import WorkerConfig
 
 WRITERS = {"svg": write_svg, "pdf": write_pdf}

@@ -17,12 +17,12 @@ from typing import TYPE_CHECKING, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator
 
-from ..render.plan import IMAGE, SceneInfo, ScreenPass
-from ..schema_types import Float, Int
-from . import register
-from .base import Technique
-from .post_common import SCREEN_QUAD, SOURCE_LIB, Addressing, addressing_field, image_pass
-from .schema_rules import active_when
+from ...render.plan import IMAGE, SceneInfo, ScreenPass
+from ...schema_types import Float, Int
+from .. import register
+from ..base import Technique
+from ..schema_rules import active_when
+from .common import SCREEN_QUAD, SOURCE_LIB, Addressing, addressing_field, image_pass
 
 if TYPE_CHECKING:  # imported where data is built, in the worker (techniques/__init__.py)
     import numpy as np

@@ -17,8 +17,8 @@ from typing import TYPE_CHECKING, Annotated, Literal
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field
 
-from ..render.plan import Filter, TextureSpec, ramp_texture
-from ..schema_types import Color, Float, rgb
+from ...render.plan import Filter, TextureSpec, ramp_texture
+from ...schema_types import Color, Float, rgb
 
 if TYPE_CHECKING:  # imported where data is built, in the worker (techniques/__init__.py)
     import numpy as np

@@ -18,12 +18,12 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..render.plan import GBUFFER, IMAGE, ProgramSpec, SceneInfo, ScreenPass
-from ..schema_types import Color, Float, rgb
-from . import register
-from .base import Technique
+from ...render.plan import GBUFFER, IMAGE, ProgramSpec, SceneInfo, ScreenPass
+from ...schema_types import Color, Float, rgb
+from .. import register
+from ..base import Technique
+from ..schema_rules import active_when
 from .inking import ink_field
-from .schema_rules import active_when
 
 FULLSCREEN = "post/fullscreen.vert"
 FILES = ("edges/sobel_horizontal.frag", "edges/sobel_edges.frag", "edges/sobel_composite.frag")

@@ -15,8 +15,8 @@ from typing import Any
 
 from pydantic import BaseModel, Field
 
-from ..render.plan import LayerPass, MeshDraw, ProgramSpec, SceneInfo
-from .base import Technique
+from ...render.plan import LayerPass, MeshDraw, ProgramSpec, SceneInfo
+from ..base import Technique
 
 MESH_VERT = "scene/mesh.vert"
 INK_FRAG = "edges/ink.frag"

@@ -7,9 +7,9 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..schema_types import Float
-from . import register
-from .post_common import Addressing, addressing_field, ceiling, per_pixel_effect
+from ...schema_types import Float
+from .. import register
+from .common import Addressing, addressing_field, ceiling, per_pixel_effect
 
 
 class ContrastParams(BaseModel):

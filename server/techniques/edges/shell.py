@@ -15,9 +15,9 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..render.plan import MeshDraw, ProgramSpec
-from ..schema_types import Color, Float, rgb
-from . import register
+from ...render.plan import MeshDraw, ProgramSpec
+from ...schema_types import Color, Float, rgb
+from .. import register
 from .inking import OFFSET_VERT, ink_field, ink_layer, width_field
 
 

@@ -15,9 +15,9 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict
 
-from ..render.plan import MeshDraw, ProgramSpec
-from ..schema_types import Color, Float, rgb
-from . import register
+from ...render.plan import MeshDraw, ProgramSpec
+from ...schema_types import Color, Float, rgb
+from .. import register
 from .inking import ink_field, ink_layer, width_field
 
 FACE_OFFSET_VERT = "edges/face_offset.vert"

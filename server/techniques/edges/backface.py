@@ -15,11 +15,11 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..render.plan import MeshDraw, ProgramSpec
-from ..schema_types import Color, Float, rgb
-from . import register
+from ...render.plan import MeshDraw, ProgramSpec
+from ...schema_types import Color, Float, rgb
+from .. import register
+from ..schema_rules import active_when
 from .inking import ink_field, ink_layer
-from .schema_rules import active_when
 
 BIASED_VERT = "edges/biased.vert"
 

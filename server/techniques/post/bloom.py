@@ -18,15 +18,15 @@ from dataclasses import replace
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..render.plan import SceneInfo, ScreenPass
-from ..schema_types import Float, Int
-from . import register
-from .base import Technique
-from .post_blur import FRAGMENT as BLUR
-from .post_blur import MAX_RADIUS, TAPS_LIB, BlurParams
-from .post_blur import build as build_blur
-from .post_common import SCREEN_QUAD, SOURCE_LIB, Addressing, addressing_field, image_pass
-from .post_tone_mapping import LUMINANCE
+from ...render.plan import SceneInfo, ScreenPass
+from ...schema_types import Float, Int
+from .. import register
+from ..base import Technique
+from .blur import FRAGMENT as BLUR
+from .blur import MAX_RADIUS, TAPS_LIB, BlurParams
+from .blur import build as build_blur
+from .common import SCREEN_QUAD, SOURCE_LIB, Addressing, addressing_field, image_pass
+from .tone_mapping import LUMINANCE
 
 BRIGHT = "post/bloom_bright.frag"
 ADD = "post/bloom_add.frag"

@@ -27,12 +27,12 @@ from typing import TYPE_CHECKING, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator
 
-from ..render.image_refs import ImageRef
-from ..render.plan import MaterialPlan, ProgramSpec, TextureSpec
-from ..schema_types import Float
-from . import register
-from .base import SceneInfo, Technique
-from .schema_rules import active_when, bound, rules
+from ...render.image_refs import ImageRef
+from ...render.plan import MaterialPlan, ProgramSpec, TextureSpec
+from ...schema_types import Float
+from .. import register
+from ..base import SceneInfo, Technique
+from ..schema_rules import active_when, bound, rules
 from .tonemaps import tonemap_data
 
 if TYPE_CHECKING:  # imported where data is built, in the worker (techniques/__init__.py)
@@ -133,7 +133,7 @@ def tonemap_texture(params: XToonParams, scene: SceneInfo) -> TextureSpec:
     if params.tone_map == "image":
         import numpy as np
 
-        from ..render.images import load_user_image
+        from ...render.images import load_user_image
 
         assert params.image is not None  # the model validator guarantees it
         folders = {"file": scene.textures_dir, "upload": scene.uploads_dir}

@@ -15,7 +15,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import TYPE_CHECKING
 
-from ..schema_types import rgb
+from ...schema_types import rgb
 
 if TYPE_CHECKING:  # imported where data is built, in the worker (techniques/__init__.py)
     import numpy as np

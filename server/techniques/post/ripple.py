@@ -19,11 +19,11 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..render.plan import GBUFFER, IMAGE, ProgramSpec, SceneInfo, ScreenPass
-from ..schema_types import Color, Float, rgb
-from . import register
-from .base import Technique
-from .post_common import (
+from ...render.plan import GBUFFER, IMAGE, ProgramSpec, SceneInfo, ScreenPass
+from ...schema_types import Color, Float, rgb
+from .. import register
+from ..base import Technique
+from .common import (
     SCREEN_QUAD,
     SOURCE_LIB,
     Addressing,

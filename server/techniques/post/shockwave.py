@@ -10,11 +10,11 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-from ..render.plan import SceneInfo, ScreenPass
-from ..schema_types import Float
-from . import register
-from .base import Technique
-from .post_common import SCREEN_QUAD, SOURCE_LIB, Addressing, addressing_field, image_pass
+from ...render.plan import SceneInfo, ScreenPass
+from ...schema_types import Float
+from .. import register
+from ..base import Technique
+from .common import SCREEN_QUAD, SOURCE_LIB, Addressing, addressing_field, image_pass
 
 FRAGMENT = "post/shockwave.frag"
 

@@ -31,12 +31,12 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..render.plan import MaterialPlan, ProgramSpec
-from ..schema_types import Color, Direction, Float, Int, rgb
-from . import register
-from .base import SceneInfo, Technique
+from ...render.plan import MaterialPlan, ProgramSpec
+from ...schema_types import Color, Direction, Float, Int, rgb
+from .. import register
+from ..base import SceneInfo, Technique
+from ..schema_rules import active_when
 from .ramps import WARP_RAMPS, GradientStop, GradientStops, WarpName, stops_texture
-from .schema_rules import active_when
 
 # A nested Literal flattens into one (not a union of two), so an unknown name is one error
 # that lists every choice.

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..render.plan import MeshDraw, ProgramSpec
-from ..schema_types import Color, Float, rgb
-from . import register
+from ...render.plan import MeshDraw, ProgramSpec
+from ...schema_types import Color, Float, rgb
+from .. import register
 from .inking import MESH_VERT, ink_field, ink_layer
 
 

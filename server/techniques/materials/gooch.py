@@ -23,10 +23,11 @@ from typing import TYPE_CHECKING, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..render.plan import MaterialPlan, ProgramSpec, TextureSpec, ramp_texture
-from ..schema_types import Color, Float, Int, rgb
-from . import register
-from .base import SceneInfo, Technique
+from ...render.plan import MaterialPlan, ProgramSpec, TextureSpec, ramp_texture
+from ...schema_types import Color, Float, Int, rgb
+from .. import register
+from ..base import SceneInfo, Technique
+from ..schema_rules import active_when
 from .ramps import (
     GradientStop,
     GradientStops,
@@ -34,7 +35,6 @@ from .ramps import (
     stops_from_pairs,
     stops_texture,
 )
-from .schema_rules import active_when
 
 if TYPE_CHECKING:  # imported where data is built, in the worker (techniques/__init__.py)
     import numpy as np

@@ -19,12 +19,12 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..render.plan import LayerPass, MeshDraw, ProgramSpec, SceneInfo
-from ..schema_types import Color, Float, rgb
-from . import register
-from .base import Technique
+from ...render.plan import LayerPass, MeshDraw, ProgramSpec, SceneInfo
+from ...schema_types import Color, Float, rgb
+from .. import register
+from ..base import Technique
+from ..schema_rules import active_when
 from .inking import width_field
-from .schema_rules import active_when
 
 FILES = ("edges/edge_lines.vert", "edges/edge_lines.geom", "edges/edge_lines.frag")
 CLASS_VIEW_COLORS = ("#e8202a", "#1fae4b", "#1f63e8", "#f08a00")  # sil, border, crease, material

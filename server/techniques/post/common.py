@@ -10,9 +10,9 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, Field
 
-from ..render.fusion import ArgType, PixelEffect
-from ..render.plan import IMAGE, ProgramSpec, SceneInfo, ScreenPass, UniformValue
-from .base import Technique
+from ...render.fusion import ArgType, PixelEffect
+from ...render.plan import IMAGE, ProgramSpec, SceneInfo, ScreenPass, UniformValue
+from ..base import Technique
 
 SCREEN_QUAD = "post/screen_quad.vert"
 SOURCE_LIB = "post/source.glsl"

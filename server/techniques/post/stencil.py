@@ -34,12 +34,12 @@ from pydantic import (
     model_validator,
 )
 
-from ..render.plan import GBUFFER, IMAGE, ProgramSpec, SceneInfo, ScreenPass, StencilUse
-from ..schema_types import Float, Int
-from . import REGISTRY, by_kind, register
-from .base import Technique
-from .post_common import SCREEN_QUAD, SOURCE_LIB, Addressing, addressing_field, image_pass
-from .schema_rules import active_when
+from ...render.plan import GBUFFER, IMAGE, ProgramSpec, SceneInfo, ScreenPass, StencilUse
+from ...schema_types import Float, Int
+from .. import REGISTRY, by_kind, register
+from ..base import Technique
+from ..schema_rules import active_when
+from .common import SCREEN_QUAD, SOURCE_LIB, Addressing, addressing_field, image_pass
 
 MARK_VERTEX = "post/ripple_water.vert"
 MARK = "post/stencil_mark.frag"

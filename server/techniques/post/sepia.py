@@ -8,9 +8,9 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict
 
-from ..schema_types import Float
-from . import register
-from .post_common import Addressing, addressing_field, amount_field, ceiling, per_pixel_effect
+from ...schema_types import Float
+from .. import register
+from .common import Addressing, addressing_field, amount_field, ceiling, per_pixel_effect
 
 # Rows give R', G', B' (the shader's mat3 holds the transpose: GLSL constructs by columns).
 SEPIA = ((0.393, 0.769, 0.189), (0.349, 0.686, 0.168), (0.272, 0.534, 0.131))

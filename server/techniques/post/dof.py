@@ -19,11 +19,11 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..render.plan import GBUFFER, ProgramSpec, SceneInfo, ScreenPass
-from ..schema_types import Float, Int
-from . import register
-from .base import Technique
-from .post_common import SCREEN_QUAD, SOURCE_LIB, Addressing, addressing_field, image_pass
+from ...render.plan import GBUFFER, ProgramSpec, SceneInfo, ScreenPass
+from ...schema_types import Float, Int
+from .. import register
+from ..base import Technique
+from .common import SCREEN_QUAD, SOURCE_LIB, Addressing, addressing_field, image_pass
 
 COC = "post/dof_coc.frag"
 GATHER = "post/dof.frag"

@@ -17,11 +17,11 @@ from typing import TYPE_CHECKING
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator
 
-from ..render.plan import SceneInfo, ScreenPass
-from ..schema_types import Float
-from . import register
-from .base import Technique
-from .post_common import SCREEN_QUAD, SOURCE_LIB, Addressing, addressing_field, image_pass
+from ...render.plan import SceneInfo, ScreenPass
+from ...schema_types import Float
+from .. import register
+from ..base import Technique
+from .common import SCREEN_QUAD, SOURCE_LIB, Addressing, addressing_field, image_pass
 
 if TYPE_CHECKING:  # imported where data is built, in the worker (techniques/__init__.py)
     import numpy as np

@@ -20,9 +20,9 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..schema_types import Float
-from . import register
-from .post_common import Addressing, addressing_field, per_pixel_effect
+from ...schema_types import Float
+from .. import register
+from .common import Addressing, addressing_field, per_pixel_effect
 
 OPERATORS = {"clamp": 0, "reinhard": 1, "aces": 2}
 LUMINANCE = (0.2126, 0.7152, 0.0722)
