@@ -1,5 +1,5 @@
 #version 330 core
-// Cel shading: single tone, two tone, three tone and the Lake 2000 ramp (server/techniques/cel.py).
+// Cel shading: single tone, two tone, three tone and the Lake 2000 ramp (server/techniques/materials/cel.py).
 #include "lib/scene.glsl"
 
 in vec3 v_world_pos;

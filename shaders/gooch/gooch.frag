@@ -1,5 +1,5 @@
 #version 330 core
-// Gooch warm-to-cool shading (server/techniques/gooch.py): t = (1 + n·l)/2 of the key light,
+// Gooch warm-to-cool shading (server/techniques/materials/gooch.py): t = (1 + n·l)/2 of the key light,
 // per vertex (the lecture) or per fragment, looked up per fragment in a 1D gradient whose t = 0
 // end is k_cool and t = 1 end is k_warm (warm toward the light). Optional Phong highlight.
 #include "lib/scene.glsl"

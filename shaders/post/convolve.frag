@@ -1,6 +1,6 @@
 #version 330 core
 // General convolution with a user kernel K of SIZE x SIZE (odd, r = SIZE / 2), u_kernel
-// row-major with row 0 the image's top row (server/techniques/post_convolution.py flips and
+// row-major with row 0 the image's top row (server/techniques/post/convolution.py flips and
 // normalises it as asked):
 //     out(x, y) = bias + sum_{i,j} K[i][j] * in(x + j - r, y + i - r)     (y down)
 // Pixel coordinates here have y up, so row i sits r - i texels above the pixel. Borders clamp

@@ -1,7 +1,7 @@
 #version 330 core
 // A per-pixel effect alone, for an effect declared without a stage of its own
-// (server/techniques/post_common.py, per_pixel_effect): its library is included at
-// "#pragma libraries", and server/techniques/post_common.py writes the defines from the
+// (server/techniques/post/common.py, per_pixel_effect): its library is included at
+// "#pragma libraries", and server/techniques/post/common.py writes the defines from the
 // declaration:
 //   EFFECT_UNIFORMS  the effect's arguments as uniforms, e.g. uniform float u_amount; ...
 //   EFFECT_CALL      its function on the pixel, e.g. sepia_effect(source_at(v_pixel), u_amount)

@@ -1,5 +1,5 @@
 #version 330 core
-// Team Fortress 2 illustrative shading (Mitchell, Francke, Eng 2007), server/techniques/tf2.py:
+// Team Fortress 2 illustrative shading (Mitchell, Francke, Eng 2007), server/techniques/materials/tf2.py:
 //   k_d [ a(n) + Σ_i c_i w((α n·l_i + β)^γ) ]
 //     + Σ_i k_s c_i max( f_s (v·r_i)^k_spec , f_r k_r (v·r_i)^k_rim )
 //     + (n·u) f_r k_r a(v)
@@ -36,7 +36,7 @@ uniform bool u_warp_linear;       // LINEAR: x = 0 and 1 sit on the end texel ce
 
 layout(location = 0) out vec4 frag_color;  // the G-buffer, where written, is location 1
 
-// The diffuse warp w(x), x in 0..1 (see server/techniques/ramps.py for the texel layout).
+// The diffuse warp w(x), x in 0..1 (see server/techniques/materials/ramps.py for the texel layout).
 vec3 warp(float x) {
     x = clamp(x, 0.0, 1.0);
     float u = u_warp_linear ? (x * (u_warp_width - 1.0) + 0.5) / u_warp_width : x;

@@ -1,6 +1,6 @@
 #version 330 core
 // X-toon (Barla, Thollot, Markosian 2006): a 2D tone map looked up at (tone, detail D)
-// (server/techniques/xtoon.py). tone = max(0, n·l) of the key light on x; D on y, D = 0 at the
+// (server/techniques/materials/xtoon.py). tone = max(0, n·l) of the key light on x; D on y, D = 0 at the
 // map's bottom row:
 //   orientation  D = max(0, n·v)^s                          (rim light, backlight; the lecture)
 //   depth        D = 1 - log(z / z_min) / log(z_max / z_min)  (levels of abstraction, aerial)
