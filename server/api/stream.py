@@ -21,7 +21,7 @@ from fastapi import WebSocket, WebSocketDisconnect
 from pydantic import ValidationError
 
 from ..config import Settings
-from ..failures import Unrenderable
+from ..failures import Unrenderable, problem
 from ..preset import Preset, clean_errors
 from ..render_limits import MAX_TIME_S, TIME_RANGE_TEXT, check_renderable
 from ..worker.protocol import WorkerError
@@ -62,17 +62,17 @@ def prepare(state: dict[str, Any], settings: Settings) -> Prepared | Refusal:
     if target is None:
         target = "final"
     if not isinstance(target, str):
-        return Refusal(seq, 422, [_field_error("target", "target must be a string, e.g. 'final'")])
+        return Refusal(seq, 422, [problem(["target"], "target must be a string, e.g. 'final'")])
     time = state.get("time")
     if time is None:
         time = 0.0
     # Compared before float(): an int like 10**400 would overflow it.
     if not _is_number(time) or not 0.0 <= time <= MAX_TIME_S:
         msg = f"time must be seconds in {TIME_RANGE_TEXT}"
-        return Refusal(seq, 422, [_field_error("time", msg)])
+        return Refusal(seq, 422, [problem(["time"], msg)])
     draft = state.get("draft")
     if draft is not None and not isinstance(draft, bool):
-        return Refusal(seq, 422, [_field_error("draft", "draft must be true or false")])
+        return Refusal(seq, 422, [problem(["draft"], "draft must be true or false")])
     # Shadertoy's iMouse and iFrame (u_mouse, u_frame): pixels over the preview, frame count.
     mouse = state.get("mouse")
     if mouse is None:
@@ -83,12 +83,12 @@ def prepare(state: dict[str, Any], settings: Settings) -> Prepared | Refusal:
         or not all(_is_number(m) and abs(m) <= 1e6 for m in mouse)
     ):
         msg = "mouse must be [x, y, click x, click y], pixels within ±1e6"
-        return Refusal(seq, 422, [_field_error("mouse", msg)])
+        return Refusal(seq, 422, [problem(["mouse"], msg)])
     frame = state.get("frame")
     if frame is None:
         frame = 0
     if not _is_int(frame) or not 0 <= frame <= 2**31 - 1:
-        return Refusal(seq, 422, [_field_error("frame", "frame must be an integer ≥ 0")])
+        return Refusal(seq, 422, [problem(["frame"], "frame must be an integer ≥ 0")])
     body = state.get("preset")
     try:
         preset = Preset.model_validate({} if body is None else body)
@@ -140,10 +140,6 @@ def _parse_float(text: str) -> float:
 
 def _parse_constant(text: str) -> float:
     raise ValueError(f"{text} is not a JSON number")
-
-
-def _field_error(field: str, msg: str) -> dict[str, Any]:
-    return {"loc": [field], "msg": msg, "type": "value_error"}
 
 
 class StreamSession:

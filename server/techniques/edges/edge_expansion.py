@@ -16,9 +16,9 @@ from __future__ import annotations
 from pydantic import BaseModel, ConfigDict
 
 from ...render.plan import MeshDraw, ProgramSpec
-from ...schema_types import Color, Float, rgb
+from ...schema_types import Color, Float
 from .. import register
-from .inking import ink_field, ink_layer, width_field
+from .inking import ink_field, ink_layer, silhouette_band, width_field
 
 FACE_OFFSET_VERT = "edges/face_offset.vert"
 
@@ -31,13 +31,7 @@ class EdgeExpansionParams(BaseModel):
 
 
 def expanded(params: EdgeExpansionParams, program: ProgramSpec) -> MeshDraw:
-    return MeshDraw(
-        program,
-        geometry="expansion",
-        uniforms={"u_ink": rgb(params.color), "u_width": params.width},
-        cull="front",
-        view_cull="silhouette",  # only the band beyond the silhouette can show
-    )
+    return silhouette_band(program, "expansion", params.color, params.width)
 
 
 register(

@@ -15,7 +15,8 @@ from typing import Any
 
 from pydantic import BaseModel, Field
 
-from ...render.plan import LayerPass, MeshDraw, ProgramSpec, SceneInfo
+from ...render.plan import Geometry, LayerPass, MeshDraw, ProgramSpec, SceneInfo
+from ...schema_types import rgb
 from ..base import Technique
 
 MESH_VERT = "scene/mesh.vert"
@@ -30,6 +31,18 @@ def ink_field(default: str = "#111111") -> Any:
 
 def width_field(default: float = 3.0, what: str = "Line width") -> Any:
     return Field(default, ge=0.5, le=MAX_WIDTH, description=f"{what} in output pixels")
+
+
+def silhouette_band(program: ProgramSpec, geometry: Geometry, color: str, width: float) -> MeshDraw:
+    """The back faces of a surface moved out by ``width`` pixels (the shell's, the edge
+    expansion's), in ink: only the band beyond the silhouette can show, so only it is drawn."""
+    return MeshDraw(
+        program,
+        geometry=geometry,
+        uniforms={"u_ink": rgb(color), "u_width": width},
+        cull="front",
+        view_cull="silhouette",
+    )
 
 
 def ink_layer(

@@ -16,9 +16,9 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 from ...render.plan import MeshDraw, ProgramSpec
-from ...schema_types import Color, Float, rgb
+from ...schema_types import Color, Float
 from .. import register
-from .inking import OFFSET_VERT, ink_field, ink_layer, width_field
+from .inking import OFFSET_VERT, ink_field, ink_layer, silhouette_band, width_field
 
 
 class ShellParams(BaseModel):
@@ -34,13 +34,8 @@ class ShellParams(BaseModel):
 
 
 def hull(params: ShellParams, program: ProgramSpec) -> MeshDraw:
-    return MeshDraw(
-        program,
-        geometry="smooth_mesh" if params.outline_normals == "smooth" else "mesh",
-        uniforms={"u_ink": rgb(params.color), "u_width": params.width},
-        cull="front",
-        view_cull="silhouette",  # only the band beyond the silhouette can show
-    )
+    geometry = "smooth_mesh" if params.outline_normals == "smooth" else "mesh"
+    return silhouette_band(program, geometry, params.color, params.width)
 
 
 register(
