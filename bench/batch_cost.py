@@ -1,11 +1,11 @@
-"""Batch benchmark (issue 11): the local worker pool against a local Ray cluster.
+"""Batch benchmark: the local worker pool against a local Ray cluster.
 
 Measures, on this machine, (1) a regression render of every preset, (2) a 9x9 sweep of the
 reference teapot at 128x128 cells, each on the local pool (one worker) and on Ray with one
 actor and with one actor per CPU, and (3) the Ray overhead per job: the same N empty jobs (the
-worker's `sleep 0` op, so only dispatch and transport are timed) and N tiny 16x16 renders
-through both backends, the difference divided by N. Then a paper estimate for 10,000 presets
-on a 4-node GPU cluster from the measured per-job costs.
+worker's `gl` job, the context's strings: only dispatch and transport are timed) and N tiny
+16x16 renders through both backends, the difference divided by N. Then a paper estimate for
+10,000 presets on a 4-node GPU cluster from the measured per-job costs.
 Run: .venv/bin/python bench/batch_cost.py [--rounds 3 --empty 300]
 """
 
@@ -29,7 +29,7 @@ from server.batch.sweep import make_cells, parse_cli_axis  # noqa: E402
 from server.config import get_settings  # noqa: E402
 from server.preset import Preset  # noqa: E402
 from server.preset_store import PresetStore  # noqa: E402
-from server.worker.protocol import render_job  # noqa: E402
+from server.worker.protocol import GlJob, Op, render_job  # noqa: E402
 
 GOAL_OVERHEAD_MS = 20.0
 
@@ -50,7 +50,7 @@ def sweep_jobs(settings) -> list[Job]:  # noqa: ANN001
 
 
 def empty_jobs(n: int) -> list[Job]:
-    return [Job(i, str(i), {"op": "sleep", "seconds": 0}) for i in range(n)]
+    return [Job(i, str(i), GlJob(op=Op.GL)) for i in range(n)]  # the GL strings: no render
 
 
 def tiny_jobs(n: int) -> list[Job]:

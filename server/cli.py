@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, NoReturn
 
 # Nothing heavy at the top: ``serve`` starts the render workers' fork server before it imports
-# the settings and the web side (main), so that both import at once (cold start, issue 17).
+# the settings and the web side (main), so that both import at once (cold start).
 if TYPE_CHECKING:
     from .config import Settings
     from .preset import Preset
@@ -153,14 +153,13 @@ def _check_time(seconds: float) -> str | None:
 
 def _unrenderable(preset: Preset, target: str, settings: Settings) -> str | None:
     """The server's limits (TOONLAB_MAX_SIZE) and the target name, as the API checks them."""
-    from fastapi import HTTPException
-
-    from .api.routes.render import check_renderable
+    from .failures import Unrenderable
+    from .render_limits import check_renderable
 
     try:
         check_renderable(preset, target, settings)
-    except HTTPException as exc:
-        return str(exc.detail[0]["msg"] if isinstance(exc.detail, list) else exc.detail)
+    except Unrenderable as exc:
+        return str(exc.errors[0]["msg"])
     return None
 
 
