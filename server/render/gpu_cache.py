@@ -291,6 +291,16 @@ class GpuCache:
         tex = self.ctx.texture((w, h), c, spec.data.tobytes(), alignment=1)
         gl_filter = moderngl.NEAREST if spec.filter == "nearest" else moderngl.LINEAR
         tex.filter = (gl_filter, gl_filter)
+        if spec.levels:  # the caller's own levels, not generated ones (TextureSpec)
+            tex.build_mipmaps(0, len(spec.levels))
+            for i, level in enumerate(spec.levels, start=1):
+                tex.write(level.tobytes(), level=i, alignment=1)
+            mip = (
+                moderngl.NEAREST_MIPMAP_NEAREST
+                if spec.filter == "nearest"
+                else moderngl.LINEAR_MIPMAP_LINEAR
+            )
+            tex.filter = (mip, gl_filter)
         tex.repeat_x = tex.repeat_y = spec.wrap == "repeat"
         self.stats.textures_uploaded += 1
         return self.textures.put(key, tex)

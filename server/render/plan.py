@@ -39,22 +39,36 @@ class ProgramSpec:
 
 @dataclass(frozen=True)
 class TextureSpec:
-    """Texture content: (H, W, C) uint8 with C in 1..4; a 1D ramp is (1, W, C)."""
+    """Texture content: (H, W, C) uint8 with C in 1..4; a 1D ramp is (1, W, C).
+
+    ``levels``: the mipmap levels below ``data`` as the caller drew them (level 1, 2, …, each
+    half the size of the one above, same channels), uploaded as they are rather than made by
+    glGenerateMipmap (a tonal art map keeps its strokes' width in texels at every level); the
+    texture is then sampled between levels (``filter`` linear: trilinear) and ends at the last
+    one given (GL_TEXTURE_MAX_LEVEL)."""
 
     data: np.ndarray
     filter: Filter = "nearest"
     wrap: Wrap = "clamp"
+    levels: tuple[np.ndarray, ...] = ()
     _digest: list[str] = field(default_factory=list, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         d = self.data
         if d.dtype.name != "uint8" or d.ndim != 3 or not 1 <= d.shape[2] <= 4:
             raise ValueError(f"texture data must be (H, W, 1..4) uint8, got {self.data.shape}")
+        h, w, c = d.shape
+        for i, level in enumerate(self.levels, start=1):
+            want = (max(1, h >> i), max(1, w >> i), c)
+            if level.dtype.name != "uint8" or level.shape != want:
+                raise ValueError(f"mip level {i} must be {want} uint8, got {level.shape}")
 
     def digest(self) -> str:
         if not self._digest:
             h = hashlib.sha256(self.data.tobytes())  # C order whatever the array's layout
-            h.update(f"{self.data.shape}{self.filter}{self.wrap}".encode())
+            for level in self.levels:
+                h.update(level.tobytes())
+            h.update(f"{self.data.shape}{self.filter}{self.wrap}{len(self.levels)}".encode())
             self._digest.append(h.hexdigest()[:32])
         return self._digest[0]
 

@@ -11,6 +11,8 @@ out vec3 v_normal;          // world space, interpolated (renormalise per fragme
 out vec4 v_ndotl;           // n·l per vertex for lights 0..3 (the seed's per-vertex lighting)
 out float v_view_depth;     // distance along the view axis
 flat out int v_material;
+out vec3 v_object_pos;      // object space, for textures fixed to the surface (hatching)
+out vec3 v_object_normal;   // object space, not normalised
 
 void main() {
     vec4 world = u_model * vec4(in_position, 1.0);
@@ -21,6 +23,8 @@ void main() {
         if (i < u_light_count) v_ndotl[i] = dot(v_normal, u_light_dir[i]);
     }
     v_material = int(in_material + 0.5);
+    v_object_pos = in_position;
+    v_object_normal = in_normal;
     vec4 view = u_view * world;
     v_view_depth = -view.z;
     gl_Position = u_proj * view;

@@ -1,0 +1,192 @@
+"""Real-time hatching with a tonal art map: tone by stroke density, the strokes on the surface.
+
+Praun, Hoppe, Webb and Finkelstein, "Real-Time Hatching" (SIGGRAPH 2001): a tonal art map (TAM)
+is one hatch image per tone, each with mipmap levels whose strokes keep their width in texels,
+the strokes nested (every stroke of a lighter tone is in each darker one, and in each finer
+level). The darkness ``x = 1 - max(0, n·l)`` of the key light, per fragment, picks the tones:
+
+- blend (Praun): ``s = x * tones``; the tones floor(s) and floor(s) + 1 (tone 0 is paper) are
+  blended by fract(s); up to 8 tones packed four to an RGBA texture (the paper's six in two);
+- threshold (Webb, Praun, Finkelstein and Hoppe, "Fine Tone Control in Hardware Hatching",
+  NPAR 2002): one image per level holds, per texel, the darkness at which a stroke first inks
+  it; a pixel is ink where ``x`` reaches it: crisp strokes, and a tone for every darkness.
+
+The TAM is built from the parameters in the worker, deterministically (seeded), and cached
+(hatching_tam.py). Texture coordinates are object space, projected on the three planes and
+blended by the object-space normal (triplanar; the mesh pipeline keeps no UVs), ``scale`` tiles
+per unit: a stroke is fixed to the surface as the object moves. Ink is ``ink_color`` over
+``paper_color``.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import cache, lru_cache
+from typing import TYPE_CHECKING, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from ..render.plan import MaterialPlan, ProgramSpec, TextureSpec
+from ..schema_types import Color, Float, Int, rgb
+from . import register
+from .base import SceneInfo, Technique
+from .schema_rules import bound, rules
+
+if TYPE_CHECKING:  # imported where data is built, in the worker (techniques/__init__.py)
+    import numpy as np
+
+    from .hatching_tam import TamSpec
+
+MODES = ("blend", "threshold")
+MAX_TONES = 8
+
+
+class HatchingParams(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    mode: Literal["blend", "threshold"] = Field(
+        "blend",
+        description="Praun 2001: blend the two nearest tones; Webb 2002: threshold per pixel",
+    )
+    tones: Int = Field(6, ge=2, le=MAX_TONES, description="Tone images in the TAM (paper aside)")
+    tam_size: Literal[64, 128, 256, 512] = Field(
+        256, description="TAM level 0 in texels; levels halve down to 32 (or 16 from 64)"
+    )
+    stroke_width: Float = Field(
+        1.5, ge=0.5, le=6.0, description="Stroke width in texels, the same at every mip level"
+    )
+    length_min: Float = Field(0.3, gt=0.0, le=1.0, description="Shortest stroke, tile fraction")
+    length_max: Float = Field(
+        0.6,
+        gt=0.0,
+        le=1.0,
+        description="Longest stroke, tile fraction",
+        json_schema_extra=rules(bound("minimum", "length_min", message="at or above length min")),
+    )
+    angle: Float = Field(45.0, ge=-180.0, le=180.0, description="Stroke direction, degrees")
+    jitter: Float = Field(8.0, ge=0.0, le=45.0, description="Random turn of each stroke, +- deg")
+    cross_from: Int = Field(
+        4,
+        ge=1,
+        le=MAX_TONES + 1,
+        description="Tone (1 = lightest) from which strokes cross at angle + 90; past tones: never",
+    )
+    darkest: Float = Field(0.85, gt=0.0, le=1.0, description="Ink coverage of the darkest tone")
+    seed: Int = Field(1, ge=0, le=2**31 - 1, description="Seed of the stroke placement")
+    scale: Float = Field(1.0, gt=0.0, le=64.0, description="TAM tiles per object-space unit")
+    sharpness: Float = Field(
+        4.0, ge=1.0, le=64.0, description="Triplanar blend: weights |n|^sharpness (higher: sharper)"
+    )
+    ink_color: Color = Field("#1a1a1f", description="Ink")
+    paper_color: Color = Field("#f4efe2", description="Paper")
+
+    @model_validator(mode="after")
+    def _check(self) -> HatchingParams:
+        if self.length_max < self.length_min:
+            raise ValueError("length_max must be at or above length_min")
+        return self
+
+
+def tam_spec(params: HatchingParams) -> TamSpec:
+    from .hatching_tam import TamSpec
+
+    size = params.tam_size
+    levels = int(math.log2(size)) - 4 if size > 64 else 3
+    return TamSpec(
+        tones=params.tones,
+        size=size,
+        levels=levels,
+        width=params.stroke_width,
+        length_min=params.length_min,
+        length_max=params.length_max,
+        angle=params.angle,
+        jitter=params.jitter,
+        cross_from=params.cross_from,
+        darkest=params.darkest,
+        seed=params.seed,
+    )
+
+
+def _bytes(a: np.ndarray) -> np.ndarray:
+    import numpy as np
+
+    return np.clip(np.round(a * 255.0), 0, 255).astype(np.uint8)
+
+
+@lru_cache(maxsize=8)
+def tam_textures(spec: TamSpec) -> tuple[TextureSpec, TextureSpec, TextureSpec]:
+    """The TAM of ``spec`` (built once per worker, cached by its parameters) as the blend
+    textures (tones 1..4, 5..8 as RGBA, each level its own image) and the threshold texture
+    (R: darkness * 127, 255 where a texel is never inked: 2.0 decoded, so that the bilinear
+    ramp from a stroke to paper crosses darkness 1 within a tenth of a texel or so)."""
+    import numpy as np
+
+    from .hatching_tam import build_tam
+
+    t = build_tam(spec)
+
+    def packed(first: int) -> list[np.ndarray]:
+        out = []
+        for ink in t.ink:
+            tones, s, _ = ink.shape
+            level = np.zeros((s, s, 4), dtype=np.float32)
+            for c in range(4):
+                if first + c < tones:
+                    level[:, :, c] = ink[first + c]
+            out.append(_bytes(level))
+        return out
+
+    def threshold() -> list[np.ndarray]:
+        out = []
+        for thr in t.threshold:
+            out.append(np.where(thr > 1.0, 255, np.round(thr * 127.0)).astype(np.uint8)[:, :, None])
+        return out
+
+    specs = []
+    for levels in (packed(0), packed(4), threshold()):
+        specs.append(
+            TextureSpec(levels[0], filter="linear", wrap="repeat", levels=tuple(levels[1:]))
+        )
+    return specs[0], specs[1], specs[2]
+
+
+@cache
+def _unused() -> TextureSpec:
+    """Bound for the textures a mode does not read (one texture whatever the parameters)."""
+    import numpy as np
+
+    return TextureSpec(np.zeros((1, 1, 4), dtype=np.uint8))
+
+
+def build(params: HatchingParams, scene: SceneInfo) -> MaterialPlan:
+    tam0, tam1, thresh = tam_textures(tam_spec(params))
+    blend = params.mode == "blend"
+    return MaterialPlan(
+        program=ProgramSpec("scene/mesh.vert", "hatching/hatching.frag"),
+        uniforms={
+            "u_mode": MODES.index(params.mode),
+            "u_tones": params.tones,
+            "u_scale": params.scale,
+            "u_sharpness": params.sharpness,
+            "u_ink": rgb(params.ink_color),
+            "u_paper": rgb(params.paper_color),
+        },
+        textures={
+            "u_tam0": tam0 if blend else _unused(),
+            "u_tam1": tam1 if blend and params.tones > 4 else _unused(),
+            "u_threshold": _unused() if blend else thresh,
+        },
+    )
+
+
+register(
+    Technique(
+        name="hatching",
+        kind="material",
+        title="Hatching (tonal art maps)",
+        description=__doc__ or "",
+        params=HatchingParams,
+        build=build,
+        shader_files=("scene/mesh.vert", "hatching/hatching.frag"),
+    )
+)
