@@ -142,11 +142,13 @@ def tam_textures(spec: TamSpec) -> tuple[TextureSpec, TextureSpec, TextureSpec]:
             out.append(np.where(thr > 1.0, 255, np.round(thr * 127.0)).astype(np.uint8)[:, :, None])
         return out
 
+    # The threshold image is sampled NEAREST (texel and level): a bilinear threshold between a
+    # one-texel stroke and paper crosses the darkness at the stroke's centre and thins it to
+    # nothing, and one between two levels' different strokes is neither's (measured: half
+    # the ink at a mid tone).
     specs = []
-    for levels in (packed(0), packed(4), threshold()):
-        specs.append(
-            TextureSpec(levels[0], filter="linear", wrap="repeat", levels=tuple(levels[1:]))
-        )
+    for levels, filt in ((packed(0), "linear"), (packed(4), "linear"), (threshold(), "nearest")):
+        specs.append(TextureSpec(levels[0], filter=filt, wrap="repeat", levels=tuple(levels[1:])))
     return specs[0], specs[1], specs[2]
 
 

@@ -13,10 +13,11 @@ Strokes are added tone by tone (lightest first) and, within a tone, level by lev
 first) until that level's mean ink reaches the tone's target; each stroke is the best of a few
 random candidates by Praun's measure: the ink it adds over all the levels it is drawn into,
 divided by the ink it would add on blank paper (candidates that fall on paper win, which spaces
-strokes evenly). Each stroke's tone value (the continuous darkness at which it appears, in the
-order it was added) gives Webb et al.'s threshold images ("Fine Tone Control in Hardware
-Hatching", NPAR 2002): a texel holds the least value of the strokes covering it, so one texture
-thresholded per pixel at the darkness gives every tone, crisp, with the same nesting.
+strokes evenly). Each stroke's tone value (the continuous darkness at which it appears: at
+each level, where that level's ink stands within the tone once the stroke is in) gives Webb et
+al.'s threshold images ("Fine Tone Control in Hardware Hatching", NPAR 2002): a texel holds
+the least value of the strokes covering it, so one texture thresholded per pixel at the
+darkness gives every tone, crisp, with the same nesting.
 
 A stroke is a segment on the torus (the tile repeats) of a given length (a fraction of the tile)
 and width (texels), with antialiased edges: coverage ``clamp(w/2 + 1/2 - d, 0, 1)`` at a texel
@@ -132,6 +133,8 @@ def build_tam(spec: TamSpec) -> Tam:
     for tone, target in enumerate(targets, start=1):
         base = spec.angle + (90.0 if tone >= spec.cross_from else 0.0)
         added: list[list[tuple[np.ndarray, np.ndarray, int]]] = []  # per stroke, per level
+        start = [float(c.mean()) for c in canvas]
+        after: list[dict[int, float]] = []  # each level's mean ink once the stroke is in
         for level in range(spec.levels - 1, -1, -1):  # coarsest first
             finer = range(level, -1, -1)
             for _ in range(MAX_STROKES_PER_LEVEL):
@@ -163,16 +166,21 @@ def build_tam(spec: TamSpec) -> Tam:
                 for flat, cov, lv in best:
                     np.maximum.at(canvas[lv], flat, cov)
                 added.append(best)
-        # Each stroke's darkness value, in the order added: evenly through this tone's interval.
-        n = len(added)
-        for i, drawn in enumerate(added):
-            value = (tone - 1 + (i + 1) / n) / spec.tones
+                after.append({lv: float(canvas[lv].mean()) for _, _, lv in best})
+        # Each stroke's darkness value at each level, in the order added: where the level's ink
+        # then stands between the tone's start and end, so that the thresholded ink of every
+        # level grows evenly with the darkness (a level's last stroke gets the tone's own value).
+        end = [float(c.mean()) for c in canvas]
+        for drawn, means in zip(added, after, strict=True):
             for flat, cov, lv in drawn:
+                span = max(end[lv] - start[lv], 1e-9)
+                frac = min(max((means[lv] - start[lv]) / span, 0.0), 1.0)
+                value = np.float32((tone - 1 + max(frac, 1e-3)) / spec.tones)
                 inked = flat[cov >= 0.5]
-                np.minimum.at(thresh[lv], inked, np.float32(value))
+                np.minimum.at(thresh[lv], inked, value)
         for lv, s in enumerate(sizes):
             ink[lv].append(canvas[lv].reshape(s, s).copy())
-        counts.append(n)
+        counts.append(len(added))
     return Tam(
         spec,
         tuple(np.stack(per) for per in ink),

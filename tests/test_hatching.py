@@ -1,0 +1,276 @@
+"""Hatching (issue 27): the tonal art map's construction, and the properties of the hatched
+image measured on screen against figures computed here, not against goldens.
+
+The TAM tests read the built arrays. The image tests render the orthographic unit sphere of
+``helpers.ortho_sphere`` (one sample per pixel, black ink on white paper, so the ink at a pixel
+is ``1 - grey``), whose normal at each pixel is known analytically, so n·l per pixel, and where
+a surface point lies after a rotation of the object, are computed here in numpy. Pixels with
+|n_z| <= 0.3 (near the outline) are left out. The builtin sphere has no UVs and the mesh
+pipeline keeps none: every mesh is hatched through the object-space triplanar projection.
+
+Tolerances, measured on Mesa llvmpipe (figures in the comments at each assertion).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from server.preset import Preset
+from server.techniques.hatching import HatchingParams, tam_spec
+from server.techniques.hatching_tam import TamSpec, build_tam
+
+from .helpers import ortho_sphere
+
+SIZE = 256
+HEIGHT = 2.2  # the ortho camera's view height (helpers.ortho_sphere)
+BW = {"ink_color": "#000000", "paper_color": "#ffffff"}
+
+
+# -- the TAM itself ------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def tam():
+    return build_tam(tam_spec(HatchingParams()))
+
+
+def test_tam_is_deterministic_and_seeded(tam):
+    again = build_tam(tam_spec(HatchingParams()))
+    for a, b in zip(tam.ink, again.ink, strict=True):
+        assert np.array_equal(a, b)
+    other = build_tam(TamSpec(seed=2, size=64, levels=3))
+    same = build_tam(TamSpec(seed=2, size=64, levels=3))
+    third = build_tam(TamSpec(seed=3, size=64, levels=3))
+    assert np.array_equal(other.ink[0], same.ink[0])
+    assert not np.array_equal(other.ink[0], third.ink[0])
+
+
+def test_tam_levels_halve_and_meet_each_tones_target(tam):
+    spec = tam.spec
+    assert [i.shape for i in tam.ink] == [(6, 256 >> lv, 256 >> lv) for lv in range(4)]
+    for ink in tam.ink:
+        means = ink.mean(axis=(1, 2))
+        for mean, target in zip(means, spec.targets(), strict=True):
+            # A level stops at the first stroke that reaches its target; measured overshoot
+            # at most 0.011 (the coarsest level, 32 x 32, where a stroke is ~2 % of the tile).
+            assert target <= mean <= target + 0.04
+
+
+def test_tam_tone_nesting_is_exact(tam):
+    """Every texel's ink only grows from a tone to the next darker one, at every level, and
+    the threshold image gives exactly the binary images of the tones."""
+    n = tam.spec.tones
+    for ink, thr in zip(tam.ink, tam.threshold, strict=True):
+        assert np.all(np.diff(ink, axis=0) >= 0)
+        for k in range(1, n + 1):
+            assert np.array_equal(thr <= k / n + 1e-6, ink[k - 1] >= 0.5), k
+
+
+def _width(binary: np.ndarray) -> float:
+    """Mean stroke width in texels: 2 area / perimeter, the perimeter from the 4-neighbour
+    boundary count times pi / 4 (its mean over orientations), wrapping (the tile repeats)."""
+    area = binary.sum()
+    edges = (binary != np.roll(binary, 1, 0)).sum() + (binary != np.roll(binary, 1, 1)).sum()
+    return float(2 * area / (edges * math.pi / 4))
+
+
+def test_tam_strokes_keep_their_width_in_texels_at_every_level(tam):
+    """The lightest tone (strokes seldom overlap) at each level: the same width in texels,
+    not one halving per level as a plain mipmap's would."""
+    widths = [_width(ink[0] >= 0.5) for ink in tam.ink]
+    # Measured 1.36, 1.35, 1.29, 1.31 (stroke_width 1.5, binarised at 1/2).
+    assert max(widths) / min(widths) < 1.15, widths
+    assert all(abs(w - tam.spec.width) < 0.4 for w in widths), widths
+
+
+def test_tam_cross_hatching_starts_at_its_tone():
+    """Before cross_from the strokes all run along the angle: the image's gradient (across the
+    strokes) points at angle + 90 only; after it, both directions."""
+    t = build_tam(TamSpec(size=128, levels=3, angle=0.0, jitter=0.0, cross_from=3))
+
+    def across(img: np.ndarray) -> tuple[float, float]:
+        gy = np.abs(np.diff(img, axis=0)).sum()  # changes along v: strokes along u
+        gx = np.abs(np.diff(img, axis=1)).sum()
+        return float(gy), float(gx)
+
+    gy, gx = across(t.ink[0][1])  # tone 2: horizontal strokes only
+    assert gx < 0.2 * gy
+    # What tone 3 adds: vertical strokes, broken where they cross tone 2's (which adds changes
+    # along v: measured gy 0.34 gx).
+    gy3, gx3 = across(t.ink[0][2] - t.ink[0][1])
+    assert gy3 < 0.5 * gx3
+
+
+# -- the hatched image ---------------------------------------------------------------------------
+
+
+def _sphere_normals(size: int = SIZE, height: float = HEIGHT):
+    """Analytic normals of the unit sphere at pixel centres, top row first; mask |n_z| > 0.3."""
+    c = (np.arange(size) + 0.5) / size - 0.5
+    x = c[None, :] * height
+    y = -c[:, None] * height
+    r2 = x * x + y * y
+    z = np.sqrt(np.clip(1 - r2, 0, None))
+    n = np.stack(np.broadcast_arrays(x, y, z), axis=-1)
+    return n, (r2 < 1) & (z > 0.3)
+
+
+def _ink(
+    renderer,
+    params: dict,
+    light=(0.0, 0.0, 1.0),
+    rotation=(0.0, 0.0, 0.0),
+    camera_height: float = HEIGHT,
+) -> np.ndarray:
+    preset = ortho_sphere({**BW, **params}, SIZE, light=light, technique="hatching")
+    data = preset.model_dump(mode="json")
+    data["scene"]["mesh"]["rotation"] = list(rotation)
+    data["scene"]["camera"]["height"] = camera_height
+    px = renderer.render(Preset.model_validate(data)).pixels.astype(np.float64)
+    return 1.0 - px.mean(axis=2) / 255.0
+
+
+MODES = ["blend", "threshold"]
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_coverage_rises_as_n_dot_l_falls(renderer, mode):
+    ink = _ink(renderer, {"mode": mode, "scale": 0.6})
+    n, mask = _sphere_normals()
+    ndotl = n[..., 2]
+    edges = np.linspace(0.3, 1.0, 8)
+    means = [
+        ink[mask & (ndotl >= lo) & (ndotl < hi)].mean()
+        for lo, hi in zip(edges[:-1], edges[1:], strict=True)
+    ]
+    # From the darkest band to the lightest the mean ink falls at every step: measured
+    # blend 0.56 .. 0.05, threshold 0.58 .. 0.05 (steps of at least 0.05).
+    assert all(a > b + 0.02 for a, b in zip(means, means[1:], strict=False)), means
+    # Against the TAM's targets, (1 - n·l) * darkest at the band's middle, within 0.1
+    # (measured at most 0.029 blend, 0.041 threshold).
+    mids = 1.0 - (edges[:-1] + edges[1:]) / 2
+    for mean, x in zip(means, mids, strict=True):
+        assert abs(mean - x * 0.85) < 0.1, (means, mids)
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_nesting_holds_on_screen(renderer, mode):
+    """Two lights: wherever the second makes a pixel at least as dark (computed from the
+    analytic normal), its ink contains the first's."""
+    l1 = np.array([0.0, 0.0, 1.0])
+    l2 = np.array([0.5, 0.3, 0.81])
+    l2 /= np.linalg.norm(l2)
+    a = _ink(renderer, {"mode": mode}, light=tuple(l1))
+    b = _ink(renderer, {"mode": mode}, light=tuple(l2))
+    n, mask = _sphere_normals()
+    x1 = 1 - np.clip(n @ l1, 0, 1)
+    x2 = 1 - np.clip(n @ l2, 0, 1)
+    darker = mask & (x2 >= x1 + 0.02)
+    lighter = mask & (x2 <= x1 - 0.02)
+    assert darker.sum() > 5000 and lighter.sum() > 5000
+    # Ink may only grow (2/255 allowed for rounding): measured 0 the other way, both modes.
+    assert (a[darker] - b[darker]).max() <= 2 / 255
+    assert (b[lighter] - a[lighter]).max() <= 2 / 255
+    # ... and it does grow: strictly more ink where it is darker.
+    assert b[darker].mean() > a[darker].mean() + 0.05
+
+
+def _stats(ink: np.ndarray, band: np.ndarray) -> tuple[float, float]:
+    binary = ink >= 0.5
+    cov = float(ink[band].mean())
+    # Stroke width in pixels inside the band: 2 area / perimeter (as for the TAM above).
+    inner = band & np.roll(band, 1, 0) & np.roll(band, 1, 1)
+    area = (binary & inner).sum()
+    edges = ((binary != np.roll(binary, 1, 0)) & inner).sum()
+    edges += ((binary != np.roll(binary, 1, 1)) & inner).sum()
+    return cov, float(2 * area / (edges * math.pi / 4))
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_same_tone_at_twice_the_distance_keeps_density_and_width(renderer, mode):
+    """The sphere at half the size on screen (the orthographic view twice as tall, as at twice
+    the distance): in the band 0.45 <= n·l < 0.6 the ink's coverage and its strokes' width in
+    pixels stay, because the next mip level keeps the strokes' width in texels."""
+    params = {"mode": mode, "scale": 0.45}
+    near = _ink(renderer, params)
+    far = _ink(renderer, params, camera_height=2 * HEIGHT)
+    out = []
+    for ink, h in ((near, HEIGHT), (far, 2 * HEIGHT)):
+        n, mask = _sphere_normals(SIZE, h)
+        band = mask & (n[..., 2] >= 0.45) & (n[..., 2] < 0.6)
+        out.append(_stats(ink, band))
+    (c1, w1), (c2, w2) = out
+    # Measured coverage 0.401 -> 0.412 (blend), 0.408 -> 0.428 (threshold); width in px
+    # 1.94 -> 1.93, 1.93 -> 1.82. Allowed: coverage within 0.06, width within 25 %.
+    assert abs(c1 - c2) < 0.06, out
+    assert 0.75 < w2 / w1 < 1.25, out
+
+
+def _rot_y(deg: float) -> np.ndarray:
+    a = math.radians(deg)
+    return np.array([[math.cos(a), 0, math.sin(a)], [0, 1, 0], [-math.sin(a), 0, math.cos(a)]])
+
+
+def _warp(ink_a: np.ndarray, deg_a: float, deg_b: float) -> tuple[np.ndarray, np.ndarray]:
+    """Frame A's ink where each pixel of frame B's sphere was in A (the object turned about Y
+    from deg_a to deg_b), bilinear; and where that is known (visible in both, off the outline)."""
+    n, mask = _sphere_normals()
+    q = n @ _rot_y(deg_b)  # object space: R_b^T p, as row vectors
+    p_a = q @ _rot_y(deg_a).T
+    ok = mask & (p_a[..., 2] > 0.3)
+    col = (p_a[..., 0] / HEIGHT + 0.5) * SIZE - 0.5
+    row = (0.5 - p_a[..., 1] / HEIGHT) * SIZE - 0.5
+    c0 = np.clip(np.floor(col).astype(int), 0, SIZE - 2)
+    r0 = np.clip(np.floor(row).astype(int), 0, SIZE - 2)
+    fc, fr = np.clip(col - c0, 0, 1), np.clip(row - r0, 0, 1)
+    v = (
+        ink_a[r0, c0] * (1 - fc) * (1 - fr)
+        + ink_a[r0, c0 + 1] * fc * (1 - fr)
+        + ink_a[r0 + 1, c0] * (1 - fc) * fr
+        + ink_a[r0 + 1, c0 + 1] * fc * fr
+    )
+    return v, ok
+
+
+def _blur(img: np.ndarray) -> np.ndarray:
+    """A 5-tap binomial blur each way: compares stroke positions to about a pixel."""
+    k = np.array([1, 4, 6, 4, 1]) / 16
+    out = img
+    for axis in (0, 1):
+        out = sum(w * np.roll(out, s - 2, axis) for s, w in enumerate(k))
+    return out
+
+
+def _turned(renderer, deg: float, mode: str) -> np.ndarray:
+    # Light along the turning axis: n·l of each surface point stays as the object turns.
+    return _ink(renderer, {"mode": mode}, light=(0.0, 1.0, 0.0), rotation=(0.0, deg, 0.0))
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_strokes_move_with_the_object(renderer, mode):
+    """The object turned 20 degrees: its strokes are where the surface points went (the image
+    warped by the rotation), not where they were on screen (a "shower door")."""
+    a, b = _turned(renderer, 0.0, mode), _turned(renderer, 20.0, mode)
+    warped, ok = _warp(a, 0.0, 20.0)
+    moved = np.abs(_blur(b) - _blur(np.where(ok, warped, 0)))[ok].mean()
+    stayed = np.abs(_blur(b) - _blur(a))[ok].mean()
+    # Measured: moved 0.025 against stayed 0.107 (blend), 0.056 against 0.144 (threshold,
+    # crisp texel-sized strokes resample worse), of ink 0..1, blurred. A shower door's
+    # strokes would stay: "stayed" near 0 and "moved" large.
+    assert moved < 0.07 and moved < stayed / 2, (moved, stayed)
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_turning_frames_do_not_flicker_beyond_the_motion(renderer, mode):
+    """Frames 3 degrees apart: after each is warped onto the next by the known rotation, what
+    is left differs little, and as little at every step (no frame pops)."""
+    frames = [_turned(renderer, 3.0 * i, mode) for i in range(5)]
+    left = []
+    for i in range(4):
+        warped, ok = _warp(frames[i], 3.0 * i, 3.0 * (i + 1))
+        left.append(np.abs(_blur(frames[i + 1]) - _blur(np.where(ok, warped, 0)))[ok].mean())
+    # Measured 0.009-0.010 (blend), 0.030-0.033 (threshold) each.
+    assert max(left) < 0.05 and max(left) < 2 * min(left) + 0.01, left
