@@ -74,48 +74,49 @@ class Tam:
     strokes: tuple[int, ...]
 
 
-def _stroke_pixels(
-    p0: tuple[float, float], p1: tuple[float, float], width: float, size: int
+def _strokes(
+    p0: np.ndarray, p1: np.ndarray, width: float, size: int
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Texels (flat indices into an S x S image, wrapped) a stroke covers and their coverage.
+    """The texels of K strokes (segments p0 -> p1, (K, 2) in texels) on an S x S torus:
+    (K, M, B) flat indices (wrapped) and coverage (0 where a stroke has no texel: padding).
 
-    Walks the stroke's major axis texel by texel and, at each, only the band of rows (or
-    columns) within reach of the segment, so the cost is its length times its width."""
+    Each stroke is walked along its major axis texel by texel and, at each, only the band of
+    rows (or columns) within reach of the segment, so the cost is length times width, and the
+    K candidates of a step are one batch."""
     import numpy as np
 
-    (x0, y0), (x1, y1) = p0, p1
+    d = p1 - p0
+    swap = np.abs(d[:, 1]) > np.abs(d[:, 0])  # walk y
+    q0 = np.where(swap[:, None], p0[:, ::-1], p0)
+    q1 = np.where(swap[:, None], p1[:, ::-1], p1)
+    back = q1[:, 0] < q0[:, 0]
+    q0, q1 = np.where(back[:, None], q1, q0), np.where(back[:, None], q0, q1)
+    (x0, y0), (x1, y1) = q0.T.astype(np.float32), q1.T.astype(np.float32)
     dx, dy = x1 - x0, y1 - y0
-    swap = abs(dy) > abs(dx)
-    if swap:  # walk y
-        x0, y0, x1, y1, dx, dy = y0, x0, y1, x1, dy, dx
-    if dx < 0:
-        x0, y0, x1, y1, dx, dy = x1, y1, x0, y0, -dx, -dy
-    reach = width / 2 + 0.5
-    slope = dy / dx if dx else 0.0
-    band = int(math.ceil(reach * math.sqrt(1 + slope * slope))) + 1
-    xs = np.arange(math.floor(x0 - reach), math.ceil(x1 + reach) + 1)
-    yc = y0 + (np.clip(xs + 0.5, x0, x1) - x0) * slope
-    ys = np.floor(yc)[:, None] + np.arange(-band, band + 1)[None, :]
-    cx = np.broadcast_to(xs[:, None] + 0.5, ys.shape)
-    cy = ys + 0.5
-    # Distance from each texel centre to the segment.
-    length2 = dx * dx + dy * dy
-    t = np.clip(((cx - x0) * dx + (cy - y0) * dy) / max(length2, 1e-12), 0.0, 1.0)
-    d = np.hypot(cx - (x0 + t * dx), cy - (y0 + t * dy))
-    cov = np.clip(reach - d, 0.0, 1.0)
-    keep = cov > 0
-    ix = np.broadcast_to(xs[:, None], ys.shape)[keep].astype(np.int64) % size
-    iy = ys[keep].astype(np.int64) % size
-    if swap:
-        ix, iy = iy, ix
-    flat = iy * size + ix
-    cov = cov[keep]
-    # A long stroke on a small tile may wrap onto itself: keep each texel's largest coverage.
-    order = np.lexsort((-cov, flat))
-    flat, cov = flat[order], cov[order]
-    first = np.ones(len(flat), dtype=bool)
-    first[1:] = flat[1:] != flat[:-1]
-    return flat[first], cov[first].astype(np.float32)
+    reach = np.float32(width / 2 + 0.5)
+    slope = dy / np.maximum(dx, 1e-12)  # |slope| <= 1 on the major axis
+    band = int(math.ceil(reach * math.sqrt(2.0))) + 1
+    first = np.floor(x0 - reach)
+    last = np.ceil(x1 + reach)
+    steps = int(np.max(last - first)) + 1
+    xs = first[:, None] + np.arange(steps, dtype=np.float32)[None, :]  # (K, M)
+    yc = y0[:, None] + (np.clip(xs + 0.5, x0[:, None], x1[:, None]) - x0[:, None]) * slope[:, None]
+    ys = np.floor(yc)[:, :, None] + np.arange(-band, band + 1, dtype=np.float32)  # (K, M, B)
+    # Distance from each texel centre to its segment, in the stroke's frame (along, across).
+    length = np.hypot(dx, dy)
+    ux, uy = (dx / length)[:, None, None], (dy / length)[:, None, None]
+    rx = (xs + 0.5 - x0[:, None])[:, :, None]
+    ry = ys + 0.5 - y0[:, None, None]
+    along = rx * ux + ry * uy
+    across = rx * uy - ry * ux
+    over = np.maximum(np.maximum(-along, along - length[:, None, None]), 0.0)
+    dist = np.sqrt(across * across + over * over)
+    cov = np.clip(reach - dist, 0.0, 1.0)
+    cov *= (xs <= last[:, None])[:, :, None]  # past a shorter stroke's end: padding
+    ix = (xs.astype(np.int64) % size)[:, :, None]
+    iy = ys.astype(np.int64) % size
+    flat = np.where(swap[:, None, None], ix * size + iy, iy * size + ix)
+    return flat, cov
 
 
 def build_tam(spec: TamSpec) -> Tam:
@@ -140,29 +141,25 @@ def build_tam(spec: TamSpec) -> Tam:
             for _ in range(MAX_STROKES_PER_LEVEL):
                 if float(canvas[level].mean()) >= target:
                     break
-                best, best_score = None, -1.0
-                for _ in range(CANDIDATES):
-                    cx, cy = rng.random(2)
-                    length = rng.uniform(spec.length_min, spec.length_max)
-                    a = math.radians(base + rng.uniform(-spec.jitter, spec.jitter))
-                    ux, uy = math.cos(a) * length / 2, math.sin(a) * length / 2
-                    drawn = []
-                    gain = total = 0.0
-                    for lv in finer:
-                        s = sizes[lv]
-                        flat, cov = _stroke_pixels(
-                            ((cx - ux) * s, (cy - uy) * s),
-                            ((cx + ux) * s, (cy + uy) * s),
-                            spec.width,
-                            s,
-                        )
-                        gain += float(np.maximum(cov - canvas[lv][flat], 0.0).sum())
-                        total += float(cov.sum())
-                        drawn.append((flat, cov, lv))
-                    score = gain / max(total, 1e-9)
-                    if score > best_score:
-                        best, best_score = drawn, score
-                assert best is not None
+                centre = rng.random((CANDIDATES, 2))
+                length = rng.uniform(spec.length_min, spec.length_max, CANDIDATES)
+                turn = rng.uniform(-spec.jitter, spec.jitter, CANDIDATES)
+                a = np.radians(base + turn)
+                half = np.stack([np.cos(a), np.sin(a)], axis=1) * (length / 2)[:, None]
+                gain = np.zeros(CANDIDATES)
+                total = np.zeros(CANDIDATES)
+                drawn = []
+                for lv in finer:
+                    sz = sizes[lv]
+                    flat, cov = _strokes((centre - half) * sz, (centre + half) * sz, spec.width, sz)
+                    gain += np.maximum(cov - canvas[lv][flat], 0.0).sum(axis=(1, 2))
+                    total += cov.sum(axis=(1, 2))
+                    drawn.append((flat, cov, lv))
+                k = int(np.argmax(gain / np.maximum(total, 1e-9)))
+                best = []
+                for flat, cov, lv in drawn:
+                    keep = cov[k] > 0
+                    best.append((flat[k][keep], cov[k][keep], lv))
                 for flat, cov, lv in best:
                     np.maximum.at(canvas[lv], flat, cov)
                 added.append(best)
