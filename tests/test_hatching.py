@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 from server.preset import Preset
+from server.techniques import by_kind
 from server.techniques.hatching import HatchingParams, tam_spec
 from server.techniques.hatching_tam import TamSpec, build_tam
 
@@ -274,3 +275,35 @@ def test_turning_frames_do_not_flicker_beyond_the_motion(renderer, mode):
         left.append(np.abs(_blur(frames[i + 1]) - _blur(np.where(ok, warped, 0)))[ok].mean())
     # Measured 0.009-0.010 (blend), 0.030-0.033 (threshold) each.
     assert max(left) < 0.05 and max(left) < 2 * min(left) + 0.01, left
+
+
+# -- with the other techniques -------------------------------------------------------------------
+
+
+def _with(renderer, key: str, entries: list[dict]) -> np.ndarray:
+    preset = Preset.model_validate(
+        {
+            "size": [96, 96],
+            "scene": {"mesh": {"source": "builtin:sphere", "detail": 24}},
+            "material": {"technique": "hatching"},  # its own ink and paper colours
+            key: entries,
+        }
+    )
+    return renderer.render(preset).pixels
+
+
+OTHERS = sorted((t.name, t.kind) for t in by_kind("edge") + by_kind("post"))
+
+
+@pytest.mark.parametrize(("name", "kind"), OTHERS, ids=[n for n, _ in OTHERS])
+def test_hatching_takes_every_edge_method_and_post_effect(renderer, name, kind):
+    """Each edge and post technique at its defaults over the hatched sphere (the stencil's
+    default is a blurred rectangle: hatching in a stencil area): it renders, GL reports no
+    error (the fixture), and the entry changes the image."""
+    key = "edges" if kind == "edge" else "post"
+    plain = _with(renderer, key, [])
+    # Bloom's default threshold (1.0) keeps an LDR frame as it is: one the paper passes.
+    params = {"threshold": 0.5} if name == "bloom" else {}
+    out = _with(renderer, key, [{"technique": name, "params": params}])
+    assert out.shape == (96, 96, 3)
+    assert np.abs(out.astype(int) - plain).max() > 0, name
