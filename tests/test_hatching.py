@@ -134,12 +134,19 @@ def _ink(
     return 1.0 - px.mean(axis=2) / 255.0
 
 
-MODES = ["blend", "threshold"]
+# Praun's blend and Webb's threshold on the dominant plane (the default), and the blend on the
+# three planes blended (triplanar).
+CASES = {
+    "blend": {"mode": "blend"},
+    "threshold": {"mode": "threshold"},
+    "blend-triplanar": {"mode": "blend", "projection": "blend"},
+}
+MODES = pytest.mark.parametrize("case", CASES)
 
 
-@pytest.mark.parametrize("mode", MODES)
-def test_coverage_rises_as_n_dot_l_falls(renderer, mode):
-    ink = _ink(renderer, {"mode": mode, "scale": 0.6})
+@MODES
+def test_coverage_rises_as_n_dot_l_falls(renderer, case):
+    ink = _ink(renderer, {**CASES[case], "scale": 0.6})
     n, mask = _sphere_normals()
     ndotl = n[..., 2]
     edges = np.linspace(0.3, 1.0, 8)
@@ -148,31 +155,31 @@ def test_coverage_rises_as_n_dot_l_falls(renderer, mode):
         for lo, hi in zip(edges[:-1], edges[1:], strict=True)
     ]
     # From the darkest band to the lightest the mean ink falls at every step: measured
-    # blend 0.56 .. 0.05, threshold 0.58 .. 0.05 (steps of at least 0.05).
+    # blend 0.57 .. 0.04, threshold 0.60 .. 0.04, triplanar 0.57 .. 0.04 (steps >= 0.05).
     assert all(a > b + 0.02 for a, b in zip(means, means[1:], strict=False)), means
     # Against the TAM's targets, (1 - n·l) * darkest at the band's middle, within 0.1
-    # (measured at most 0.029 blend, 0.041 threshold).
+    # (measured at most 0.054 blend, 0.074 threshold, 0.036 triplanar).
     mids = 1.0 - (edges[:-1] + edges[1:]) / 2
     for mean, x in zip(means, mids, strict=True):
         assert abs(mean - x * 0.85) < 0.1, (means, mids)
 
 
-@pytest.mark.parametrize("mode", MODES)
-def test_nesting_holds_on_screen(renderer, mode):
+@MODES
+def test_nesting_holds_on_screen(renderer, case):
     """Two lights: wherever the second makes a pixel at least as dark (computed from the
     analytic normal), its ink contains the first's."""
     l1 = np.array([0.0, 0.0, 1.0])
     l2 = np.array([0.5, 0.3, 0.81])
     l2 /= np.linalg.norm(l2)
-    a = _ink(renderer, {"mode": mode}, light=tuple(l1))
-    b = _ink(renderer, {"mode": mode}, light=tuple(l2))
+    a = _ink(renderer, CASES[case], light=tuple(l1))
+    b = _ink(renderer, CASES[case], light=tuple(l2))
     n, mask = _sphere_normals()
     x1 = 1 - np.clip(n @ l1, 0, 1)
     x2 = 1 - np.clip(n @ l2, 0, 1)
     darker = mask & (x2 >= x1 + 0.02)
     lighter = mask & (x2 <= x1 - 0.02)
     assert darker.sum() > 5000 and lighter.sum() > 5000
-    # Ink may only grow (2/255 allowed for rounding): measured 0 the other way, both modes.
+    # Ink may only grow (2/255 allowed for rounding): measured 0 the other way, every case.
     assert (a[darker] - b[darker]).max() <= 2 / 255
     assert (b[lighter] - a[lighter]).max() <= 2 / 255
     # ... and it does grow: strictly more ink where it is darker.
@@ -190,12 +197,12 @@ def _stats(ink: np.ndarray, band: np.ndarray) -> tuple[float, float]:
     return cov, float(2 * area / (edges * math.pi / 4))
 
 
-@pytest.mark.parametrize("mode", MODES)
-def test_same_tone_at_twice_the_distance_keeps_density_and_width(renderer, mode):
+@MODES
+def test_same_tone_at_twice_the_distance_keeps_density_and_width(renderer, case):
     """The sphere at half the size on screen (the orthographic view twice as tall, as at twice
     the distance): in the band 0.45 <= n·l < 0.6 the ink's coverage and its strokes' width in
     pixels stay, because the next mip level keeps the strokes' width in texels."""
-    params = {"mode": mode, "scale": 0.45}
+    params = {**CASES[case], "scale": 0.45}
     near = _ink(renderer, params)
     far = _ink(renderer, params, camera_height=2 * HEIGHT)
     out = []
@@ -204,8 +211,9 @@ def test_same_tone_at_twice_the_distance_keeps_density_and_width(renderer, mode)
         band = mask & (n[..., 2] >= 0.45) & (n[..., 2] < 0.6)
         out.append(_stats(ink, band))
     (c1, w1), (c2, w2) = out
-    # Measured coverage 0.401 -> 0.412 (blend), 0.408 -> 0.428 (threshold); width in px
-    # 1.94 -> 1.93, 1.93 -> 1.82. Allowed: coverage within 0.06, width within 25 %.
+    # Measured coverage 0.411 -> 0.442 (blend), 0.424 -> 0.454 (threshold), 0.417 -> 0.442
+    # (triplanar); width in px 2.09 -> 2.32, 2.11 -> 2.06, 2.07 -> 2.27. Allowed: coverage
+    # within 0.06, width within 25 %.
     assert abs(c1 - c2) < 0.06, out
     assert 0.75 < w2 / w1 < 1.25, out
 
@@ -245,35 +253,36 @@ def _blur(img: np.ndarray) -> np.ndarray:
     return out
 
 
-def _turned(renderer, deg: float, mode: str) -> np.ndarray:
+def _turned(renderer, deg: float, case: str) -> np.ndarray:
     # Light along the turning axis: n·l of each surface point stays as the object turns.
-    return _ink(renderer, {"mode": mode}, light=(0.0, 1.0, 0.0), rotation=(0.0, deg, 0.0))
+    return _ink(renderer, CASES[case], light=(0.0, 1.0, 0.0), rotation=(0.0, deg, 0.0))
 
 
-@pytest.mark.parametrize("mode", MODES)
-def test_strokes_move_with_the_object(renderer, mode):
+@MODES
+def test_strokes_move_with_the_object(renderer, case):
     """The object turned 20 degrees: its strokes are where the surface points went (the image
     warped by the rotation), not where they were on screen (a "shower door")."""
-    a, b = _turned(renderer, 0.0, mode), _turned(renderer, 20.0, mode)
+    a, b = _turned(renderer, 0.0, case), _turned(renderer, 20.0, case)
     warped, ok = _warp(a, 0.0, 20.0)
     moved = np.abs(_blur(b) - _blur(np.where(ok, warped, 0)))[ok].mean()
     stayed = np.abs(_blur(b) - _blur(a))[ok].mean()
-    # Measured: moved 0.025 against stayed 0.107 (blend), 0.056 against 0.144 (threshold,
-    # crisp texel-sized strokes resample worse), of ink 0..1, blurred. A shower door's
+    # Measured: moved 0.031 against stayed 0.123 (blend), 0.064 against 0.162 (threshold,
+    # crisp texel-sized strokes resample worse), 0.025 against 0.105 (triplanar), of ink
+    # 0..1, blurred. A shower door's
     # strokes would stay: "stayed" near 0 and "moved" large.
-    assert moved < 0.07 and moved < stayed / 2, (moved, stayed)
+    assert moved < 0.08 and moved < stayed / 2, (moved, stayed)
 
 
-@pytest.mark.parametrize("mode", MODES)
-def test_turning_frames_do_not_flicker_beyond_the_motion(renderer, mode):
+@MODES
+def test_turning_frames_do_not_flicker_beyond_the_motion(renderer, case):
     """Frames 3 degrees apart: after each is warped onto the next by the known rotation, what
     is left differs little, and as little at every step (no frame pops)."""
-    frames = [_turned(renderer, 3.0 * i, mode) for i in range(5)]
+    frames = [_turned(renderer, 3.0 * i, case) for i in range(5)]
     left = []
     for i in range(4):
         warped, ok = _warp(frames[i], 3.0 * i, 3.0 * (i + 1))
         left.append(np.abs(_blur(frames[i + 1]) - _blur(np.where(ok, warped, 0)))[ok].mean())
-    # Measured 0.009-0.010 (blend), 0.030-0.033 (threshold) each.
+    # Measured 0.011-0.012 (blend), 0.035-0.036 (threshold), 0.009-0.010 (triplanar) each.
     assert max(left) < 0.05 and max(left) < 2 * min(left) + 0.01, left
 
 

@@ -12,9 +12,11 @@ level). The darkness ``x = 1 - max(0, n·l)`` of the key light, per fragment, pi
   it; a pixel is ink where ``x`` reaches it: crisp strokes, and a tone for every darkness.
 
 The TAM is built from the parameters in the worker, deterministically (seeded), and cached
-(hatching_tam.py). Texture coordinates are object space, projected on the three planes and
-blended by the object-space normal (triplanar; the mesh pipeline keeps no UVs), ``scale`` tiles
-per unit: a stroke is fixed to the surface as the object moves. Ink is ``ink_color`` over
+(hatching_tam.py). Texture coordinates are object space (the mesh pipeline keeps no UVs),
+``scale`` tiles per unit, projected on the plane the object-space normal faces most (one lookup:
+the strokes turn along the seams where that plane changes) or on all three, blended by the
+normal (triplanar: no seams, three lookups, the strokes of two directions ghost into each other
+where they blend): a stroke is fixed to the surface as the object moves. Ink is ``ink_color`` over
 ``paper_color``.
 """
 
@@ -30,7 +32,7 @@ from ..render.plan import MaterialPlan, ProgramSpec, TextureSpec
 from ..schema_types import Color, Float, Int, rgb
 from . import register
 from .base import SceneInfo, Technique
-from .schema_rules import bound, rules
+from .schema_rules import active_when, bound, rules
 
 if TYPE_CHECKING:  # imported where data is built, in the worker (techniques/__init__.py)
     import numpy as np
@@ -74,8 +76,17 @@ class HatchingParams(BaseModel):
     darkest: Float = Field(0.85, gt=0.0, le=1.0, description="Ink coverage of the darkest tone")
     seed: Int = Field(1, ge=0, le=2**31 - 1, description="Seed of the stroke placement")
     scale: Float = Field(1.0, gt=0.0, le=64.0, description="TAM tiles per object-space unit")
+    projection: Literal["dominant", "blend"] = Field(
+        "dominant",
+        description="Object-space planes: the one the normal faces most (one lookup), or all "
+        "three blended by the normal (three lookups)",
+    )
     sharpness: Float = Field(
-        4.0, ge=1.0, le=64.0, description="Triplanar blend: weights |n|^sharpness (higher: sharper)"
+        4.0,
+        ge=1.0,
+        le=64.0,
+        description="Blended planes: weights |n|^sharpness (higher: sharper)",
+        json_schema_extra=active_when({"projection": "blend"}),
     )
     ink_color: Color = Field("#1a1a1f", description="Ink")
     paper_color: Color = Field("#f4efe2", description="Paper")
@@ -164,11 +175,16 @@ def build(params: HatchingParams, scene: SceneInfo) -> MaterialPlan:
     tam0, tam1, thresh = tam_textures(tam_spec(params))
     blend = params.mode == "blend"
     return MaterialPlan(
-        program=ProgramSpec("scene/mesh.vert", "hatching/hatching.frag"),
+        program=ProgramSpec(
+            "scene/mesh.vert",
+            "hatching/hatching.frag",
+            defines=(("PROJECTION_BLEND", "1"),) if params.projection == "blend" else (),
+        ),
         uniforms={
             "u_mode": MODES.index(params.mode),
             "u_tones": params.tones,
             "u_scale": params.scale,
+            "u_texels": float(params.tam_size),
             "u_sharpness": params.sharpness,
             "u_ink": rgb(params.ink_color),
             "u_paper": rgb(params.paper_color),

@@ -16,6 +16,9 @@ flat in int v_material;
 uniform int u_mode;             // 0 Praun: blend the two nearest tones, 1 Webb: threshold
 uniform int u_tones;            // 1..8 tone images; tone 0 is paper
 uniform float u_scale;          // tiles per object-space unit
+uniform float u_texels;         // the TAM's level 0 size in texels
+// Defined (by the technique) to blend the three planes; otherwise the dominant plane only.
+// #define PROJECTION_BLEND
 uniform float u_sharpness;      // triplanar weights |n|^sharpness
 uniform vec3 u_ink;
 uniform vec3 u_paper;
@@ -32,37 +35,68 @@ float darkness() {
     return 1.0 - clamp(dot(normalize(v_normal), u_light_dir[0]), 0.0, 1.0);
 }
 
-// The ink of one projection at coordinates uv (gradients given: sampled under a branch).
-float ink_at(vec2 uv, vec2 gx, vec2 gy, float x) {
+// Tone i's ink from the two packed samples (tone 0 is paper): selects, not an indexed array
+// (which llvmpipe spills and gathers lane by lane).
+float tone_value(int i, vec4 a, vec4 b) {
+    return dot(a, vec4(equal(ivec4(i), ivec4(1, 2, 3, 4))))
+         + dot(b, vec4(equal(ivec4(i), ivec4(5, 6, 7, 8))));
+}
+
+// GL's level of detail for a plane's coordinates: log2 of the larger of their derivatives'
+// lengths, in level-0 texels.
+float plane_lod(vec2 gx, vec2 gy) {
+    return log2(max(max(length(gx), length(gy)) * u_texels, 1e-8));
+}
+
+// A TAM texture at uv: with the implicit level of detail (one per 2 x 2 quad on llvmpipe, the
+// cheap path) for the dominant plane, whose call is under uniform control flow only; at the
+// explicit ``lod`` for the blended planes, which are sampled under per-pixel branches. Chosen
+// when the program is built (PROJECTION_BLEND): a run-time choice samples both ways here.
+vec4 tam(sampler2D s, vec2 uv, float lod) {
+#ifdef PROJECTION_BLEND
+    return textureLod(s, uv, lod);
+#else
+    return texture(s, uv);
+#endif
+}
+
+// The ink of one projection at coordinates uv.
+float ink_at(vec2 uv, float lod, float x) {
     if (u_mode == 1) {
         // Inked where the darkness reaches the texel's threshold: crisp strokes, and a texel
         // inked at one darkness is inked at every darker one (nesting holds per pixel).
-        float thr = textureGrad(u_threshold, uv, gx, gy).r * (255.0 / 127.0);
+        float thr = tam(u_threshold, uv, lod).r * (255.0 / 127.0);
         return step(thr, x);
     }
     float s = x * float(u_tones);
-    int j = int(floor(s));
-    float f = s - float(j);
-    vec4 a = textureGrad(u_tam0, uv, gx, gy);
-    vec4 b = u_tones > 4 ? textureGrad(u_tam1, uv, gx, gy) : vec4(1.0);
-    float t[10] = float[10](0.0, a.r, a.g, a.b, a.a, b.r, b.g, b.b, b.a, 1.0);
-    int lo = clamp(j, 0, u_tones);
-    int hi = clamp(j + 1, 0, u_tones);
-    return mix(t[lo], t[hi], f);
+    int lo = min(int(floor(s)), u_tones);
+    int hi = min(lo + 1, u_tones);
+    vec4 a = tam(u_tam0, uv, lod);
+    vec4 b = u_tones > 4 ? tam(u_tam1, uv, lod) : vec4(0.0);
+    return mix(tone_value(lo, a, b), tone_value(hi, a, b), s - float(lo));
 }
 
 void main() {
     float x = darkness();
     vec3 p = v_object_pos * u_scale;
+    float ink;
+#ifndef PROJECTION_BLEND
+    // The plane the object-space normal faces most: one lookup; the strokes turn where the
+    // plane changes (a seam along which the normal is diagonal).
+    vec3 an = abs(v_object_normal);
+    vec2 uv = an.x >= an.y && an.x >= an.z ? p.yz : (an.y >= an.z ? p.zx : p.xy);
+    ink = ink_at(uv, 0.0, x);
+#else
+    // Triplanar: the three planes blended by |n|^sharpness; a plane whose weight is under
+    // 1 % is skipped (its level of detail is explicit, so the branch is safe).
     vec3 px = dFdx(p), py = dFdy(p);
     vec3 w = pow(abs(normalize(v_object_normal)), vec3(u_sharpness));
     w /= max(w.x + w.y + w.z, 1e-6);
-    float ink = 0.0;
-    // Each plane's coordinates keep their orientation on the surface; a plane whose weight is
-    // under 1 % is skipped (its gradients are explicit, so the branch is safe).
-    if (w.x > 0.01) ink += w.x * ink_at(p.yz, px.yz, py.yz, x);
-    if (w.y > 0.01) ink += w.y * ink_at(p.zx, px.zx, py.zx, x);
-    if (w.z > 0.01) ink += w.z * ink_at(p.xy, px.xy, py.xy, x);
+    ink = 0.0;
+    if (w.x > 0.01) ink += w.x * ink_at(p.yz, plane_lod(px.yz, py.yz), x);
+    if (w.y > 0.01) ink += w.y * ink_at(p.zx, plane_lod(px.zx, py.zx), x);
+    if (w.z > 0.01) ink += w.z * ink_at(p.xy, plane_lod(px.xy, py.xy), x);
+#endif
     vec3 color = mix(u_paper, u_ink, clamp(ink, 0.0, 1.0));
     frag_color = vec4(color * u_material_tint[clamp(v_material, 0, 7)], 1.0);
     write_gbuffer(v_normal, v_view_depth);
