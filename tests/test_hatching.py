@@ -105,6 +105,25 @@ def test_tam_cross_hatching_starts_at_its_tone():
     assert gy3 < 0.5 * gx3
 
 
+def test_texture_levels_are_uploaded_as_given(gl_ctx):
+    """TextureSpec.levels go to the GPU as drawn (no glGenerateMipmap), and a level of the
+    wrong size is refused."""
+    from server.render.gpu_cache import GpuCache
+    from server.render.plan import TextureSpec
+
+    base = np.zeros((8, 8, 4), np.uint8)
+    levels = (np.full((4, 4, 4), 200, np.uint8), np.full((2, 2, 4), 17, np.uint8))
+    cache = GpuCache(gl_ctx)
+    try:
+        tex = cache.texture(TextureSpec(base, filter="linear", wrap="repeat", levels=levels))
+        for i, level in enumerate(levels, start=1):
+            assert tex.read(level=i) == level.tobytes()  # an average of base would be 0
+    finally:
+        cache.release()
+    with pytest.raises(ValueError, match="mip level 1"):
+        TextureSpec(base, levels=(np.zeros((3, 4, 4), np.uint8),))
+
+
 # -- the hatched image ---------------------------------------------------------------------------
 
 
