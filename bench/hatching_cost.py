@@ -43,7 +43,7 @@ GOAL = 1.5  # issue 27: the hatched frame within 1.5x the cel frame at 512x512
 
 def tam_build_ms(builds: int) -> tuple[float, float, int]:
     """Median wall and CPU ms of building the default TAM, and its bytes on the GPU."""
-    from server.techniques.hatching import HatchingParams, tam_spec
+    from server.techniques.hatching import HatchingParams, layer_count, tam_spec
     from server.techniques.hatching_tam import build_tam
 
     spec = tam_spec(HatchingParams())
@@ -53,9 +53,13 @@ def tam_build_ms(builds: int) -> tuple[float, float, int]:
         tam = build_tam(spec)
         wall.append((time.perf_counter() - start) * 1000.0)
         cpu.append((time.process_time() - start_cpu) * 1000.0)
-    # Two RGBA textures and one R8 with all their levels, as uploaded.
+    # The RGBA array (two layers for six tones) and the R8 threshold, all levels, as uploaded.
     texels = sum(t.shape[1] * t.shape[2] for t in tam.ink)
-    return statistics.median(wall), statistics.median(cpu), texels * (4 + 4 + 1)
+    return (
+        statistics.median(wall),
+        statistics.median(cpu),
+        texels * (4 * layer_count(spec.tones) + 1),
+    )
 
 
 def main() -> None:

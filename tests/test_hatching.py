@@ -108,6 +108,7 @@ def test_tam_cross_hatching_starts_at_its_tone():
 def test_texture_levels_are_uploaded_as_given(gl_ctx):
     """TextureSpec.levels go to the GPU as drawn (no glGenerateMipmap), and a level of the
     wrong size is refused."""
+    from server.render import raw_gl
     from server.render.gpu_cache import GpuCache
     from server.render.plan import TextureSpec
 
@@ -118,10 +119,23 @@ def test_texture_levels_are_uploaded_as_given(gl_ctx):
         tex = cache.texture(TextureSpec(base, filter="linear", wrap="repeat", levels=levels))
         for i, level in enumerate(levels, start=1):
             assert tex.read(level=i) == level.tobytes()  # an average of base would be 0
+        # A texture array of two layers, its levels written through raw GL (moderngl writes an
+        # array's level 0 only): each layer's level as given.
+        stack = np.zeros((16, 8, 4), np.uint8)
+        one = np.concatenate([np.full((4, 4, 4), 90, np.uint8), np.full((4, 4, 4), 160, np.uint8)])
+        arr = cache.texture(TextureSpec(stack, "linear", "repeat", levels=(one,), layers=2))
+        g = raw_gl.gl()  # moderngl reads an array's level 0 only too
+        g.glActiveTexture(g.GL_TEXTURE0 + gl_ctx.default_texture_unit)
+        g.glBindTexture(g.GL_TEXTURE_2D_ARRAY, arr.glo)
+        g.glPixelStorei(g.GL_PACK_ALIGNMENT, 1)
+        got = g.glGetTexImage(g.GL_TEXTURE_2D_ARRAY, 1, g.GL_RGBA, g.GL_UNSIGNED_BYTE)
+        assert bytes(got) == one.tobytes()
     finally:
         cache.release()
     with pytest.raises(ValueError, match="mip level 1"):
         TextureSpec(base, levels=(np.zeros((3, 4, 4), np.uint8),))
+    with pytest.raises(ValueError, match="layers"):
+        TextureSpec(np.zeros((9, 8, 4), np.uint8), layers=2)
 
 
 # -- the hatched image ---------------------------------------------------------------------------

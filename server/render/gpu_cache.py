@@ -282,19 +282,28 @@ class GpuCache:
             )
         return self.buffers.put(key, buffer)
 
-    def texture(self, spec: TextureSpec) -> moderngl.Texture:
+    def texture(self, spec: TextureSpec) -> moderngl.Texture | moderngl.TextureArray:
         key = spec.digest()
         cached = self.textures.get(key)
         if cached is not None:
             return cached
-        h, w, c = spec.data.shape
-        tex = self.ctx.texture((w, h), c, spec.data.tobytes(), alignment=1)
+        h, w, c = spec.size()
+        tex: moderngl.Texture | moderngl.TextureArray
+        if spec.layers is None:
+            tex = self.ctx.texture((w, h), c, spec.data.tobytes(), alignment=1)
+        else:
+            tex = self.ctx.texture_array((w, h, spec.layers), c, spec.data.tobytes(), alignment=1)
         gl_filter = moderngl.NEAREST if spec.filter == "nearest" else moderngl.LINEAR
         tex.filter = (gl_filter, gl_filter)
         if spec.levels:  # the caller's own levels, not generated ones (TextureSpec)
             tex.build_mipmaps(0, len(spec.levels))
             for i, level in enumerate(spec.levels, start=1):
-                tex.write(level.tobytes(), level=i, alignment=1)
+                if isinstance(tex, moderngl.TextureArray):  # moderngl writes level 0 only
+                    size = (level.shape[1], level.shape[0] // spec.layers, spec.layers)
+                    unit = self.ctx.default_texture_unit
+                    raw_gl.write_array_level(tex.glo, unit, i, size, c, level.tobytes())
+                else:
+                    tex.write(level.tobytes(), level=i, alignment=1)
             mip = (
                 moderngl.NEAREST_MIPMAP_NEAREST
                 if spec.filter == "nearest"

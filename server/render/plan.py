@@ -45,30 +45,43 @@ class TextureSpec:
     half the size of the one above, same channels), uploaded as they are rather than made by
     glGenerateMipmap (a tonal art map keeps its strokes' width in texels at every level); the
     texture is then sampled between levels (``filter`` linear: trilinear) and ends at the last
-    one given (GL_TEXTURE_MAX_LEVEL)."""
+    one given (GL_TEXTURE_MAX_LEVEL).
+
+    ``layers``: a 2D texture array (``sampler2DArray``) of that many layers, stacked top to
+    bottom in ``data`` (and in each level): (layers * H, W, C)."""
 
     data: np.ndarray
     filter: Filter = "nearest"
     wrap: Wrap = "clamp"
     levels: tuple[np.ndarray, ...] = ()
+    layers: int | None = None
     _digest: list[str] = field(default_factory=list, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         d = self.data
         if d.dtype.name != "uint8" or d.ndim != 3 or not 1 <= d.shape[2] <= 4:
             raise ValueError(f"texture data must be (H, W, 1..4) uint8, got {self.data.shape}")
-        h, w, c = d.shape
+        n = self.layers or 1
+        if d.shape[0] % n:
+            raise ValueError(f"{n} layers do not divide the texture's {d.shape[0]} rows")
+        h, w, c = self.size()
         for i, level in enumerate(self.levels, start=1):
-            want = (max(1, h >> i), max(1, w >> i), c)
+            want = (n * max(1, h >> i), max(1, w >> i), c)
             if level.dtype.name != "uint8" or level.shape != want:
                 raise ValueError(f"mip level {i} must be {want} uint8, got {level.shape}")
+
+    def size(self) -> tuple[int, int, int]:
+        """(H, W, C) of one layer."""
+        rows, w, c = self.data.shape
+        return rows // (self.layers or 1), w, c
 
     def digest(self) -> str:
         if not self._digest:
             h = hashlib.sha256(self.data.tobytes())  # C order whatever the array's layout
             for level in self.levels:
                 h.update(level.tobytes())
-            h.update(f"{self.data.shape}{self.filter}{self.wrap}{len(self.levels)}".encode())
+            shape = f"{self.data.shape}{self.layers}"
+            h.update(f"{shape}{self.filter}{self.wrap}{len(self.levels)}".encode())
             self._digest.append(h.hexdigest()[:32])
         return self._digest[0]
 

@@ -1,6 +1,6 @@
 """The one module with raw GL (PyOpenGL) beside moderngl, for what moderngl 5.13 lacks:
-rectangle textures (GL_TEXTURE_RECTANGLE, read through ``sampler2DRect``) and stencil
-(a depth-stencil attachment and the stencil state).
+rectangle textures (GL_TEXTURE_RECTANGLE, read through ``sampler2DRect``), stencil
+(a depth-stencil attachment and the stencil state) and writing a texture array's mip level.
 
 PyOpenGL is imported lazily, with ``PYOPENGL_PLATFORM=egl`` set first, by the first call that
 needs it: only a process that has made a GL context (the render worker, the render-core tests)
@@ -40,6 +40,23 @@ def frag_data_location(program: int, name: str) -> int:
     """The colour attachment a linked program's fragment output ``name`` writes; -1 when it is
     not an active output (declared and never written, or not declared)."""
     return int(gl().glGetFragDataLocation(program, name))
+
+
+def write_array_level(
+    texture: int, unit: int, level: int, size: tuple[int, int, int], components: int, data: bytes
+) -> None:
+    """Write mip ``level`` of the 2D texture array ``texture`` (its storage allocated already,
+    by moderngl's build_mipmaps): (width, height, layers) at that level, uint8 rows packed.
+    Bound on ``unit`` (moderngl's default unit, where it binds what it configures)."""
+    g = gl()
+    fmt = {1: g.GL_RED, 2: g.GL_RG, 3: g.GL_RGB, 4: g.GL_RGBA}[components]
+    g.glActiveTexture(g.GL_TEXTURE0 + unit)
+    g.glBindTexture(g.GL_TEXTURE_2D_ARRAY, texture)
+    g.glPixelStorei(g.GL_UNPACK_ALIGNMENT, 1)
+    w, h, layers = size
+    g.glTexSubImage3D(
+        g.GL_TEXTURE_2D_ARRAY, level, 0, 0, 0, w, h, layers, fmt, g.GL_UNSIGNED_BYTE, data
+    )
 
 
 # -- rectangle textures ------------------------------------------------------------------------

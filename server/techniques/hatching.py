@@ -6,7 +6,9 @@ the strokes nested (every stroke of a lighter tone is in each darker one, and in
 level). The darkness ``x = 1 - max(0, n·l)`` of the key light, per fragment, picks the tones:
 
 - blend (Praun): ``s = x * tones``; the tones floor(s) and floor(s) + 1 (tone 0 is paper) are
-  blended by fract(s); up to 8 tones packed four to an RGBA texture (the paper's six in two);
+  blended by fract(s); up to 8 tones packed four to an RGBA layer of a texture array, the
+  layers overlapping by a tone so that the two are in one layer (the paper's six in two
+  textures, which costs two lookups a pixel);
 - threshold (Webb, Praun, Finkelstein and Hoppe, "Fine Tone Control in Hardware Hatching",
   NPAR 2002): one image per level holds, per texel, the darkness at which a stroke first inks
   it; a pixel is ink where ``x`` reaches it: crisp strokes, and a tone for every darkness.
@@ -124,27 +126,35 @@ def _bytes(a: np.ndarray) -> np.ndarray:
     return np.clip(np.round(a * 255.0), 0, 255).astype(np.uint8)
 
 
+def layer_count(tones: int) -> int:
+    """Layers of the blend texture: layer j holds tones 3j + 1 .. 3j + 4 in R, G, B, A, so the
+    two tones any darkness blends are in one layer (one lookup a pixel)."""
+    return (tones - 1) // 3 + 1
+
+
 @lru_cache(maxsize=8)
-def tam_textures(spec: TamSpec) -> tuple[TextureSpec, TextureSpec, TextureSpec]:
+def tam_textures(spec: TamSpec) -> tuple[TextureSpec, TextureSpec]:
     """The TAM of ``spec`` (built once per worker, cached by its parameters) as the blend
-    textures (tones 1..4, 5..8 as RGBA, each level its own image) and the threshold texture
-    (R: darkness * 127, 255 where a texel is never inked: 2.0 decoded, so that the bilinear
-    ramp from a stroke to paper crosses darkness 1 within a tenth of a texel or so)."""
+    texture (a 2D array: tones 1..4 in layer 0, 4..7 in layer 1, 7..8 in layer 2, as RGBA; each
+    level its own image) and the threshold texture (R: darkness * 127, 255 where a texel is
+    never inked: 2.0 decoded)."""
     import numpy as np
 
     from .hatching_tam import build_tam
 
     t = build_tam(spec)
+    layers = layer_count(spec.tones)
 
-    def packed(first: int) -> list[np.ndarray]:
+    def packed() -> list[np.ndarray]:
         out = []
         for ink in t.ink:
             tones, s, _ = ink.shape
-            level = np.zeros((s, s, 4), dtype=np.float32)
-            for c in range(4):
-                if first + c < tones:
-                    level[:, :, c] = ink[first + c]
-            out.append(_bytes(level))
+            level = np.zeros((layers, s, s, 4), dtype=np.float32)
+            for j in range(layers):
+                for c in range(4):
+                    if 3 * j + c < tones:
+                        level[j, :, :, c] = ink[3 * j + c]
+            out.append(_bytes(level.reshape(layers * s, s, 4)))
         return out
 
     def threshold() -> list[np.ndarray]:
@@ -153,26 +163,29 @@ def tam_textures(spec: TamSpec) -> tuple[TextureSpec, TextureSpec, TextureSpec]:
             out.append(np.where(thr > 1.0, 255, np.round(thr * 127.0)).astype(np.uint8)[:, :, None])
         return out
 
+    blend = packed()
+    thresh = threshold()
     # The threshold image is sampled NEAREST (texel and level): a bilinear threshold between a
     # one-texel stroke and paper crosses the darkness at the stroke's centre and thins it to
     # nothing, and one between two levels' different strokes is neither's (measured: half
     # the ink at a mid tone).
-    specs = []
-    for levels, filt in ((packed(0), "linear"), (packed(4), "linear"), (threshold(), "nearest")):
-        specs.append(TextureSpec(levels[0], filter=filt, wrap="repeat", levels=tuple(levels[1:])))
-    return specs[0], specs[1], specs[2]
+    return (
+        TextureSpec(blend[0], "linear", "repeat", levels=tuple(blend[1:]), layers=layers),
+        TextureSpec(thresh[0], "nearest", "repeat", levels=tuple(thresh[1:])),
+    )
 
 
 @cache
-def _unused() -> TextureSpec:
-    """Bound for the textures a mode does not read (one texture whatever the parameters)."""
+def _unused(array: bool) -> TextureSpec:
+    """Bound for the texture a mode does not read (one whatever the parameters), of the
+    sampler's type: a 2D texture array or a 2D texture."""
     import numpy as np
 
-    return TextureSpec(np.zeros((1, 1, 4), dtype=np.uint8))
+    return TextureSpec(np.zeros((1, 1, 4), dtype=np.uint8), layers=1 if array else None)
 
 
 def build(params: HatchingParams, scene: SceneInfo) -> MaterialPlan:
-    tam0, tam1, thresh = tam_textures(tam_spec(params))
+    tam, thresh = tam_textures(tam_spec(params))
     blend = params.mode == "blend"
     return MaterialPlan(
         program=ProgramSpec(
@@ -190,9 +203,8 @@ def build(params: HatchingParams, scene: SceneInfo) -> MaterialPlan:
             "u_paper": rgb(params.paper_color),
         },
         textures={
-            "u_tam0": tam0 if blend else _unused(),
-            "u_tam1": tam1 if blend and params.tones > 4 else _unused(),
-            "u_threshold": _unused() if blend else thresh,
+            "u_tam": tam if blend else _unused(array=True),
+            "u_threshold": _unused(array=False) if blend else thresh,
         },
     )
 

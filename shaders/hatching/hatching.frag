@@ -22,8 +22,8 @@ uniform float u_texels;         // the TAM's level 0 size in texels
 uniform float u_sharpness;      // triplanar weights |n|^sharpness
 uniform vec3 u_ink;
 uniform vec3 u_paper;
-uniform sampler2D u_tam0;       // tones 1..4 in r, g, b, a; own mip levels (strokes keep width)
-uniform sampler2D u_tam1;       // tones 5..8
+uniform sampler2DArray u_tam;   // layer j: tones 3j+1..3j+4 in r, g, b, a; own mip levels
+                                // (strokes keep their width in texels)
 uniform sampler2D u_threshold;  // r * 255 / 127: darkness at which the texel is first inked
                                 // (2.0: never)
 
@@ -35,45 +35,40 @@ float darkness() {
     return 1.0 - clamp(dot(normalize(v_normal), u_light_dir[0]), 0.0, 1.0);
 }
 
-// Tone i's ink from the two packed samples (tone 0 is paper): selects, not an indexed array
-// (which llvmpipe spills and gathers lane by lane).
-float tone_value(int i, vec4 a, vec4 b) {
-    return dot(a, vec4(equal(ivec4(i), ivec4(1, 2, 3, 4))))
-         + dot(b, vec4(equal(ivec4(i), ivec4(5, 6, 7, 8))));
-}
-
 // GL's level of detail for a plane's coordinates: log2 of the larger of their derivatives'
 // lengths, in level-0 texels.
 float plane_lod(vec2 gx, vec2 gy) {
     return log2(max(max(length(gx), length(gy)) * u_texels, 1e-8));
 }
 
-// A TAM texture at uv: with the implicit level of detail (one per 2 x 2 quad on llvmpipe, the
-// cheap path) for the dominant plane, whose call is under uniform control flow only; at the
-// explicit ``lod`` for the blended planes, which are sampled under per-pixel branches. Chosen
-// when the program is built (PROJECTION_BLEND): a run-time choice samples both ways here.
-vec4 tam(sampler2D s, vec2 uv, float lod) {
+// The implicit level of detail (one per 2 x 2 quad on llvmpipe, the cheap path) for the
+// dominant plane, whose lookups are under uniform control flow only; the explicit ``lod`` for
+// the blended planes, which are sampled under per-pixel branches. Chosen when the program is
+// built (PROJECTION_BLEND): a run-time choice samples both ways here.
 #ifdef PROJECTION_BLEND
-    return textureLod(s, uv, lod);
+#define TAM_LOOKUP(s, p, lod) textureLod(s, p, lod)
 #else
-    return texture(s, uv);
+#define TAM_LOOKUP(s, p, lod) texture(s, p)
 #endif
-}
 
 // The ink of one projection at coordinates uv.
 float ink_at(vec2 uv, float lod, float x) {
     if (u_mode == 1) {
         // Inked where the darkness reaches the texel's threshold: crisp strokes, and a texel
         // inked at one darkness is inked at every darker one (nesting holds per pixel).
-        float thr = tam(u_threshold, uv, lod).r * (255.0 / 127.0);
+        float thr = TAM_LOOKUP(u_threshold, uv, lod).r * (255.0 / 127.0);
         return step(thr, x);
     }
     float s = x * float(u_tones);
     int lo = min(int(floor(s)), u_tones);
     int hi = min(lo + 1, u_tones);
-    vec4 a = tam(u_tam0, uv, lod);
-    vec4 b = u_tones > 4 ? tam(u_tam1, uv, lod) : vec4(0.0);
-    return mix(tone_value(lo, a, b), tone_value(hi, a, b), s - float(lo));
+    // Both tones are in one layer (tone 0, paper, is no channel): one lookup.
+    int layer = max(lo - 1, 0) / 3;
+    vec4 t = TAM_LOOKUP(u_tam, vec3(uv, float(layer)), lod);
+    ivec4 channel = ivec4(1, 2, 3, 4) + 3 * layer;  // the tones of r, g, b, a
+    float a = dot(t, vec4(equal(ivec4(lo), channel)));
+    float b = dot(t, vec4(equal(ivec4(hi), channel)));
+    return mix(a, b, s - float(lo));
 }
 
 void main() {
