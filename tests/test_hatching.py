@@ -197,6 +197,26 @@ def test_coverage_rises_as_n_dot_l_falls(renderer, case):
         assert abs(mean - x * 0.85) < 0.1, (means, mids)
 
 
+@pytest.mark.parametrize("mode", ["blend", "threshold"])
+def test_tone_bands_hatch_each_band_at_its_centre(renderer, mode):
+    """tone_bands 3: the tone cut into three bands as a cel ramp does. Within a band the ink
+    no longer follows n·l (its two halves alike); each band has the ink of its centre's tone."""
+    ink = _ink(renderer, {"mode": mode, "scale": 0.6, "tone_bands": 3})
+    n, mask = _sphere_normals()
+    t = n[..., 2]
+    for k in range(3):
+        lo, hi = k / 3 + 0.03, (k + 1) / 3 - 0.03  # away from the band's edges
+        mid = (lo + hi) / 2
+        inside = mask & (t >= lo) & (t < hi)
+        if inside.sum() < 2000:  # t < 0.3 is off the mask
+            continue
+        low, high = ink[inside & (t < mid)].mean(), ink[inside & (t >= mid)].mean()
+        # Measured: halves within 0.04 of each other (0.12 apart without bands), against the
+        # centre's target within 0.065 (band 0 lies off the mask).
+        assert abs(low - high) < 0.06, (k, low, high)
+        assert abs(ink[inside].mean() - 0.85 * (1 - (k + 0.5) / 3)) < 0.1, k
+
+
 @MODES
 def test_nesting_holds_on_screen(renderer, case):
     """Two lights: wherever the second makes a pixel at least as dark (computed from the

@@ -3,7 +3,9 @@
 Praun, Hoppe, Webb and Finkelstein, "Real-Time Hatching" (SIGGRAPH 2001): a tonal art map (TAM)
 is one hatch image per tone, each with mipmap levels whose strokes keep their width in texels,
 the strokes nested (every stroke of a lighter tone is in each darker one, and in each finer
-level). The darkness ``x = 1 - max(0, n·l)`` of the key light, per fragment, picks the tones:
+level). The darkness ``x = 1 - t`` picks the tones, ``t = max(0, n·l)`` of the key light per
+fragment, or (``tone_bands`` N) that cut into N bands as a cel ramp does, each at its centre
+``(floor(t N) + 1/2) / N``:
 
 - blend (Praun): ``s = x * tones``; the tones floor(s) and floor(s) + 1 (tone 0 is paper) are
   blended by fract(s); up to 8 tones packed four to an RGBA layer of a texture array, the
@@ -77,6 +79,13 @@ class HatchingParams(BaseModel):
     )
     darkest: Float = Field(0.85, gt=0.0, le=1.0, description="Ink coverage of the darkest tone")
     seed: Int = Field(1, ge=0, le=2**31 - 1, description="Seed of the stroke placement")
+    tone_bands: Int = Field(
+        0,
+        ge=0,
+        le=16,
+        description="0: the tone is max(0, n·l) as it is; N: cut into N bands first, as a "
+        "cel ramp does, each hatched at its centre (cel-banded hatching)",
+    )
     scale: Float = Field(1.0, gt=0.0, le=64.0, description="TAM tiles per object-space unit")
     projection: Literal["dominant", "blend"] = Field(
         "dominant",
@@ -196,6 +205,7 @@ def build(params: HatchingParams, scene: SceneInfo) -> MaterialPlan:
         uniforms={
             "u_mode": MODES.index(params.mode),
             "u_tones": params.tones,
+            "u_bands": params.tone_bands,
             "u_scale": params.scale,
             "u_texels": float(params.tam_size),
             "u_sharpness": params.sharpness,

@@ -15,6 +15,7 @@ flat in int v_material;
 
 uniform int u_mode;             // 0 Praun: blend the two nearest tones, 1 Webb: threshold
 uniform int u_tones;            // 1..8 tone images; tone 0 is paper
+uniform int u_bands;            // 0: the tone as it is; N: cut into N bands (a cel ramp)
 uniform float u_scale;          // tiles per object-space unit
 uniform float u_texels;         // the TAM's level 0 size in texels
 // Defined (by the technique) to blend the three planes; otherwise the dominant plane only.
@@ -29,10 +30,16 @@ uniform sampler2D u_threshold;  // r * 255 / 127: darkness at which the texel is
 
 layout(location = 0) out vec4 frag_color;  // the G-buffer, where written, is location 1
 
-// Darkness in 0..1: 1 - max(0, n·l) of the key light, per fragment.
+// Darkness in 0..1: 1 - max(0, n·l) of the key light, per fragment; with bands, the tone is
+// first cut into u_bands bands and taken at the band's centre.
 float darkness() {
     if (u_light_count == 0) return 1.0;
-    return 1.0 - clamp(dot(normalize(v_normal), u_light_dir[0]), 0.0, 1.0);
+    float t = clamp(dot(normalize(v_normal), u_light_dir[0]), 0.0, 1.0);
+    if (u_bands > 0) {
+        float n = float(u_bands);
+        t = (min(floor(t * n), n - 1.0) + 0.5) / n;
+    }
+    return 1.0 - t;
 }
 
 // GL's level of detail for a plane's coordinates: log2 of the larger of their derivatives'
