@@ -59,6 +59,8 @@ def build_graph(preset: Preset, info: SceneInfo, asked: Collection[str] = ()) ->
     builder.scene(material, rgb(preset.scene.background))
     builder.gbuffer()
     builder.show_depth(camera_matrices(preset.scene.camera, preset.width, preset.height))
+    if material.passes:  # the material's own views (its declared targets, server/targets.py)
+        builder.add(material.passes)
     run: list[tuple[Entry, ScreenPass]] = []
     # What an edit would take out of fusion: fused.frag includes every effect library, so an
     # edit of any of them is in the fused program (the registry, once per frame).

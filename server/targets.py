@@ -56,6 +56,9 @@ def entries(preset: Preset) -> list[Entry]:
 def frame_targets(preset: Preset) -> list[TargetInfo]:
     """Every target the preset's passes produce, known without building them."""
     out = [TargetInfo(name, text) for name, text in TARGET_DESCRIPTIONS.items()]
+    material = techniques.get(preset.material.technique)
+    for name in material.target_names(preset.material.params):  # views a material adds
+        out.append(TargetInfo(name, f"from the material ({material.title})"))
     for entry in entries(preset):
         for name in entry.targets():
             if all(t.name != name for t in out):

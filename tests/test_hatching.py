@@ -138,6 +138,34 @@ def test_texture_levels_are_uploaded_as_given(gl_ctx):
         TextureSpec(np.zeros((9, 8, 4), np.uint8), layers=2)
 
 
+@pytest.mark.parametrize("mode", ["blend", "threshold"])
+def test_the_inspector_shows_each_tone_at_each_level(renderer, tam, mode):
+    """Target hatching.tam: tone k's level-l image in column k, row l (level 0 at the top),
+    texel for texel: each cell's mean ink is that image's, from the built TAM."""
+    from server.targets import available_targets
+
+    n, levels = tam.spec.tones, tam.spec.levels
+    cell = 64  # a level-0 image's every fourth texel, a level-2 image's every one
+    preset = Preset.model_validate(
+        {
+            "size": [n * cell, levels * cell],
+            "material": {"technique": "hatching", "params": {**BW, "mode": mode}},
+        }
+    )
+    assert "hatching.tam" in available_targets(preset)
+    ink = 1.0 - renderer.render(preset, target="hatching.tam").pixels.mean(axis=2) / 255.0
+    for lv in range(levels):
+        for k in range(1, n + 1):
+            shown = ink[lv * cell : (lv + 1) * cell, (k - 1) * cell : k * cell].mean()
+            if mode == "blend":
+                want = tam.ink[lv][k - 1].mean()
+            else:
+                want = (tam.threshold[lv] <= k / n + 0.5 / 127).mean()
+            # A subsample of the finer levels, and the threshold stored to 1/127 against the
+            # float compared here: measured within 0.021.
+            assert abs(shown - want) < 0.04, (lv, k, shown, want)
+
+
 # -- the hatched image ---------------------------------------------------------------------------
 
 

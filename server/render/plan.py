@@ -98,6 +98,9 @@ class MaterialPlan:
     program: ProgramSpec
     uniforms: dict[str, UniformValue] = field(default_factory=dict)
     textures: dict[str, TextureSpec] = field(default_factory=dict)
+    # Passes after the scene pass, none advancing the image, named as the technique's
+    # ``targets``: views for the inspector (hatching's tonal art map), drawn when asked for.
+    passes: list[Pass] = field(default_factory=list)
 
 
 # The define a material's fragment stage is built with to write the G-buffer (above), and the

@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from ..render.plan import MaterialPlan, ProgramSpec, TextureSpec
+from ..render.plan import MaterialPlan, ProgramSpec, ScreenPass, TextureSpec
 from ..schema_types import Color, Float, Int, rgb
 from . import register
 from .base import SceneInfo, Technique
@@ -44,6 +44,8 @@ if TYPE_CHECKING:  # imported where data is built, in the worker (techniques/__i
     from .hatching_tam import TamSpec
 
 MODES = ("blend", "threshold")
+# The inspector's view of the TAM: tones left to right, levels top to bottom.
+TAM_TARGET = "hatching.tam"
 MAX_TONES = 8
 
 
@@ -194,8 +196,25 @@ def _unused(array: bool) -> TextureSpec:
 
 
 def build(params: HatchingParams, scene: SceneInfo) -> MaterialPlan:
-    tam, thresh = tam_textures(tam_spec(params))
+    spec = tam_spec(params)
+    tam, thresh = tam_textures(spec)
     blend = params.mode == "blend"
+    textures = {
+        "u_tam": tam if blend else _unused(array=True),
+        "u_threshold": _unused(array=False) if blend else thresh,
+    }
+    view = ScreenPass(
+        TAM_TARGET,
+        ProgramSpec("post/fullscreen.vert", "hatching/tam_view.frag"),
+        uniforms={
+            "u_mode": MODES.index(params.mode),
+            "u_tones": params.tones,
+            "u_levels": spec.levels,
+            "u_ink": rgb(params.ink_color),
+            "u_paper": rgb(params.paper_color),
+        },
+        textures=dict(textures),
+    )
     return MaterialPlan(
         program=ProgramSpec(
             "scene/mesh.vert",
@@ -212,10 +231,8 @@ def build(params: HatchingParams, scene: SceneInfo) -> MaterialPlan:
             "u_ink": rgb(params.ink_color),
             "u_paper": rgb(params.paper_color),
         },
-        textures={
-            "u_tam": tam if blend else _unused(array=True),
-            "u_threshold": _unused(array=False) if blend else thresh,
-        },
+        textures=textures,
+        passes=[view],
     )
 
 
@@ -227,6 +244,7 @@ register(
         description=__doc__ or "",
         params=HatchingParams,
         build=build,
-        shader_files=("scene/mesh.vert", "hatching/hatching.frag"),
+        shader_files=("scene/mesh.vert", "hatching/hatching.frag", "hatching/tam_view.frag"),
+        targets=(TAM_TARGET,),
     )
 )
