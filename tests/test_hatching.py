@@ -105,6 +105,48 @@ def test_tam_cross_hatching_starts_at_its_tone():
     assert gy3 < 0.5 * gx3
 
 
+def _dashes() -> tuple[int, int, bytes]:
+    """A dashed stroke, 4 x 16: ink in columns 0-5 and 10-15, paper between."""
+    stamp = np.zeros((4, 16), np.uint8)
+    stamp[:, :6] = stamp[:, 10:] = 255
+    return 4, 16, stamp.tobytes()
+
+
+def test_a_users_stroke_builds_a_tam_with_the_same_guarantees():
+    plain = build_tam(TamSpec(size=128, levels=3))
+    dashed = build_tam(TamSpec(size=128, levels=3, stroke=_dashes()))
+    assert not np.array_equal(plain.ink[0], dashed.ink[0])
+    for ink, thr in zip(dashed.ink, dashed.threshold, strict=True):
+        assert np.all(np.diff(ink, axis=0) >= 0)  # nesting
+        for mean, target in zip(ink.mean(axis=(1, 2)), dashed.spec.targets(), strict=True):
+            assert target <= mean <= target + 0.04
+        for k in range(1, 7):
+            assert np.array_equal(thr <= k / 6 + 1e-6, ink[k - 1] >= 0.5)
+    # Dashes take more strokes for the same ink (each inks 12 of its 16 columns' length).
+    assert sum(dashed.strokes) > sum(plain.strokes)
+
+
+def test_stroke_image_is_read_from_uploads_and_a_faint_one_is_refused(renderer, tmp_path):
+    from PIL import Image
+
+    from server.render.image_refs import ImageError
+
+    uploads = tmp_path / "uploads"
+    uploads.mkdir(exist_ok=True)
+    stroke = np.full((8, 32, 3), 255, np.uint8)
+    stroke[:, :12] = stroke[:, 20:] = 0  # dashes: dark is ink
+    Image.fromarray(stroke).save(uploads / "0123456789abcdef.png")
+    faint = np.full((8, 32, 3), 250, np.uint8)
+    Image.fromarray(faint).save(uploads / "fedcba9876543210.png")
+    plain = _ink(renderer, {})
+    dashed = _ink(renderer, {"stroke_image": "upload:0123456789abcdef.png"})
+    assert np.abs(plain - dashed).mean() > 0.02
+    with pytest.raises(ImageError) as err:
+        _ink(renderer, {"stroke_image": "upload:fedcba9876543210.png"})
+    assert err.value.loc == ("material", "params", "stroke_image")
+    assert "mean ink" in err.value.message
+
+
 def test_texture_levels_are_uploaded_as_given(gl_ctx):
     """TextureSpec.levels go to the GPU as drawn (no glGenerateMipmap), and a level of the
     wrong size is refused."""

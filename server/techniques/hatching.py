@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from ..render.image_refs import ImageError, ImageRef
 from ..render.plan import MaterialPlan, ProgramSpec, ScreenPass, TextureSpec
 from ..schema_types import Color, Float, Int, rgb
 from . import register
@@ -101,6 +102,12 @@ class HatchingParams(BaseModel):
         description="Blended planes: weights |n|^sharpness (higher: sharper)",
         json_schema_extra=active_when({"projection": "blend"}),
     )
+    stroke_image: ImageRef | None = Field(
+        None,
+        description="Your stroke: file:NAME.png from the textures folder or upload:HASH.png; "
+        "dark is ink; laid along each stroke (left to right along it, top to bottom across "
+        "its width), stroke_width texels wide; none: an antialiased line",
+    )
     ink_color: Color = Field("#1a1a1f", description="Ink")
     paper_color: Color = Field("#f4efe2", description="Paper")
 
@@ -111,7 +118,29 @@ class HatchingParams(BaseModel):
         return self
 
 
-def tam_spec(params: HatchingParams) -> TamSpec:
+STROKE_LOC = ("material", "params", "stroke_image")
+STAMP_SIZE = (16, 64)  # rows (across) x columns (along) a user's stroke is resampled to
+
+
+def stroke_stamp(params: HatchingParams, scene: SceneInfo) -> tuple[int, int, bytes] | None:
+    """The user's stroke image as the TAM takes it: darkness, 16 x 64, nearest resampled."""
+    if params.stroke_image is None:
+        return None
+    import numpy as np
+
+    from ..render.images import load_user_image
+
+    folders = {"file": scene.textures_dir, "upload": scene.uploads_dir}
+    picture = load_user_image(params.stroke_image, folders, loc=STROKE_LOC)
+    rows, cols = STAMP_SIZE
+    h, w, _ = picture.shape
+    r = (np.arange(rows) + 0.5) * h // rows
+    c = (np.arange(cols) + 0.5) * w // cols
+    ink = 255 - picture[r.astype(int)[:, None], c.astype(int)[None, :]].mean(axis=2)
+    return rows, cols, np.round(ink).astype(np.uint8).tobytes()
+
+
+def tam_spec(params: HatchingParams, stroke: tuple[int, int, bytes] | None = None) -> TamSpec:
     from .hatching_tam import TamSpec
 
     size = params.tam_size
@@ -128,6 +157,7 @@ def tam_spec(params: HatchingParams) -> TamSpec:
         cross_from=params.cross_from,
         darkest=params.darkest,
         seed=params.seed,
+        stroke=stroke,
     )
 
 
@@ -196,8 +226,11 @@ def _unused(array: bool) -> TextureSpec:
 
 
 def build(params: HatchingParams, scene: SceneInfo) -> MaterialPlan:
-    spec = tam_spec(params)
-    tam, thresh = tam_textures(spec)
+    spec = tam_spec(params, stroke_stamp(params, scene))
+    try:
+        tam, thresh = tam_textures(spec)
+    except ValueError as exc:  # a stroke image too faint to fill the tones
+        raise ImageError(str(exc), STROKE_LOC) from None
     blend = params.mode == "blend"
     textures = {
         "u_tam": tam if blend else _unused(array=True),

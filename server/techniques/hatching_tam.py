@@ -21,8 +21,10 @@ darkness gives every tone, crisp, with the same nesting.
 
 A stroke is a segment on the torus (the tile repeats) of a given length (a fraction of the tile)
 and width (texels), with antialiased edges: coverage ``clamp(w/2 + 1/2 - d, 0, 1)`` at a texel
-centre ``d`` texels from the segment. The RNG is seeded from the parameters: the same
-parameters give the same bytes (cached in the worker by ``hatching.tam_textures``).
+centre ``d`` texels from the segment; or a user's stroke image laid along it (its columns
+along the length, its rows across the width), nearest texel. The RNG is seeded from the
+parameters: the same parameters give the same bytes (cached in the worker by
+``hatching.tam_textures``).
 """
 
 from __future__ import annotations
@@ -39,6 +41,8 @@ CANDIDATES = 8
 # A tone's level stops gaining strokes here even below its target (a darkest tone near 1 would
 # otherwise take ever more strokes for the last specks of paper).
 MAX_STROKES_PER_LEVEL = 4000
+# A user's stroke image must be at least this dark on average (0 paper, 1 ink).
+MIN_STROKE_INK = 0.2
 
 
 @dataclass(frozen=True)
@@ -56,6 +60,9 @@ class TamSpec:
     cross_from: int = 4  # strokes of this tone (1 = lightest) and darker go at angle + 90
     darkest: float = 0.85  # mean ink of the darkest tone
     seed: int = 1
+    # A user's stroke instead of the antialiased segment: (rows, cols, ink bytes), rows across
+    # the stroke's width, columns along its length, 0 paper .. 255 ink (hatching.stroke_stamp).
+    stroke: tuple[int, int, bytes] | None = None
 
     def targets(self) -> list[float]:
         """Mean ink of tone k = 1..tones (tone 0 is blank paper): evenly spaced up to darkest."""
@@ -75,7 +82,7 @@ class Tam:
 
 
 def _strokes(
-    p0: np.ndarray, p1: np.ndarray, width: float, size: int
+    p0: np.ndarray, p1: np.ndarray, width: float, size: int, stamp: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
     """The texels of K strokes (segments p0 -> p1, (K, 2) in texels) on an S x S torus:
     (K, M, B) flat indices (wrapped) and coverage (0 where a stroke has no texel: padding).
@@ -111,7 +118,16 @@ def _strokes(
     across = rx * uy - ry * ux
     over = np.maximum(np.maximum(-along, along - length[:, None, None]), 0.0)
     dist = np.sqrt(across * across + over * over)
-    cov = np.clip(reach - dist, 0.0, 1.0)
+    if stamp is None:
+        cov = np.clip(reach - dist, 0.0, 1.0)
+    else:  # the user's stroke: its columns along the segment, its rows across its width
+        rows, cols = stamp.shape
+        u = along / length[:, None, None]
+        v = across / np.float32(width) + 0.5
+        inside = (u >= 0) & (u < 1) & (v >= 0) & (v < 1)
+        r = np.clip((v * rows).astype(np.int64), 0, rows - 1)
+        c = np.clip((u * cols).astype(np.int64), 0, cols - 1)
+        cov = np.where(inside, stamp[r, c], np.float32(0.0))
     cov *= (xs <= last[:, None])[:, :, None]  # past a shorter stroke's end: padding
     ix = (xs.astype(np.int64) % size)[:, :, None]
     iy = ys.astype(np.int64) % size
@@ -125,6 +141,15 @@ def build_tam(spec: TamSpec) -> Tam:
     if spec.size & (spec.size - 1) or spec.size >> (spec.levels - 1) < 4:
         raise ValueError("TAM size must be a power of two of at least 4 texels at its last level")
     rng = np.random.default_rng([spec.seed, spec.tones, spec.size, spec.levels])
+    stamp = None
+    if spec.stroke is not None:
+        rows, cols, ink = spec.stroke
+        stamp = np.frombuffer(ink, dtype=np.uint8).reshape(rows, cols).astype(np.float32) / 255
+        if stamp.mean() < MIN_STROKE_INK:  # a faint stroke would take thousands to fill a tone
+            raise ValueError(
+                f"the stroke image's mean ink is {stamp.mean():.2f}, under {MIN_STROKE_INK} "
+                "(dark is ink, white is paper)"
+            )
     sizes = [spec.size >> lv for lv in range(spec.levels)]
     canvas = [np.zeros(s * s, dtype=np.float32) for s in sizes]
     thresh = [np.full(s * s, 2.0, dtype=np.float32) for s in sizes]
@@ -151,7 +176,9 @@ def build_tam(spec: TamSpec) -> Tam:
                 drawn = []
                 for lv in finer:
                     sz = sizes[lv]
-                    flat, cov = _strokes((centre - half) * sz, (centre + half) * sz, spec.width, sz)
+                    flat, cov = _strokes(
+                        (centre - half) * sz, (centre + half) * sz, spec.width, sz, stamp
+                    )
                     gain += np.maximum(cov - canvas[lv][flat], 0.0).sum(axis=(1, 2))
                     total += cov.sum(axis=(1, 2))
                     drawn.append((flat, cov, lv))
