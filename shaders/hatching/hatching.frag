@@ -1,0 +1,105 @@
+#version 330 core
+// Real-time hatching with a tonal art map (server/techniques/hatching.py, hatching_tam.py):
+// Praun et al. 2001 (the two nearest tones blended) or Webb et al. 2002 (a threshold image
+// compared per pixel). Texture coordinates: object-space triplanar projection, so the strokes
+// stay on the surface as it moves (see shaders/README.md).
+#include "lib/scene.glsl"
+
+in vec3 v_world_pos;
+in vec3 v_normal;
+in float v_view_depth;
+in vec3 v_object_pos;
+in vec3 v_object_normal;
+flat in int v_material;
+#include "gbuffer/output.glsl"  // write_gbuffer(): the G-buffer as a second output
+
+uniform int u_mode;             // 0 Praun: blend the two nearest tones, 1 Webb: threshold
+uniform int u_tones;            // 1..8 tone images; tone 0 is paper
+uniform int u_bands;            // 0: the tone as it is; N: cut into N bands (a cel ramp)
+uniform float u_scale;          // tiles per object-space unit
+uniform float u_texels;         // the TAM's level 0 size in texels
+// Defined (by the technique) to blend the three planes; otherwise the dominant plane only.
+// #define PROJECTION_BLEND
+uniform float u_sharpness;      // triplanar weights |n|^sharpness
+uniform vec3 u_ink;
+uniform vec3 u_paper;
+uniform sampler2DArray u_tam;   // layer j: tones 3j+1..3j+4 in r, g, b, a; own mip levels
+                                // (strokes keep their width in texels)
+uniform sampler2D u_threshold;  // r * 255 / 127: darkness at which the texel is first inked
+                                // (2.0: never)
+
+layout(location = 0) out vec4 frag_color;  // the G-buffer, where written, is location 1
+
+// Darkness in 0..1: 1 - max(0, n·l) of the key light, per fragment; with bands, the tone is
+// first cut into u_bands bands and taken at the band's centre.
+float darkness() {
+    if (u_light_count == 0) return 1.0;
+    float t = clamp(dot(normalize(v_normal), u_light_dir[0]), 0.0, 1.0);
+    if (u_bands > 0) {
+        float n = float(u_bands);
+        t = (min(floor(t * n), n - 1.0) + 0.5) / n;
+    }
+    return 1.0 - t;
+}
+
+// GL's level of detail for a plane's coordinates: log2 of the larger of their derivatives'
+// lengths, in level-0 texels.
+float plane_lod(vec2 gx, vec2 gy) {
+    return log2(max(max(length(gx), length(gy)) * u_texels, 1e-8));
+}
+
+// The implicit level of detail (one per 2 x 2 quad on llvmpipe, the cheap path) for the
+// dominant plane, whose lookups are under uniform control flow only; the explicit ``lod`` for
+// the blended planes, which are sampled under per-pixel branches. Chosen when the program is
+// built (PROJECTION_BLEND): a run-time choice samples both ways here.
+#ifdef PROJECTION_BLEND
+#define TAM_LOOKUP(s, p, lod) textureLod(s, p, lod)
+#else
+#define TAM_LOOKUP(s, p, lod) texture(s, p)
+#endif
+
+// The ink of one projection at coordinates uv.
+float ink_at(vec2 uv, float lod, float x) {
+    if (u_mode == 1) {
+        // Inked where the darkness reaches the texel's threshold: crisp strokes, and a texel
+        // inked at one darkness is inked at every darker one (nesting holds per pixel).
+        float thr = TAM_LOOKUP(u_threshold, uv, lod).r * (255.0 / 127.0);
+        return step(thr, x);
+    }
+    float s = x * float(u_tones);
+    int lo = min(int(floor(s)), u_tones);
+    int hi = min(lo + 1, u_tones);
+    // Both tones are in one layer (tone 0, paper, is no channel): one lookup.
+    int layer = max(lo - 1, 0) / 3;
+    vec4 t = TAM_LOOKUP(u_tam, vec3(uv, float(layer)), lod);
+    ivec4 channel = ivec4(1, 2, 3, 4) + 3 * layer;  // the tones of r, g, b, a
+    float a = dot(t, vec4(equal(ivec4(lo), channel)));
+    float b = dot(t, vec4(equal(ivec4(hi), channel)));
+    return mix(a, b, s - float(lo));
+}
+
+void main() {
+    float x = darkness();
+    vec3 p = v_object_pos * u_scale;
+    float ink;
+#ifndef PROJECTION_BLEND
+    // The plane the object-space normal faces most: one lookup; the strokes turn where the
+    // plane changes (a seam along which the normal is diagonal).
+    vec3 an = abs(v_object_normal);
+    vec2 uv = an.x >= an.y && an.x >= an.z ? p.yz : (an.y >= an.z ? p.zx : p.xy);
+    ink = ink_at(uv, 0.0, x);
+#else
+    // Triplanar: the three planes blended by |n|^sharpness; a plane whose weight is under
+    // 1 % is skipped (its level of detail is explicit, so the branch is safe).
+    vec3 px = dFdx(p), py = dFdy(p);
+    vec3 w = pow(abs(normalize(v_object_normal)), vec3(u_sharpness));
+    w /= max(w.x + w.y + w.z, 1e-6);
+    ink = 0.0;
+    if (w.x > 0.01) ink += w.x * ink_at(p.yz, plane_lod(px.yz, py.yz), x);
+    if (w.y > 0.01) ink += w.y * ink_at(p.zx, plane_lod(px.zx, py.zx), x);
+    if (w.z > 0.01) ink += w.z * ink_at(p.xy, plane_lod(px.xy, py.xy), x);
+#endif
+    vec3 color = mix(u_paper, u_ink, clamp(ink, 0.0, 1.0));
+    frag_color = vec4(color * u_material_tint[clamp(v_material, 0, 7)], 1.0);
+    write_gbuffer(v_normal, v_view_depth);
+}
