@@ -43,8 +43,8 @@ GOAL = 1.5  # issue 27: the hatched frame within 1.5x the cel frame at 512x512
 
 def tam_build_ms(builds: int) -> tuple[float, float, int]:
     """Median wall and CPU ms of building the default TAM, and its bytes on the GPU."""
-    from server.techniques.hatching import HatchingParams, layer_count, tam_spec
-    from server.techniques.hatching_tam import build_tam
+    from server.techniques.materials.hatching import HatchingParams, layer_count, tam_spec
+    from server.techniques.materials.hatching_tam import build_tam
 
     spec = tam_spec(HatchingParams())
     wall, cpu = [], []

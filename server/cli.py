@@ -101,14 +101,14 @@ VECTOR_SUFFIXES = {".svg": "svg", ".pdf": "pdf"}
 
 def _render_suffixes() -> str:
     """The suffixes ``render -o`` writes (the suffix is the format), for a refusal."""
-    from .render.image_formats import SUFFIXES
+    from .render.image_format_names import SUFFIXES
 
     return ", ".join([*SUFFIXES, *VECTOR_SUFFIXES])
 
 
 def _image_options_problem(args: argparse.Namespace, fmt: str) -> str | None:
     """Why ``--quality`` or ``--depth`` do not fit a raster ``-o`` of format ``fmt``, or None."""
-    from .render.image_formats import MAX_QUALITY, MIN_QUALITY, PNG16_TARGETS, QUALITY_FORMATS
+    from .render.image_format_names import MAX_QUALITY, MIN_QUALITY, PNG16_TARGETS, QUALITY_FORMATS
 
     if args.quality is not None:
         if fmt not in QUALITY_FORMATS:
@@ -231,7 +231,7 @@ def cmd_render(args: argparse.Namespace) -> int:
         if args.depth != 8:
             return _fail("--depth is for one image, not --frames")
         return _render_frames(args, preset, settings)
-    from .render.image_formats import SUFFIXES
+    from .render.image_format_names import SUFFIXES
 
     suffix = Path(args.output).suffix.lower()
     vector = VECTOR_SUFFIXES.get(suffix)

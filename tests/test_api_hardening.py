@@ -200,7 +200,7 @@ def test_request_validation_errors_have_the_one_shape(client):
             400,
             "bad_request",
         ),
-        ("get", "/api/techniques/hatching", {}, 404, "not_found"),
+        ("get", "/api/techniques/stippling", {}, 404, "not_found"),
         ("get", "/api/techniques/Not-A-Name", {}, 422, "validation"),
         ("get", "/api/presets/bad%0A", {}, 422, "validation"),
     ],

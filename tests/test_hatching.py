@@ -20,8 +20,8 @@ import pytest
 
 from server.preset import Preset
 from server.techniques import by_kind
-from server.techniques.hatching import HatchingParams, tam_spec
-from server.techniques.hatching_tam import TamSpec, build_tam
+from server.techniques.materials.hatching import HatchingParams, tam_spec
+from server.techniques.materials.hatching_tam import TamSpec, build_tam
 
 from .helpers import ortho_sphere
 

@@ -139,7 +139,7 @@ class RenderService:
         self, preset: Preset, target: str, time: float, fmt: str, quality: int | None = None
     ) -> dict[str, Any]:
         """The target as an image file other than the 8-bit PNG (``fmt``: a key of
-        render/image_formats.py's FORMATS), made in the worker as a request."""
+        render/image_format_names.py FORMATS), made in the worker as a request."""
         job = {**render_job(preset.model_dump(mode="json"), target, time), "op": "image"}
         start = perf_counter()
         reply = await self.call({**job, "format": fmt, "quality": quality})

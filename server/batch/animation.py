@@ -20,7 +20,8 @@ from typing import Any
 from PIL import Image
 
 from ..atomic import StagedFiles, replacing
-from ..render.image_formats import EIGHT_BIT_FORMATS, SUFFIXES, encode_8bit
+from ..render.image_format_names import EIGHT_BIT_FORMATS, SUFFIXES
+from ..render.image_formats import encode_8bit
 from ..render.png import decode_png
 from ..render_limits import MAX_TIME_S
 from ..worker.protocol import render_job

@@ -40,7 +40,7 @@ def get(name: str) -> Technique:
 # then the edge techniques in the lecture's order, then the post effects. A new technique is
 # its module and a line here (tests/test_technique_registry.py finds a module left out).
 # ruff: isort: off
-from .materials import cel, gooch, tf2, xtoon  # noqa: E402, F401
+from .materials import cel, gooch, tf2, xtoon, hatching  # noqa: E402, F401
 from .edges import surface_angle, backface, edge_expansion, shell  # noqa: E402, F401
 from .edges import sobel, explicit_edges  # noqa: E402, F401
 from .post import blur, contrast, grayscale, sepia  # noqa: E402, F401

@@ -26,15 +26,8 @@ from ..preset import MeshSpec, Preset, clean_errors
 from ..render import malloc_tuning
 from ..render.camera import camera_matrices
 from ..render.gl_context import create_context, describe
-from ..render.image_formats import (
-    EIGHT_BIT_FORMATS,
-    FORMATS,
-    PNG16_TARGETS,
-    encode_8bit,
-    encode_exr,
-    encode_png16,
-    to_uint16,
-)
+from ..render.image_format_names import EIGHT_BIT_FORMATS, FORMATS, PNG16_TARGETS
+from ..render.image_formats import encode_8bit, encode_exr, encode_png16, to_uint16
 from ..render.image_refs import ImageError
 from ..render.images import load_user_image
 from ..render.meshes import disk_cache

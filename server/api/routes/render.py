@@ -16,7 +16,7 @@ from starlette.types import Message
 
 from ...failures import problem
 from ...preset import Preset
-from ...render.image_formats import PNG16_TARGETS
+from ...render.image_format_names import PNG16_TARGETS
 from ...render_limits import MAX_TIME_S, check_renderable
 from ...targets import TARGET_DESCRIPTIONS, frame_targets
 from ...worker.protocol import WorkerError

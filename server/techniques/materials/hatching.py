@@ -32,12 +32,12 @@ from typing import TYPE_CHECKING, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from ..render.image_refs import ImageError, ImageRef
-from ..render.plan import MaterialPlan, ProgramSpec, ScreenPass, TextureSpec
-from ..schema_types import Color, Float, Int, rgb
-from . import register
-from .base import SceneInfo, Technique
-from .schema_rules import active_when, bound, rules
+from ...render.image_refs import ImageError, ImageRef
+from ...render.plan import MaterialPlan, ProgramSpec, ScreenPass, TextureSpec
+from ...schema_types import Color, Float, Int, rgb
+from .. import register
+from ..base import SceneInfo, Technique
+from ..schema_rules import active_when, bound, rules
 
 if TYPE_CHECKING:  # imported where data is built, in the worker (techniques/__init__.py)
     import numpy as np
@@ -128,7 +128,7 @@ def stroke_stamp(params: HatchingParams, scene: SceneInfo) -> tuple[int, int, by
         return None
     import numpy as np
 
-    from ..render.images import load_user_image
+    from ...render.images import load_user_image
 
     folders = {"file": scene.textures_dir, "upload": scene.uploads_dir}
     picture = load_user_image(params.stroke_image, folders, loc=STROKE_LOC)
