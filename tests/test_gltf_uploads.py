@@ -14,6 +14,7 @@ from PIL import Image
 
 from server.config import REPO_ROOT
 from tests.helpers import TOKEN
+from tests.test_gltf_reader import glb_with
 
 FIXTURES = Path(__file__).parent / "fixtures" / "gltf"
 OCTET = {"content-type": "application/octet-stream", **TOKEN}
@@ -139,3 +140,20 @@ def test_up_is_in_the_schema_and_checked(client):
     assert r.status_code == 422
     locs = [e["loc"] for e in r.json()["detail"]["errors"]]
     assert any(loc[-3:] == ["scene", "mesh", "up"] for loc in locs), locs
+
+
+def test_an_infinite_number_in_the_json_is_a_422_not_a_crash(client):
+    """JSON's 1e999 reads as infinity; an offset or count of it is a 422 naming the file's
+    problem (it was an OverflowError, a 500, before)."""
+
+    def edit(d):
+        d["bufferViews"][0]["byteOffset"] = float("inf")
+        return d
+
+    text = glb_with("torus-plain.glb", edit)
+    assert b"Infinity" in text
+    r = client.post("/api/meshes?filename=inf.glb", content=text, headers=OCTET)
+    assert r.status_code == 422, r.text
+    assert r.json()["detail"]["message"] == (
+        "not a valid GLB file: a field has the wrong type or shape"
+    )

@@ -225,8 +225,9 @@ class _Reader:
             self.place_scene()
         except MeshError:
             raise
-        except (TypeError, ValueError, KeyError, IndexError, AttributeError):
-            # A field of the wrong kind somewhere (a string for a number, a short list).
+        except (TypeError, ValueError, KeyError, IndexError, AttributeError, OverflowError):
+            # A field of the wrong kind somewhere (a string for a number, a short list, JSON's
+            # 1e999, which reads as infinity, for an offset or a count).
             raise MeshError(f"{self.invalid}: a field has the wrong type or shape") from None
         return self.parts
 
