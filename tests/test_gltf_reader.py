@@ -290,6 +290,17 @@ def test_a_glb_saved_as_gltf_still_reads():
     assert read_mesh_file(data, "gltf", "x", 10**6).mesh.triangle_count == 2 * SEG * RING
 
 
+def position_stride(stride: int):
+    """An edit giving the bufferView of the first primitive's POSITION this byteStride."""
+
+    def edit(d):
+        position = d["meshes"][0]["primitives"][0]["attributes"]["POSITION"]
+        d["bufferViews"][d["accessors"][position]["bufferView"]]["byteStride"] = stride
+        return d
+
+    return edit
+
+
 @pytest.mark.parametrize(
     ("edit", "match"),
     [
@@ -302,6 +313,9 @@ def test_a_glb_saved_as_gltf_still_reads():
         (lambda d: {**d, "meshes": [{"primitives": [{"attributes": {}}]}]}, "has no POSITION"),
         (lambda d: {**d, "nodes": [{"mesh": "zero"}]}, "names meshes 'zero'"),
         (lambda d: {**d, "extensionsRequired": "KHR_draco"}, "must be a list of names"),
+        # Elements overlapping each other: read, they were values made of two vertices.
+        (position_stride(4), r"byteStride 4 is less than accessor \d+'s element \(12 bytes\)"),
+        (position_stride(-12), r"byteStride -12 is less than accessor \d+'s element"),
     ],
 )
 def test_broken_files_say_what_is_wrong(edit, match):

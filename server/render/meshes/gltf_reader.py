@@ -325,6 +325,11 @@ class _Reader:
         stride = self.item("bufferViews", view_index, f"accessor {index}").get("byteStride")
         element = dtype.itemsize * width
         stride = int(stride or element)
+        if stride < element:  # elements overlapping (glTF: at least the element, 4 to 252)
+            raise MeshError(
+                f"{self.invalid}: bufferView {view_index}'s byteStride {stride} is less than "
+                f"accessor {index}'s element ({element} bytes)"
+            )
         start = int(acc.get("byteOffset", 0))
         if count and (start < 0 or start + stride * (count - 1) + element > len(data)):
             raise MeshError(f"{self.invalid}: accessor {index} reads past its bufferView")
