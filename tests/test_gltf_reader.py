@@ -344,6 +344,30 @@ def test_a_huge_accessor_without_data_is_refused_before_allocating():
         read_mesh_file(glb_with("torus-plain.glb", edit), "glb", "x", 10**6)
 
 
+def test_what_a_file_decodes_to_is_limited_in_all(monkeypatch):
+    """The limit on decoded data holds for the whole file, not each accessor or view alone:
+    primitives sharing one big accessor without data (zeros, nothing in the file) read it
+    once each, and before this a few of them took gigabytes."""
+    monkeypatch.setattr(gltf_meshopt, "MAX_DECODED_BYTES", 1 << 20)
+
+    def edit(d):
+        d["accessors"].append({"componentType": 5126, "type": "VEC3", "count": 40_000})
+        first = d["meshes"][0]["primitives"][0]
+        shared = {**first, "attributes": {"POSITION": len(d["accessors"]) - 1}}
+        d["meshes"][0]["primitives"] = [shared] * 3  # 960 kB read as float64, three times
+        return d
+
+    with pytest.raises(MeshError, match=r"past 1048576 bytes decoded, the limit"):
+        read_mesh_file(glb_with("torus-plain.glb", edit), "glb", "x", 10**6)
+    # The meshopt twin decodes its views to 7,424 bytes and reads 37,632 bytes of values as
+    # float64 (its shared indices twice), each view and accessor at most 12,288 bytes.
+    monkeypatch.setattr(gltf_meshopt, "MAX_DECODED_BYTES", 40_000)
+    with pytest.raises(MeshError, match=r"past 40000 bytes decoded, the limit"):
+        read("torus-meshopt.glb")
+    monkeypatch.setattr(gltf_meshopt, "MAX_DECODED_BYTES", 7_424 + 37_632)
+    assert read("torus-meshopt.glb").mesh.triangle_count == 2 * SEG * RING
+
+
 def test_the_triangle_limit_holds_for_gltf():
     with pytest.raises(MeshError, match="more than 1000 triangles"):
         read("torus-draco.glb", max_triangles=1000)

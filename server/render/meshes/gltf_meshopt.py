@@ -19,10 +19,11 @@ from .mesh import MeshError
 EXTENSION = "EXT_meshopt_compression"
 MODES = ("ATTRIBUTES", "TRIANGLES", "INDICES")
 FILTERS = ("NONE", "OCTAHEDRAL", "QUATERNION", "EXPONENTIAL", "COLOR")
-# What one decoded view (and one accessor, read as float64, in gltf_reader.py) may take: a guard
-# against a few bytes that claim a huge count (a run of equal values compresses to next to
-# nothing; an accessor without a bufferView is all zeros). 2 M triangles, the default triangle
-# limit, as 32-bit indices is 24 MiB; 512 MiB leaves room for many attributes.
+# What one file's decoded views and accessors (read as float64, in gltf_reader.py) may take in
+# all: a guard against a few bytes that claim a huge count (a run of equal values compresses to
+# next to nothing; an accessor without a bufferView is all zeros; primitives may share one).
+# 2 M triangles, the default triangle limit, as 32-bit indices is 24 MiB; 512 MiB leaves room
+# for many attributes.
 MAX_DECODED_BYTES = 512 << 20
 
 
@@ -36,9 +37,10 @@ def available() -> bool:
     return True
 
 
-def decode_view(ext: dict[str, Any], source: bytes, where: str) -> bytes:
+def decode_view(ext: dict[str, Any], source: bytes, where: str, limit: int) -> bytes:
     """The plain bytes of a bufferView (``where`` names it in errors) from its compressed
-    ``source`` slice."""
+    ``source`` slice, refused before decoding where they would be more than ``limit`` bytes
+    (what is left of MAX_DECODED_BYTES for the file)."""
     where = f"{where} ({EXTENSION})"
     try:
         count, stride = int(ext["count"]), int(ext["byteStride"])
@@ -47,9 +49,10 @@ def decode_view(ext: dict[str, Any], source: bytes, where: str) -> bytes:
         raise MeshError(f"{where} lacks its count, byteStride or mode") from None
     if mode not in MODES or filter_ not in FILTERS:
         raise MeshError(f"{where}: unknown mode {mode!r} or filter {filter_!r}")
-    if count < 0 or stride <= 0 or count * stride > MAX_DECODED_BYTES:
+    if count < 0 or stride <= 0 or count * stride > limit:
         raise MeshError(
-            f"{where} decodes to {count} x {stride} bytes, more than {MAX_DECODED_BYTES} bytes"
+            f"{where} decodes to {count} x {stride} bytes, more than the {limit} bytes left "
+            f"of the {MAX_DECODED_BYTES} a file may decode to"
         )
     import meshopt  # here: only meshopt files need it
 

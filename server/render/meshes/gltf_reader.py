@@ -195,6 +195,7 @@ class _Reader:
         self.material_ids: dict[int | None, int] = {}
         self.world: dict[int, np.ndarray] = {}
         self.skinned: list[tuple[int, dict[str, Any]]] = []
+        self.decoded_bytes = 0  # what reading has made so far (charge)
 
     # -- the file's lists ------------------------------------------------------------------
     def item(self, key: str, index: Any, where: str) -> dict[str, Any]:
@@ -232,6 +233,17 @@ class _Reader:
         return self.parts
 
     # -- bytes -----------------------------------------------------------------------------
+    def charge(self, size: int, what: str) -> None:
+        """Count ``size`` bytes that ``what`` makes (a decoded view, an accessor's values as
+        float64) against the limit for the whole file: primitives sharing a big accessor read
+        it once each, and few compressed bytes decode to many."""
+        limit = gltf_meshopt.MAX_DECODED_BYTES
+        if self.decoded_bytes + size > limit:
+            raise MeshError(
+                f"{self.invalid}: {what} takes the file past {limit} bytes decoded, the limit"
+            )
+        self.decoded_bytes += size
+
     def buffer(self, index: int) -> bytes:
         if index in self.buffers:
             return self.buffers[index]
@@ -276,7 +288,10 @@ class _Reader:
         ext = (view.get("extensions") or {}).get(gltf_meshopt.EXTENSION)
         if ext is not None and gltf_meshopt.available():
             source = self.slice(self.buffer(ext["buffer"]), ext, f"bufferView {index}'s source")
-            data = gltf_meshopt.decode_view(ext, source, f"{self.invalid}: bufferView {index}")
+            where = f"{self.invalid}: bufferView {index}"
+            limit = gltf_meshopt.MAX_DECODED_BYTES - self.decoded_bytes
+            data = gltf_meshopt.decode_view(ext, source, where, limit)
+            self.charge(len(data), f"bufferView {index}")
         else:
             data = self.slice(self.buffer(view["buffer"]), view, f"bufferView {index}")
         self.views[index] = data
@@ -298,6 +313,7 @@ class _Reader:
         dtype, width = np.dtype(COMPONENTS[ctype]), WIDTHS[kind]
         if count * width * 8 > gltf_meshopt.MAX_DECODED_BYTES:  # read as float64
             raise MeshError(f"{self.invalid}: accessor {index} holds {count} values, too many")
+        self.charge(count * width * 8, f"accessor {index}")
         if "bufferView" in acc:
             values = self.strided(acc, dtype, width, count, index)
         else:
