@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from server.render.meshes import gltf_draco, gltf_meshopt
+from server.render.meshes import gltf_draco, gltf_meshopt, gltf_reader
 from server.render.meshes.edges import edge_table
 from server.render.meshes.loader import (
     MeshError,
@@ -185,6 +185,33 @@ def test_a_joint_outside_the_scene_is_placed_by_its_parents():
     got = read_mesh_file(glb_with("morph-skin-rest.glb", edit), "glb", "x", 1000)
     morphed = cube_corners(affine((0, 0, 0.5)))
     skinned = cube_corners(affine((0, 6, 0)))
+    assert same_points(
+        got.mesh.positions.astype(float), normalised(np.concatenate([morphed, skinned])), 1e-5
+    )
+
+
+def test_joints_outside_the_scene_share_their_parents_transforms(monkeypatch):
+    """Sixty joints in a chain outside the scene, joint 0 at its end: each node's transform is
+    made once (they were made again for every joint below them, so that a file of many such
+    joints took minutes), and the cube is placed by all of them."""
+
+    def edit(d):
+        chain = list(range(len(d["nodes"]), len(d["nodes"]) + 60))
+        for below in [*chain[1:], 0]:
+            d["nodes"].append({"translation": [0, 0.1, 0], "children": [below]})
+        d["scenes"] = [{"nodes": [2, 1]}]
+        d["skins"][0]["joints"] += chain
+        del d["skins"][0]["inverseBindMatrices"]  # the file's one is the identity
+        return d
+
+    data = glb_with("morph-skin-rest.glb", edit)
+    made = []
+    real = gltf_reader.trs_matrix
+    monkeypatch.setattr(gltf_reader, "trs_matrix", lambda node: made.append(1) or real(node))
+    got = read_mesh_file(data, "glb", "x", 1000)
+    assert len(made) == 63  # the scene's two nodes, the chain's sixty and joint 0
+    morphed = cube_corners(affine((0, 0, 0.5)))
+    skinned = cube_corners(affine((0, 11, 0)))
     assert same_points(
         got.mesh.positions.astype(float), normalised(np.concatenate([morphed, skinned])), 1e-5
     )

@@ -196,6 +196,8 @@ class _Reader:
         self.world: dict[int, np.ndarray] = {}
         self.skinned: list[tuple[int, dict[str, Any]]] = []
         self.decoded_bytes = 0  # what reading has made so far (charge)
+        self.parents: dict[int, int] | None = None  # each node's parent, made when a joint needs
+        self.unplaced: dict[int, np.ndarray] = {}  # world transforms of nodes outside the scene
 
     # -- the file's lists ------------------------------------------------------------------
     def item(self, key: str, index: Any, where: str) -> dict[str, Any]:
@@ -411,25 +413,32 @@ class _Reader:
         self.add_mesh(node, np.identity(4), joint_matrices)
 
     def node_world(self, index: Any, where: str) -> np.ndarray:
-        """A node's world transform, placed in the scene or not (a joint may be outside it)."""
-        if index in self.world:
-            return self.world[index]
+        """A node's world transform, placed in the scene or not (a joint may be outside it).
+        Each node's transform is made once, however many joints lie below it."""
+        for known in (self.world, self.unplaced):
+            if index in known:
+                return known[index]
         self.item("nodes", index, where)
-        parents = {
-            c: i
-            for i, n in enumerate(self.doc.get("nodes", []))
-            if isinstance(n, dict)
-            for c in n.get("children", [])
-        }
-        chain = [index]
-        while chain[-1] in parents and chain[-1] not in self.world:
+        if self.parents is None:
+            self.parents = {
+                c: i
+                for i, n in enumerate(self.doc.get("nodes", []))
+                if isinstance(n, dict)
+                for c in n.get("children", [])
+            }
+        chain = [index]  # up to the first node whose world is known, or a root
+        while chain[-1] in self.parents:
+            parent = self.parents[chain[-1]]
+            if parent in self.world or parent in self.unplaced:
+                break
             if len(chain) > MAX_DEPTH:
                 raise MeshError(f"{self.invalid}: its nodes nest deeper than {MAX_DEPTH}")
-            chain.append(parents[chain[-1]])
-        world = self.world.get(chain[-1], np.identity(4))
-        start = len(chain) - (2 if chain[-1] in self.world else 1)
-        for i in chain[start::-1]:
+            chain.append(parent)
+        parent = self.parents.get(chain[-1])
+        world = np.identity(4) if parent is None else self.node_world(parent, where)
+        for i in reversed(chain):
             world = world @ trs_matrix(self.item("nodes", i, where))
+            self.unplaced[i] = world
         return world
 
     def add_mesh(self, node: dict[str, Any], world: np.ndarray, joints: np.ndarray | None) -> None:
