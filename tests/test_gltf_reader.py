@@ -138,6 +138,26 @@ def test_seams_close_only_between_draco_primitives_and_within_reach():
     assert gltf_draco.close_seams(plain, [square, square], [False, False]) == 0
 
 
+def test_a_dense_seam_closes_point_to_point_and_keeps_its_points():
+    """Two strips sharing a seam of 5,000 points 2e-4 apart (less than the reach, 1/4096 of
+    the strips' size), one strip's copies 1e-6 off: each copy lands on its own twin, and the
+    seam keeps its 5,000 points (it was closed as a chain: all of them became one point)."""
+    n = 5000
+    x = np.linspace(0.0, 1.0, n)
+
+    def strip(side: float, off: float) -> np.ndarray:
+        seam = np.stack([x, np.full(n, off), np.zeros(n)], axis=1)
+        return np.concatenate([seam, seam + (0.0, side, 0.0)])
+
+    k = np.arange(n - 1)
+    faces = np.concatenate([np.stack([k, k + 1, n + k], 1), np.stack([k + 1, n + k + 1, n + k], 1)])
+    below, above = strip(-0.5, 0.0), strip(0.5, 1e-6)
+    positions = [below.copy(), above.copy()]
+    assert gltf_draco.close_seams(positions, [faces, faces], [True, True]) == n
+    assert np.array_equal(positions[1][:n], below[:n])  # each copy on its twin
+    assert np.array_equal(positions[0], below) and np.array_equal(positions[1][n:], above[n:])
+
+
 def test_what_was_decoded_is_named():
     assert read("torus-draco.glb").decoded == ("KHR_draco_mesh_compression",)
     assert read("torus-meshopt.glb").decoded == ("EXT_meshopt_compression", "KHR_mesh_quantization")

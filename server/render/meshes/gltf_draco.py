@@ -58,19 +58,24 @@ def decode_primitive(
 
 # How far apart two primitives' copies of one seam point may be stored: Draco quantizes each
 # primitive on a grid over its own bounds (glTF Transform's default), 2**14 - 1
-# steps by default, so the two copies lie up to a step apart. Border points of two different
-# Draco primitives closer than this (a 1/4096 of the larger primitive, 4 steps at 14 bits) are
-# one point.
+# steps by default, so the two copies lie up to a step apart. A border point of a Draco
+# primitive closer than this (a 1/4096 of the larger primitive, 4 steps at 14 bits), in each
+# axis, to a border point of an earlier Draco primitive is a copy of it.
 SEAM_FRACTION = 1.0 / 4096
+# Cells of the reach's size holding more border points than this are not a seam's copies (a
+# seam point has one copy a primitive meeting there): left as stored, which also bounds the work.
+CELL_LIMIT = 8
+# Cell coordinates in 21 bits an axis, so that a cell is one int64; a scene spread wider than
+# 2**21 reaches has its seams left as stored.
+CELL_BITS = 21
 
 
 def close_seams(positions: list[np.ndarray], faces: list[np.ndarray], draco: list[bool]) -> int:
-    """Snap the border points of Draco primitives onto each other where two primitives' copies of
-    a seam point lie within the quantization's reach (SEAM_FRACTION), so that welding makes the
-    seam one edge again. ``positions`` are changed in place; returns how many points moved.
-
-    Only points on a primitive's border (an edge of one triangle) of a Draco primitive are
-    candidates, and only groups holding points of two primitives or more are merged."""
+    """Move each border point (on an edge of one triangle) of a Draco primitive onto its copy in
+    an earlier Draco primitive: the nearest border point there within the quantization's reach
+    (SEAM_FRACTION) in each axis, so that welding makes the seam one edge again. Point to
+    point, never along a chain: a seam denser than the reach keeps its points. ``positions``
+    are changed in place; returns how many points moved."""
     chosen = [i for i, d in enumerate(draco) if d and len(faces[i])]
     if len(chosen) < 2:
         return 0
@@ -90,33 +95,41 @@ def close_seams(positions: list[np.ndarray], faces: list[np.ndarray], draco: lis
     if len(points) < 2 or reach <= 0.0:
         return 0
     p, o = np.concatenate(points), np.concatenate(owner)
-    rep = np.arange(len(p))
-    # Points within ``reach`` (in each axis) share a cell of side 2 x reach in at least one of
-    # the eight grids shifted by 0 or ``reach`` along each axis. A cell holding points of two
-    # primitives or more joins them all to its smallest representative, until nothing changes.
-    shifts = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)]) * reach
-    groups = []
-    for shift in shifts:
-        keys = np.floor((p + shift) / (2 * reach)).astype(np.int64)
-        group = np.unique(keys, axis=0, return_inverse=True)[1].reshape(-1)
-        lo = np.full(group.max() + 1, o.max())
-        hi = np.full(group.max() + 1, o.min())
-        np.minimum.at(lo, group, o)
-        np.maximum.at(hi, group, o)
-        take = (lo != hi)[group]
-        groups.append((group[take], np.flatnonzero(take)))
-    for _ in range(len(p)):
-        before = rep.copy()
-        for group, members in groups:
-            smallest = np.full(len(p), len(p))
-            np.minimum.at(smallest, group, rep[members])
-            rep[members] = np.minimum(rep[members], smallest[group])
-        rep = rep[rep]
-        if np.array_equal(rep, before):
-            break
-    moved = np.flatnonzero(rep != np.arange(len(p)))
+    cells = np.floor((p - p.min(axis=0)) / reach)
+    if cells.max() >= (1 << CELL_BITS) - 1:
+        return 0
+    cell = cells.astype(np.int64) + 1  # from 1, so that a neighbour's coordinate is not -1
+    key = (cell[:, 0] << (2 * CELL_BITS)) | (cell[:, 1] << CELL_BITS) | cell[:, 2]
+    order = np.argsort(key, kind="stable")
+    sorted_keys = key[order]
+    best = np.arange(len(p))  # each point's copy in an earlier primitive (itself: none)
+    best_distance = np.full(len(p), np.inf)
+    for dx in (-1, 0, 1):
+        for dy in (-1, 0, 1):
+            for dz in (-1, 0, 1):
+                near = key + ((dx << (2 * CELL_BITS)) + (dy << CELL_BITS) + dz)
+                lo = np.searchsorted(sorted_keys, near, "left")
+                hi = np.searchsorted(sorted_keys, near, "right")
+                held = hi - lo
+                for k in range(min(int(held.max()), CELL_LIMIT)):
+                    query = np.flatnonzero((held > k) & (held <= CELL_LIMIT))
+                    other = order[lo[query] + k]
+                    gap = np.abs(p[other] - p[query])
+                    distance = np.sqrt((gap * gap).sum(axis=1))
+                    better = (
+                        (o[other] < o[query])
+                        & (gap.max(axis=1) <= reach)
+                        & (distance < best_distance[query])
+                    )
+                    best[query[better]] = other[better]
+                    best_distance[query[better]] = distance[better]
+    # A copy's copy (three primitives meeting at a point): each step is to an earlier
+    # primitive, so this ends within as many steps as there are primitives, halved each time.
+    while not np.array_equal(best, best[best]):
+        best = best[best]
+    moved = np.flatnonzero(best != np.arange(len(p)))
     starts = np.cumsum([0] + [len(w) for w in where[:-1]])
     for k, (i, w) in enumerate(zip((int(x[0]) for x in owner), where, strict=True)):
         span = slice(starts[k], starts[k] + len(w))
-        positions[i][w] = p[rep[span]]
+        positions[i][w] = p[best[span]]
     return int(len(moved))
