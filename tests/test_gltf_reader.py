@@ -370,6 +370,13 @@ def test_broken_files_say_what_is_wrong(edit, match):
         read_mesh_file(glb_with("torus-plain.glb", edit), "glb", "x", 10**6)
 
 
+def test_json_nested_past_the_parser_is_named_without_its_error_text():
+    deep = b'{"asset": {"version": "2.0"}, "x": ' + b"[" * 100_000 + b"]" * 100_000 + b"}"
+    with pytest.raises(MeshError) as caught:
+        read_mesh_file(deep, "gltf", "x", 10**6)
+    assert str(caught.value) == "not a valid GLTF file: its JSON nests too deeply"
+
+
 def test_a_huge_meshopt_count_is_refused_before_decoding():
     def edit(d):
         for view in d["bufferViews"]:

@@ -115,7 +115,9 @@ def parse_json(data: bytes, invalid: str) -> dict[str, Any]:
         doc = json.loads(data.decode("utf-8-sig").rstrip("\0 "))
     except UnicodeDecodeError:
         raise MeshError(f"{invalid}: its JSON is not UTF-8 text") from None
-    except (json.JSONDecodeError, RecursionError) as exc:
+    except RecursionError:  # Python's own words here would name its parser's internals
+        raise MeshError(f"{invalid}: its JSON nests too deeply") from None
+    except json.JSONDecodeError as exc:
         raise MeshError(f"{invalid}: its JSON does not parse ({exc})") from None
     if not isinstance(doc, dict) or not isinstance(doc.get("asset"), dict):
         raise MeshError(f"{invalid}: it has no glTF 'asset' object")
