@@ -11,6 +11,7 @@ from __future__ import annotations
 import io
 import json
 import struct
+import tracemalloc
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +19,7 @@ import pytest
 
 from server.render.meshes import gltf_draco, gltf_meshopt, gltf_reader
 from server.render.meshes.edges import edge_table
+from server.render.meshes.gltf_reader import read_gltf
 from server.render.meshes.loader import (
     MeshError,
     folder_resources,
@@ -235,6 +237,59 @@ def test_joints_outside_the_scene_share_their_parents_transforms(monkeypatch):
     assert same_points(
         got.mesh.positions.astype(float), normalised(np.concatenate([morphed, skinned])), 1e-5
     )
+
+
+def skinned_glb(count: int) -> tuple[bytes, np.ndarray]:
+    """A GLB of ``count`` random vertices (as triangles in threes), each wholly bound to one
+    joint at (0, 5, 0), and those vertices as placed by the joint."""
+    pos = np.random.default_rng(0).random((count, 3)).astype(np.float32)
+    blobs = [
+        pos.tobytes(),
+        np.zeros((count, 4), np.uint8).tobytes(),  # JOINTS_0: joint 0
+        np.tile(np.array([1, 0, 0, 0], np.float32), (count, 1)).tobytes(),  # WEIGHTS_0
+    ]
+    starts = np.cumsum([0] + [len(b) for b in blobs])
+    views = [
+        {"buffer": 0, "byteOffset": int(at), "byteLength": len(b)}
+        for at, b in zip(starts, blobs, strict=False)
+    ]
+    kinds = [(5126, "VEC3"), (5121, "VEC4"), (5126, "VEC4")]
+    attributes = {"POSITION": 0, "JOINTS_0": 1, "WEIGHTS_0": 2}
+    doc = {
+        "asset": {"version": "2.0"},
+        "buffers": [{"byteLength": int(starts[-1])}],
+        "bufferViews": views,
+        "accessors": [
+            {"bufferView": i, "componentType": c, "type": t, "count": count}
+            for i, (c, t) in enumerate(kinds)
+        ],
+        "meshes": [{"primitives": [{"attributes": attributes}]}],
+        "nodes": [{"mesh": 0, "skin": 0}, {"translation": [0, 5, 0]}],
+        "skins": [{"joints": [1]}],
+        "scenes": [{"nodes": [0, 1]}],
+    }
+    text = json.dumps(doc).encode()
+    text += b" " * (-len(text) % 4)
+    binary = b"".join(blobs)
+    body = struct.pack("<II", len(text), 0x4E4F534A) + text
+    body += struct.pack("<II", len(binary), 0x004E4942) + binary
+    return b"glTF" + struct.pack("<II", 2, 12 + len(body)) + body, pos + (0.0, 5.0, 0.0)
+
+
+def test_skinning_does_not_hold_a_matrix_per_influence_of_every_vertex():
+    """120 k skinned vertices (a 3.8 MB file) read in less memory at the peak than a 4x4 matrix
+    for each of every vertex's four influences would take alone, 512 bytes a vertex (the read
+    held them all at once: 100 MB at its peak, 42 MB now)."""
+    count = 120_000
+    data, placed = skinned_glb(count)
+    tracemalloc.start()
+    try:
+        parts = read_gltf(data, "glb", 10**6)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert np.allclose(parts.positions[0], placed)
+    assert peak < 512 * count, peak
 
 
 def test_a_node_with_two_parents_is_refused():

@@ -53,6 +53,7 @@ COMPONENTS: dict[int, Any] = {
 WIDTHS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
 GLB_MAGIC, JSON_CHUNK, BIN_CHUNK = b"glTF", 0x4E4F534A, 0x004E4942
 MAX_DEPTH = 64  # node nesting: deeper is a loop or a hostile file
+SKIN_RUN = 16384  # vertices skinned at once (8 MiB of joint matrices)
 
 Resources = Callable[[str], bytes | None]
 
@@ -518,9 +519,15 @@ class _Reader:
             raise MeshError(f"{self.invalid}: {where}'s JOINTS_0/WEIGHTS_0 do not match POSITION")
         if len(index) and (index.min() < 0 or index.max() >= len(joints)):
             raise MeshError(f"{self.invalid}: {where} names a joint its skin lacks")
-        blended = np.einsum("vk,vkij->vij", weight, joints[index])
         homogeneous = np.concatenate([pos, np.ones((len(pos), 1))], axis=1)
-        return np.einsum("vij,vj->vi", blended, homogeneous)[:, :3]
+        out = np.empty_like(pos)
+        # In runs of SKIN_RUN vertices: a 4x4 matrix for each of a vertex's four influences is
+        # 512 bytes a vertex, which all at once would be 20 times the vertices' own size.
+        for at in range(0, len(pos), SKIN_RUN):
+            run = slice(at, at + SKIN_RUN)
+            blended = np.einsum("vk,vkij->vij", weight[run], joints[index[run]])
+            out[run] = np.einsum("vij,vj->vi", blended, homogeneous[run])[:, :3]
+        return out
 
     def material(self, index: Any) -> int:
         if index in self.material_ids:
