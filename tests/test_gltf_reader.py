@@ -477,6 +477,21 @@ def test_what_a_file_decodes_to_is_limited_in_all(monkeypatch):
     assert read("torus-meshopt.glb").mesh.triangle_count == 2 * SEG * RING
 
 
+def test_a_skins_joint_list_counts_against_the_limit(monkeypatch):
+    """A joint is a 4x4 matrix of float64 twice over (its world, and that times its inverse
+    bind matrix): 100,000 joints naming one node (a 700 kB list) would be 25.6 MB, past a
+    limit of 1 MiB; and 5 M of them, 1.3 GB from a 10 MB file."""
+    monkeypatch.setattr(gltf_meshopt, "MAX_DECODED_BYTES", 1 << 20)
+
+    def edit(d):
+        d["skins"][0]["joints"] = [0] * 100_000
+        del d["skins"][0]["inverseBindMatrices"]
+        return d
+
+    with pytest.raises(MeshError, match=r"skin 0's joints would take the file past 1048576 bytes"):
+        read_mesh_file(glb_with("morph-skin-rest.glb", edit), "glb", "x", 1000)
+
+
 def test_the_triangle_limit_holds_for_gltf():
     with pytest.raises(MeshError, match="more than 1000 triangles"):
         read("torus-draco.glb", max_triangles=1000)

@@ -245,7 +245,7 @@ class _Reader:
         limit = gltf_meshopt.MAX_DECODED_BYTES
         if self.decoded_bytes + size > limit:
             raise MeshError(
-                f"{self.invalid}: {what} takes the file past {limit} bytes decoded, the limit"
+                f"{self.invalid}: {what} would take the file past {limit} bytes decoded, the limit"
             )
         self.decoded_bytes += size
 
@@ -404,6 +404,7 @@ class _Reader:
     def skinned_mesh(self, index: int, node: dict[str, Any]) -> None:
         skin = self.item("skins", node["skin"], f"node {index}")
         joints = list(skin.get("joints", []))
+        self.charge(len(joints) * 2 * 128, f"skin {node['skin']}'s joints")  # two 4x4 a joint
         worlds = [self.node_world(j, f"skin {node['skin']}") for j in joints]
         if "inverseBindMatrices" in skin:
             ibm = self.accessor(skin["inverseBindMatrices"], f"skin {node['skin']}")
