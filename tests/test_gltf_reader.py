@@ -432,6 +432,15 @@ def test_json_nested_past_the_parser_is_named_without_its_error_text():
     assert str(caught.value) == "not a valid GLTF file: its JSON nests too deeply"
 
 
+def test_chunks_past_the_bin_chunk_are_not_read():
+    """glTF: a reader ignores chunks after JSON and BIN. Read, 4 M empty ones took 8 s and
+    450 MB (32 MB of file); a damaged one there (its length past the end) is not read either."""
+    plain = (FIXTURES / "torus-plain.glb").read_bytes()
+    tail = struct.pack("<II", 0, 0x12345678) * 1000 + struct.pack("<II", 1 << 30, 0x12345678)
+    data = plain[:8] + struct.pack("<I", len(plain) + len(tail)) + plain[12:] + tail
+    assert read_mesh_file(data, "glb", "x", 10**6).mesh.triangle_count == 2 * SEG * RING
+
+
 def test_a_huge_meshopt_count_is_refused_before_decoding():
     def edit(d):
         for view in d["bufferViews"]:

@@ -98,7 +98,7 @@ def split_glb(data: bytes, invalid: str) -> tuple[dict[str, Any], bytes | None]:
         raise MeshError(f"{invalid}: it is GLB version {version}; toonlab reads glTF 2.0")
     chunks: list[tuple[int, bytes]] = []
     at = 12
-    while at + 8 <= len(data):
+    while at + 8 <= len(data) and len(chunks) < 2:  # JSON, then BIN; a reader ignores the rest
         size, kind = struct.unpack_from("<II", data, at)
         if at + 8 + size > len(data):
             raise MeshError(f"{invalid}: a chunk runs past the end of the file")
