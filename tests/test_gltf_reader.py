@@ -11,13 +11,15 @@ from __future__ import annotations
 import io
 import json
 import struct
+import tracemalloc
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from server.render.meshes import gltf_draco, gltf_meshopt
+from server.render.meshes import gltf_draco, gltf_meshopt, gltf_reader
 from server.render.meshes.edges import edge_table
+from server.render.meshes.gltf_reader import read_gltf
 from server.render.meshes.loader import (
     MeshError,
     folder_resources,
@@ -138,6 +140,26 @@ def test_seams_close_only_between_draco_primitives_and_within_reach():
     assert gltf_draco.close_seams(plain, [square, square], [False, False]) == 0
 
 
+def test_a_dense_seam_closes_point_to_point_and_keeps_its_points():
+    """Two strips sharing a seam of 5,000 points 2e-4 apart (less than the reach, 1/4096 of
+    the strips' size), one strip's copies 1e-6 off: each copy lands on its own twin, and the
+    seam keeps its 5,000 points (it was closed as a chain: all of them became one point)."""
+    n = 5000
+    x = np.linspace(0.0, 1.0, n)
+
+    def strip(side: float, off: float) -> np.ndarray:
+        seam = np.stack([x, np.full(n, off), np.zeros(n)], axis=1)
+        return np.concatenate([seam, seam + (0.0, side, 0.0)])
+
+    k = np.arange(n - 1)
+    faces = np.concatenate([np.stack([k, k + 1, n + k], 1), np.stack([k + 1, n + k + 1, n + k], 1)])
+    below, above = strip(-0.5, 0.0), strip(0.5, 1e-6)
+    positions = [below.copy(), above.copy()]
+    assert gltf_draco.close_seams(positions, [faces, faces], [True, True]) == n
+    assert np.array_equal(positions[1][:n], below[:n])  # each copy on its twin
+    assert np.array_equal(positions[0], below) and np.array_equal(positions[1][n:], above[n:])
+
+
 def test_what_was_decoded_is_named():
     assert read("torus-draco.glb").decoded == ("KHR_draco_mesh_compression",)
     assert read("torus-meshopt.glb").decoded == ("EXT_meshopt_compression", "KHR_mesh_quantization")
@@ -188,6 +210,86 @@ def test_a_joint_outside_the_scene_is_placed_by_its_parents():
     assert same_points(
         got.mesh.positions.astype(float), normalised(np.concatenate([morphed, skinned])), 1e-5
     )
+
+
+def test_joints_outside_the_scene_share_their_parents_transforms(monkeypatch):
+    """Sixty joints in a chain outside the scene, joint 0 at its end: each node's transform is
+    made once (they were made again for every joint below them, so that a file of many such
+    joints took minutes), and the cube is placed by all of them."""
+
+    def edit(d):
+        chain = list(range(len(d["nodes"]), len(d["nodes"]) + 60))
+        for below in [*chain[1:], 0]:
+            d["nodes"].append({"translation": [0, 0.1, 0], "children": [below]})
+        d["scenes"] = [{"nodes": [2, 1]}]
+        d["skins"][0]["joints"] += chain
+        del d["skins"][0]["inverseBindMatrices"]  # the file's one is the identity
+        return d
+
+    data = glb_with("morph-skin-rest.glb", edit)
+    made = []
+    real = gltf_reader.trs_matrix
+    monkeypatch.setattr(gltf_reader, "trs_matrix", lambda node: made.append(1) or real(node))
+    got = read_mesh_file(data, "glb", "x", 1000)
+    assert len(made) == 63  # the scene's two nodes, the chain's sixty and joint 0
+    morphed = cube_corners(affine((0, 0, 0.5)))
+    skinned = cube_corners(affine((0, 11, 0)))
+    assert same_points(
+        got.mesh.positions.astype(float), normalised(np.concatenate([morphed, skinned])), 1e-5
+    )
+
+
+def skinned_glb(count: int) -> tuple[bytes, np.ndarray]:
+    """A GLB of ``count`` random vertices (as triangles in threes), each wholly bound to one
+    joint at (0, 5, 0), and those vertices as placed by the joint."""
+    pos = np.random.default_rng(0).random((count, 3)).astype(np.float32)
+    blobs = [
+        pos.tobytes(),
+        np.zeros((count, 4), np.uint8).tobytes(),  # JOINTS_0: joint 0
+        np.tile(np.array([1, 0, 0, 0], np.float32), (count, 1)).tobytes(),  # WEIGHTS_0
+    ]
+    starts = np.cumsum([0] + [len(b) for b in blobs])
+    views = [
+        {"buffer": 0, "byteOffset": int(at), "byteLength": len(b)}
+        for at, b in zip(starts, blobs, strict=False)
+    ]
+    kinds = [(5126, "VEC3"), (5121, "VEC4"), (5126, "VEC4")]
+    attributes = {"POSITION": 0, "JOINTS_0": 1, "WEIGHTS_0": 2}
+    doc = {
+        "asset": {"version": "2.0"},
+        "buffers": [{"byteLength": int(starts[-1])}],
+        "bufferViews": views,
+        "accessors": [
+            {"bufferView": i, "componentType": c, "type": t, "count": count}
+            for i, (c, t) in enumerate(kinds)
+        ],
+        "meshes": [{"primitives": [{"attributes": attributes}]}],
+        "nodes": [{"mesh": 0, "skin": 0}, {"translation": [0, 5, 0]}],
+        "skins": [{"joints": [1]}],
+        "scenes": [{"nodes": [0, 1]}],
+    }
+    text = json.dumps(doc).encode()
+    text += b" " * (-len(text) % 4)
+    binary = b"".join(blobs)
+    body = struct.pack("<II", len(text), 0x4E4F534A) + text
+    body += struct.pack("<II", len(binary), 0x004E4942) + binary
+    return b"glTF" + struct.pack("<II", 2, 12 + len(body)) + body, pos + (0.0, 5.0, 0.0)
+
+
+def test_skinning_does_not_hold_a_matrix_per_influence_of_every_vertex():
+    """120 k skinned vertices (a 3.8 MB file) read in less memory at the peak than a 4x4 matrix
+    for each of every vertex's four influences would take alone, 512 bytes a vertex (the read
+    held them all at once: 100 MB at its peak, 42 MB now)."""
+    count = 120_000
+    data, placed = skinned_glb(count)
+    tracemalloc.start()
+    try:
+        parts = read_gltf(data, "glb", 10**6)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert np.allclose(parts.positions[0], placed)
+    assert peak < 512 * count, peak
 
 
 def test_a_node_with_two_parents_is_refused():
@@ -290,6 +392,17 @@ def test_a_glb_saved_as_gltf_still_reads():
     assert read_mesh_file(data, "gltf", "x", 10**6).mesh.triangle_count == 2 * SEG * RING
 
 
+def position_stride(stride: int):
+    """An edit giving the bufferView of the first primitive's POSITION this byteStride."""
+
+    def edit(d):
+        position = d["meshes"][0]["primitives"][0]["attributes"]["POSITION"]
+        d["bufferViews"][d["accessors"][position]["bufferView"]]["byteStride"] = stride
+        return d
+
+    return edit
+
+
 @pytest.mark.parametrize(
     ("edit", "match"),
     [
@@ -302,11 +415,30 @@ def test_a_glb_saved_as_gltf_still_reads():
         (lambda d: {**d, "meshes": [{"primitives": [{"attributes": {}}]}]}, "has no POSITION"),
         (lambda d: {**d, "nodes": [{"mesh": "zero"}]}, "names meshes 'zero'"),
         (lambda d: {**d, "extensionsRequired": "KHR_draco"}, "must be a list of names"),
+        # Elements overlapping each other: read, they were values made of two vertices.
+        (position_stride(4), r"byteStride 4 is less than accessor \d+'s element \(12 bytes\)"),
+        (position_stride(-12), r"byteStride -12 is less than accessor \d+'s element"),
     ],
 )
 def test_broken_files_say_what_is_wrong(edit, match):
     with pytest.raises(MeshError, match=match):
         read_mesh_file(glb_with("torus-plain.glb", edit), "glb", "x", 10**6)
+
+
+def test_json_nested_past_the_parser_is_named_without_its_error_text():
+    deep = b'{"asset": {"version": "2.0"}, "x": ' + b"[" * 100_000 + b"]" * 100_000 + b"}"
+    with pytest.raises(MeshError) as caught:
+        read_mesh_file(deep, "gltf", "x", 10**6)
+    assert str(caught.value) == "not a valid GLTF file: its JSON nests too deeply"
+
+
+def test_chunks_past_the_bin_chunk_are_not_read():
+    """glTF: a reader ignores chunks after JSON and BIN. Read, 4 M empty ones took 8 s and
+    450 MB (32 MB of file); a damaged one there (its length past the end) is not read either."""
+    plain = (FIXTURES / "torus-plain.glb").read_bytes()
+    tail = struct.pack("<II", 0, 0x12345678) * 1000 + struct.pack("<II", 1 << 30, 0x12345678)
+    data = plain[:8] + struct.pack("<I", len(plain) + len(tail)) + plain[12:] + tail
+    assert read_mesh_file(data, "glb", "x", 10**6).mesh.triangle_count == 2 * SEG * RING
 
 
 def test_a_huge_meshopt_count_is_refused_before_decoding():
@@ -328,6 +460,45 @@ def test_a_huge_accessor_without_data_is_refused_before_allocating():
 
     with pytest.raises(MeshError, match="accessor 0 holds 100000000000 values, too many"):
         read_mesh_file(glb_with("torus-plain.glb", edit), "glb", "x", 10**6)
+
+
+def test_what_a_file_decodes_to_is_limited_in_all(monkeypatch):
+    """The limit on decoded data holds for the whole file, not each accessor or view alone:
+    primitives sharing one big accessor without data (zeros, nothing in the file) read it
+    once each, and before this a few of them took gigabytes."""
+    monkeypatch.setattr(gltf_meshopt, "MAX_DECODED_BYTES", 1 << 20)
+
+    def edit(d):
+        d["accessors"].append({"componentType": 5126, "type": "VEC3", "count": 40_000})
+        first = d["meshes"][0]["primitives"][0]
+        shared = {**first, "attributes": {"POSITION": len(d["accessors"]) - 1}}
+        d["meshes"][0]["primitives"] = [shared] * 3  # 960 kB read as float64, three times
+        return d
+
+    with pytest.raises(MeshError, match=r"past 1048576 bytes decoded, the limit"):
+        read_mesh_file(glb_with("torus-plain.glb", edit), "glb", "x", 10**6)
+    # The meshopt twin decodes its views to 7,424 bytes and reads 37,632 bytes of values as
+    # float64 (its shared indices twice), each view and accessor at most 12,288 bytes.
+    monkeypatch.setattr(gltf_meshopt, "MAX_DECODED_BYTES", 40_000)
+    with pytest.raises(MeshError, match=r"past 40000 bytes decoded, the limit"):
+        read("torus-meshopt.glb")
+    monkeypatch.setattr(gltf_meshopt, "MAX_DECODED_BYTES", 7_424 + 37_632)
+    assert read("torus-meshopt.glb").mesh.triangle_count == 2 * SEG * RING
+
+
+def test_a_skins_joint_list_counts_against_the_limit(monkeypatch):
+    """A joint is a 4x4 matrix of float64 twice over (its world, and that times its inverse
+    bind matrix): 100,000 joints naming one node (a 700 kB list) would be 25.6 MB, past a
+    limit of 1 MiB; and 5 M of them, 1.3 GB from a 10 MB file."""
+    monkeypatch.setattr(gltf_meshopt, "MAX_DECODED_BYTES", 1 << 20)
+
+    def edit(d):
+        d["skins"][0]["joints"] = [0] * 100_000
+        del d["skins"][0]["inverseBindMatrices"]
+        return d
+
+    with pytest.raises(MeshError, match=r"skin 0's joints would take the file past 1048576 bytes"):
+        read_mesh_file(glb_with("morph-skin-rest.glb", edit), "glb", "x", 1000)
 
 
 def test_the_triangle_limit_holds_for_gltf():

@@ -53,6 +53,7 @@ COMPONENTS: dict[int, Any] = {
 WIDTHS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
 GLB_MAGIC, JSON_CHUNK, BIN_CHUNK = b"glTF", 0x4E4F534A, 0x004E4942
 MAX_DEPTH = 64  # node nesting: deeper is a loop or a hostile file
+SKIN_RUN = 16384  # vertices skinned at once (8 MiB of joint matrices)
 
 Resources = Callable[[str], bytes | None]
 
@@ -97,7 +98,7 @@ def split_glb(data: bytes, invalid: str) -> tuple[dict[str, Any], bytes | None]:
         raise MeshError(f"{invalid}: it is GLB version {version}; toonlab reads glTF 2.0")
     chunks: list[tuple[int, bytes]] = []
     at = 12
-    while at + 8 <= len(data):
+    while at + 8 <= len(data) and len(chunks) < 2:  # JSON, then BIN; a reader ignores the rest
         size, kind = struct.unpack_from("<II", data, at)
         if at + 8 + size > len(data):
             raise MeshError(f"{invalid}: a chunk runs past the end of the file")
@@ -115,7 +116,9 @@ def parse_json(data: bytes, invalid: str) -> dict[str, Any]:
         doc = json.loads(data.decode("utf-8-sig").rstrip("\0 "))
     except UnicodeDecodeError:
         raise MeshError(f"{invalid}: its JSON is not UTF-8 text") from None
-    except (json.JSONDecodeError, RecursionError) as exc:
+    except RecursionError:  # Python's own words here would name its parser's internals
+        raise MeshError(f"{invalid}: its JSON nests too deeply") from None
+    except json.JSONDecodeError as exc:
         raise MeshError(f"{invalid}: its JSON does not parse ({exc})") from None
     if not isinstance(doc, dict) or not isinstance(doc.get("asset"), dict):
         raise MeshError(f"{invalid}: it has no glTF 'asset' object")
@@ -195,6 +198,9 @@ class _Reader:
         self.material_ids: dict[int | None, int] = {}
         self.world: dict[int, np.ndarray] = {}
         self.skinned: list[tuple[int, dict[str, Any]]] = []
+        self.decoded_bytes = 0  # what reading has made so far (charge)
+        self.parents: dict[int, int] | None = None  # each node's parent, made when a joint needs
+        self.unplaced: dict[int, np.ndarray] = {}  # world transforms of nodes outside the scene
 
     # -- the file's lists ------------------------------------------------------------------
     def item(self, key: str, index: Any, where: str) -> dict[str, Any]:
@@ -225,12 +231,24 @@ class _Reader:
             self.place_scene()
         except MeshError:
             raise
-        except (TypeError, ValueError, KeyError, IndexError, AttributeError):
-            # A field of the wrong kind somewhere (a string for a number, a short list).
+        except (TypeError, ValueError, KeyError, IndexError, AttributeError, OverflowError):
+            # A field of the wrong kind somewhere (a string for a number, a short list, JSON's
+            # 1e999, which reads as infinity, for an offset or a count).
             raise MeshError(f"{self.invalid}: a field has the wrong type or shape") from None
         return self.parts
 
     # -- bytes -----------------------------------------------------------------------------
+    def charge(self, size: int, what: str) -> None:
+        """Count ``size`` bytes that ``what`` makes (a decoded view, an accessor's values as
+        float64) against the limit for the whole file: primitives sharing a big accessor read
+        it once each, and few compressed bytes decode to many."""
+        limit = gltf_meshopt.MAX_DECODED_BYTES
+        if self.decoded_bytes + size > limit:
+            raise MeshError(
+                f"{self.invalid}: {what} would take the file past {limit} bytes decoded, the limit"
+            )
+        self.decoded_bytes += size
+
     def buffer(self, index: int) -> bytes:
         if index in self.buffers:
             return self.buffers[index]
@@ -275,7 +293,10 @@ class _Reader:
         ext = (view.get("extensions") or {}).get(gltf_meshopt.EXTENSION)
         if ext is not None and gltf_meshopt.available():
             source = self.slice(self.buffer(ext["buffer"]), ext, f"bufferView {index}'s source")
-            data = gltf_meshopt.decode_view(ext, source, f"{self.invalid}: bufferView {index}")
+            where = f"{self.invalid}: bufferView {index}"
+            limit = gltf_meshopt.MAX_DECODED_BYTES - self.decoded_bytes
+            data = gltf_meshopt.decode_view(ext, source, where, limit)
+            self.charge(len(data), f"bufferView {index}")
         else:
             data = self.slice(self.buffer(view["buffer"]), view, f"bufferView {index}")
         self.views[index] = data
@@ -297,6 +318,7 @@ class _Reader:
         dtype, width = np.dtype(COMPONENTS[ctype]), WIDTHS[kind]
         if count * width * 8 > gltf_meshopt.MAX_DECODED_BYTES:  # read as float64
             raise MeshError(f"{self.invalid}: accessor {index} holds {count} values, too many")
+        self.charge(count * width * 8, f"accessor {index}")
         if "bufferView" in acc:
             values = self.strided(acc, dtype, width, count, index)
         else:
@@ -324,6 +346,11 @@ class _Reader:
         stride = self.item("bufferViews", view_index, f"accessor {index}").get("byteStride")
         element = dtype.itemsize * width
         stride = int(stride or element)
+        if stride < element:  # elements overlapping (glTF: at least the element, 4 to 252)
+            raise MeshError(
+                f"{self.invalid}: bufferView {view_index}'s byteStride {stride} is less than "
+                f"accessor {index}'s element ({element} bytes)"
+            )
         start = int(acc.get("byteOffset", 0))
         if count and (start < 0 or start + stride * (count - 1) + element > len(data)):
             raise MeshError(f"{self.invalid}: accessor {index} reads past its bufferView")
@@ -377,6 +404,7 @@ class _Reader:
     def skinned_mesh(self, index: int, node: dict[str, Any]) -> None:
         skin = self.item("skins", node["skin"], f"node {index}")
         joints = list(skin.get("joints", []))
+        self.charge(len(joints) * 2 * 128, f"skin {node['skin']}'s joints")  # two 4x4 a joint
         worlds = [self.node_world(j, f"skin {node['skin']}") for j in joints]
         if "inverseBindMatrices" in skin:
             ibm = self.accessor(skin["inverseBindMatrices"], f"skin {node['skin']}")
@@ -389,25 +417,32 @@ class _Reader:
         self.add_mesh(node, np.identity(4), joint_matrices)
 
     def node_world(self, index: Any, where: str) -> np.ndarray:
-        """A node's world transform, placed in the scene or not (a joint may be outside it)."""
-        if index in self.world:
-            return self.world[index]
+        """A node's world transform, placed in the scene or not (a joint may be outside it).
+        Each node's transform is made once, however many joints lie below it."""
+        for known in (self.world, self.unplaced):
+            if index in known:
+                return known[index]
         self.item("nodes", index, where)
-        parents = {
-            c: i
-            for i, n in enumerate(self.doc.get("nodes", []))
-            if isinstance(n, dict)
-            for c in n.get("children", [])
-        }
-        chain = [index]
-        while chain[-1] in parents and chain[-1] not in self.world:
+        if self.parents is None:
+            self.parents = {
+                c: i
+                for i, n in enumerate(self.doc.get("nodes", []))
+                if isinstance(n, dict)
+                for c in n.get("children", [])
+            }
+        chain = [index]  # up to the first node whose world is known, or a root
+        while chain[-1] in self.parents:
+            parent = self.parents[chain[-1]]
+            if parent in self.world or parent in self.unplaced:
+                break
             if len(chain) > MAX_DEPTH:
                 raise MeshError(f"{self.invalid}: its nodes nest deeper than {MAX_DEPTH}")
-            chain.append(parents[chain[-1]])
-        world = self.world.get(chain[-1], np.identity(4))
-        start = len(chain) - (2 if chain[-1] in self.world else 1)
-        for i in chain[start::-1]:
+            chain.append(parent)
+        parent = self.parents.get(chain[-1])
+        world = np.identity(4) if parent is None else self.node_world(parent, where)
+        for i in reversed(chain):
             world = world @ trs_matrix(self.item("nodes", i, where))
+            self.unplaced[i] = world
         return world
 
     def add_mesh(self, node: dict[str, Any], world: np.ndarray, joints: np.ndarray | None) -> None:
@@ -485,9 +520,15 @@ class _Reader:
             raise MeshError(f"{self.invalid}: {where}'s JOINTS_0/WEIGHTS_0 do not match POSITION")
         if len(index) and (index.min() < 0 or index.max() >= len(joints)):
             raise MeshError(f"{self.invalid}: {where} names a joint its skin lacks")
-        blended = np.einsum("vk,vkij->vij", weight, joints[index])
         homogeneous = np.concatenate([pos, np.ones((len(pos), 1))], axis=1)
-        return np.einsum("vij,vj->vi", blended, homogeneous)[:, :3]
+        out = np.empty_like(pos)
+        # In runs of SKIN_RUN vertices: a 4x4 matrix for each of a vertex's four influences is
+        # 512 bytes a vertex, which all at once would be 20 times the vertices' own size.
+        for at in range(0, len(pos), SKIN_RUN):
+            run = slice(at, at + SKIN_RUN)
+            blended = np.einsum("vk,vkij->vij", weight[run], joints[index[run]])
+            out[run] = np.einsum("vij,vj->vi", blended, homogeneous[run])[:, :3]
+        return out
 
     def material(self, index: Any) -> int:
         if index in self.material_ids:
