@@ -256,14 +256,17 @@ def _one_line(detail: object) -> str:
 
 
 def _backend(args: argparse.Namespace, settings: Settings):  # noqa: ANN202 - lazy imports
-    """The batch backend the options name: the local worker pool, or Ray."""
+    """The batch backend the options name: the local worker pool, or Ray; each job under the
+    batch deadline (TOONLAB_BATCH_DEADLINE_S), not the interactive one."""
     if args.backend == "ray":
         from .batch.ray_backend import RayBackend
 
-        return RayBackend(settings, address=args.address, actors=args.workers)
+        return RayBackend(
+            settings, address=args.address, actors=args.workers, deadline=settings.batch_deadline_s
+        )
     from .batch.local import LocalBackend
 
-    return LocalBackend(settings)
+    return LocalBackend(settings, deadline=settings.batch_deadline_s)
 
 
 def _start_backend(args: argparse.Namespace, settings: Settings):  # noqa: ANN202
@@ -348,10 +351,17 @@ def _png_or_raise(result) -> bytes:  # noqa: ANN001 - a batch Result
 
 
 def cmd_regress(args: argparse.Namespace) -> int:
+    """Exit 0: all passed; 1: a preset failed, is missing or broke; 3: none of those, but a
+    preset was too slow for this renderer (past TOONLAB_BATCH_DEADLINE_S)."""
     from .config import get_settings
     from .preset_store import PresetStore
-    from .regress import Regression, write_json, write_junit
+    from .regress import Regression, check_family, renderer_family, write_json, write_junit
+    from .regress_report import write_html_report
 
+    if args.add_baseline is not None and not args.update:
+        return _fail("--add-baseline approves images: give it with --update")
+    if args.add_baseline and (problem := check_family(args.add_baseline)):
+        return _fail(problem)
     settings = get_settings()
     store = PresetStore(settings.presets_dir)
     presets, broken = store.load_all()
@@ -372,18 +382,27 @@ def cmd_regress(args: argparse.Namespace) -> int:
     from .worker.protocol import render_job
 
     jobs = [Job(i, p.name, render_job(p.model_dump(mode="json"))) for i, p in enumerate(presets)]
-    backend = _backend(args, settings)
+    backend = _start_backend(args, settings)
+    if isinstance(backend, str):
+        return _fail(backend, 1)
     try:
         renderers = sorted({r for rs in backend.describe()["nodes"].values() for r in rs})
         results: list[Result] = backend.run(jobs, Progress(len(jobs), "regress "))
     finally:
         backend.close()
     renderer = renderers[0] if len(renderers) == 1 else " + ".join(renderers)
+    family = None
+    if args.add_baseline is not None:
+        family = args.add_baseline or renderer_family(renderer)
     regression = Regression(settings.golden_dir, Path(args.report), renderer)
     outcomes = []
     for preset, result in zip(presets, results, strict=True):
         outcome = regression.check(
-            preset, lambda _p, r=result: _png_or_raise(r), update=args.update, made=result
+            preset,
+            lambda _p, r=result: _png_or_raise(r),
+            update=args.update,
+            made=result,
+            add_baseline=family,
         )
         outcomes.append(outcome)
     retried = [r for r in results if r.retried_on]
@@ -391,25 +410,38 @@ def cmd_regress(args: argparse.Namespace) -> int:
         print(f"{r.label}: retried after losing {', '.join(r.retried_on)}; made on {r.node}")
     print(f"renderer now: {renderer}")
     col = max(len(o.name) for o in outcomes) + 2
-    print(f"{'preset':<{col}} {'status':<8} {'differ':>8}  golden made by / message")
+    print(f"{'preset':<{col}} {'status':<8} {'differ':>8}  baseline: made by / message")
     for o in outcomes:
-        made = o.golden_renderer or "-"
+        made = f"{o.baseline or o.name}: {o.golden_renderer or '-'}"
         print(f"{o.name:<{col}} {o.status:<8} {o.fraction:>8.3%}  {made}")
         if o.status not in ("passed", "updated"):
             print(f"{'':<{col}} {o.message}")
     bad = [o for o in outcomes if o.status in ("failed", "missing", "error")]
+    slow = [o for o in outcomes if o.status == "slow"]
     passed = sum(o.status == "passed" for o in outcomes)
-    if args.update:
+    if family is not None:
+        added = sum(o.status == "added" for o in outcomes)
+        print(f"{added} baselines added for {family} ({renderer}); {passed} matched already")
+    elif args.update:
         print(f"{len(outcomes)} goldens written by {renderer}")
     else:
-        print(f"regress: {passed} passed, {len(bad)} failed")
+        print(f"regress: {passed} passed, {len(bad)} failed, {len(slow)} too slow here")
+    if slow:
+        print(
+            f"too slow for this renderer (past the {settings.batch_deadline_s:g} s batch "
+            f"deadline, TOONLAB_BATCH_DEADLINE_S): {', '.join(o.name for o in slow)}"
+        )
     if args.junit:
         write_junit(outcomes, Path(args.junit))
         print(f"JUnit report: {args.junit}")
     if args.json:
         write_json(outcomes, renderer, Path(args.json))
         print(f"JSON report: {args.json}")
-    return 1 if bad or broken else 0
+    if not args.update:
+        print(f"report: {write_html_report(outcomes, renderer, Path(args.report))}")
+    if bad or broken:
+        return 1
+    return 3 if slow else 0
 
 
 def _read_preset_doc(ref: str, settings: Settings) -> dict:
@@ -593,9 +625,18 @@ def build_parser() -> argparse.ArgumentParser:
     regress.add_argument(
         "--report",
         default=str(REPO_ROOT / "regress-report"),
-        help="folder for actual and diff images of failures",
+        help="folder for index.html and each preset's actual, baseline and difference images",
     )
     regress.add_argument("--preset", action="append", help="only this preset (repeatable)")
+    regress.add_argument(
+        "--add-baseline",
+        nargs="?",
+        const="",
+        metavar="FAMILY",
+        help="with --update: approve this renderer's image as another baseline (NAME@FAMILY.png; "
+        "FAMILY defaults to the renderer's first word) for each preset none of whose baselines "
+        "matches; the golden stays",
+    )
     regress.add_argument("--json", metavar="FILE", help="write every preset's outcome as JSON")
     _add_backend_options(regress)
     regress.set_defaults(func=cmd_regress)

@@ -68,6 +68,13 @@ class Settings(BaseModel):
     sheet_deadline_s: float = Field(
         120.0, gt=0, le=3600, description="Longest a contact sheet may take, all its cells"
     )
+    batch_deadline_s: float = Field(
+        120.0,
+        gt=0,
+        le=3600,
+        description="Per-render deadline of batch jobs (regress, sweep, render --frames), longer "
+        "than the interactive one: a frame past it is too slow for this renderer (issue 23)",
+    )
     worker_start_timeout_s: float = Field(60.0, gt=0)
     max_size: int = Field(2048, ge=16, le=8192, description="Largest output width or height")
     max_upload_bytes: int = Field(64 * 1024 * 1024, ge=1024)

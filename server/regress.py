@@ -1,23 +1,31 @@
-"""Golden-image regression: render every preset, compare with its golden, report.
+"""Golden-image regression: render every preset, compare with its approved baselines, report.
 
-Tolerance (documented in tests/golden/README.md): a pixel differs when any channel differs by
-more than CHANNEL_THRESHOLD (of 255); a preset fails when more than MAX_DIFF_FRACTION of its
-pixels differ. Goldens are made only by ``toonlab regress --update``; a missing golden fails.
+The comparison (server/image_compare.py, documented in tests/golden/README.md) tolerates an
+edge placed a pixel apart and fails a line, band, colour or effect strength that changed; a
+preset passes when any of its baselines matches (its golden, or another renderer family's
+``NAME@FAMILY.png``), and may carry its own tolerance with a reason (``NAME.tolerance.json``).
+Baselines are written only by ``toonlab regress --update`` (``--add-baseline`` for another
+family); a missing golden fails. ``compare`` below is the plain per-pixel count the page's
+inspector shows (web/js/pixel-rule.js) and the report prints beside the verdict.
 """
 
 from __future__ import annotations
 
+import glob
 import json
+import re
 import time
 import xml.etree.ElementTree as ET
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from .golden_files import RENDERERS_FILE, golden_path
+from .image_compare import DEFAULT_TOLERANCE, Tolerance
+from .image_compare import compare as compare_images
 from .preset import Preset
 from .render.png import decode_png, encode_png
 
@@ -43,7 +51,8 @@ class Comparison:
 def compare(
     actual: np.ndarray, golden: np.ndarray, channel_threshold: int = CHANNEL_THRESHOLD
 ) -> Comparison:
-    """Per-pixel comparison of two (H, W, 3) uint8 images of the same size."""
+    """The plain per-pixel count of two (H, W, 3) uint8 images of the same size (the page's
+    rule; regress decides by ``compare_images``)."""
     if actual.shape != golden.shape:
         h, w = actual.shape[:2]
         return Comparison(h * w, h * w, 255, np.full_like(actual, 255))
@@ -57,9 +66,19 @@ def compare(
 
 
 @dataclass
+class Baseline:
+    """One approved image of a preset: its golden (``NAME.png``) or another renderer family's
+    (``NAME@FAMILY.png``, added by ``regress --update --add-baseline``)."""
+
+    key: str  # its renderers.json key: NAME or NAME@FAMILY
+    path: Path
+    renderer: str | None  # what made it, from renderers.json
+
+
+@dataclass
 class Outcome:
     name: str
-    status: str  # passed, failed, missing, error, updated
+    status: str  # passed, failed, missing, error, slow, updated, added
     message: str
     seconds: float
     fraction: float = 0.0
@@ -67,16 +86,45 @@ class Outcome:
     max_channel_diff: int | None = None  # the largest difference on any channel, 0..255
     node: str = ""  # the machine that rendered it (a Ray node, on that backend)
     renderer: str = ""  # GL_RENDERER | version that rendered it
+    baseline: str = ""  # the baseline it matched (or, failing, was compared with)
+    figures: dict[str, Any] = field(default_factory=dict)  # the comparison's figures
+    tolerance_reason: str = ""  # why this preset has a tolerance of its own, if it has one
+    reasons: list[str] = field(default_factory=list)  # each detector that failed it
+    images: dict[str, str] = field(default_factory=dict)  # report files: actual, golden, diff
+    baselines: list[str] = field(default_factory=list)  # every approved baseline it has
 
 
 RenderFn = Callable[[Preset], bytes]
+TOLERANCE_SUFFIX = ".tolerance.json"
+_FAMILY = re.compile(r"^[a-z0-9][a-z0-9-]{0,39}$")
+
+
+def renderer_family(renderer: str) -> str:
+    """The family a renderer's baselines go under: the first word of GL_RENDERER, lower case
+    ('softpipe', 'llvmpipe', 'nvidia', 'amd', 'mesa' for Mesa's Intel names)."""
+    words = re.findall(r"[a-z0-9]+", renderer.lower())
+    return words[0] if words else "gpu"
+
+
+def check_family(family: str) -> str | None:
+    """What is wrong with a baseline family name, or None."""
+    if not _FAMILY.match(family):
+        return f"a baseline family is lower-case letters, digits and '-', not {family!r}"
+    return None
 
 
 class Regression:
-    def __init__(self, golden_dir: Path, report_dir: Path, renderer: str) -> None:
+    def __init__(
+        self,
+        golden_dir: Path,
+        report_dir: Path,
+        renderer: str,
+        tolerance: Tolerance = DEFAULT_TOLERANCE,
+    ) -> None:
         self.golden_dir = golden_dir
         self.report_dir = report_dir
         self.renderer = renderer  # GL_RENDERER + version of the machine running now
+        self.tolerance = tolerance
         self.renderers_path = golden_dir / RENDERERS_FILE
         self.renderers: dict[str, str] = (
             json.loads(self.renderers_path.read_text()) if self.renderers_path.is_file() else {}
@@ -85,71 +133,162 @@ class Regression:
     def golden_path(self, name: str) -> Path:
         return golden_path(self.golden_dir, name)
 
+    def baselines(self, name: str) -> list[Baseline]:
+        """The preset's approved images: its golden first, then other families' by name."""
+        found = []
+        primary = self.golden_path(name)
+        if primary.is_file():
+            found.append(Baseline(name, primary, self.renderers.get(name)))
+        for path in sorted(self.golden_dir.glob(f"{glob.escape(name)}@*.png")):
+            key = path.name[: -len(".png")]
+            if check_family(key[len(name) + 1 :]) is None:
+                found.append(Baseline(key, path, self.renderers.get(key)))
+        return found
+
+    def preset_tolerance(self, name: str) -> tuple[Tolerance, str]:
+        """The tolerance for this preset and why it has its own (``NAME.tolerance.json`` beside
+        its golden: ``{"reason": ..., "tolerance": {field: value}}``); ValueError when the file
+        is unusable."""
+        path = self.golden_dir / f"{name}{TOLERANCE_SUFFIX}"
+        if not path.is_file():
+            return self.tolerance, ""
+        try:
+            doc = json.loads(path.read_text())
+        except (OSError, json.JSONDecodeError) as exc:
+            raise ValueError(f"{path.name}: {exc}") from None
+        if not isinstance(doc, dict) or not isinstance(doc.get("reason"), str) or not doc["reason"]:
+            raise ValueError(f'{path.name}: needs a "reason" saying why this preset needs it')
+        overrides = doc.get("tolerance")
+        if not isinstance(overrides, dict) or not overrides:
+            raise ValueError(f'{path.name}: needs a "tolerance" object of the values it changes')
+        try:
+            return self.tolerance.with_overrides(overrides), doc["reason"]
+        except ValueError as exc:
+            raise ValueError(f"{path.name}: {exc}") from None
+
     def check(
-        self, preset: Preset, render: RenderFn, update: bool = False, made: Any = None
+        self,
+        preset: Preset,
+        render: RenderFn,
+        update: bool = False,
+        made: Any = None,
+        add_baseline: str | None = None,
     ) -> Outcome:
         """Render and compare one preset. ``made`` is the batch Result when the render was done
-        ahead (server/batch): its node, renderer and time go into the outcome."""
-        outcome = self._check(preset, render, update, made.renderer if made else self.renderer)
+        ahead (server/batch): its node, renderer and time go into the outcome, and a job past
+        its deadline is *slow*, not failed. ``update`` rewrites the golden; with
+        ``add_baseline`` (a family name) it adds that family's baseline instead, where none of
+        the approved ones matches."""
+        renderer = made.renderer if made else self.renderer
+        if made is not None and made.kind == "timeout":
+            outcome = Outcome(
+                preset.name,
+                "slow",
+                f"too slow for this renderer: {made.message}",
+                made.seconds,
+                golden_renderer=self.renderers.get(preset.name),
+            )
+        else:
+            outcome = self._check(preset, render, update, renderer, add_baseline)
         if made is not None:
             outcome.node, outcome.renderer, outcome.seconds = made.node, made.renderer, made.seconds
         else:
             outcome.renderer = self.renderer
         return outcome
 
-    def _check(self, preset: Preset, render: RenderFn, update: bool, renderer: str) -> Outcome:
+    def _approve(self, key: str, path: Path, png: bytes, renderer: str) -> None:
+        """Write a baseline and record its renderer: only ``regress --update`` comes here."""
+        self.golden_dir.mkdir(parents=True, exist_ok=True)
+        path.write_bytes(png)
+        self.renderers[key] = renderer
+        self.renderers_path.write_text(json.dumps(self.renderers, indent=2, sort_keys=True))
+
+    def _check(
+        self, preset: Preset, render: RenderFn, update: bool, renderer: str, family: str | None
+    ) -> Outcome:
         start = time.perf_counter()
-        made_by = self.renderers.get(preset.name)
+        name = preset.name
         try:
             png = render(preset)
         except Exception as exc:  # a render failure is a failed case, not a crash
-            return Outcome(preset.name, "error", str(exc), time.perf_counter() - start)
+            return Outcome(name, "error", str(exc), time.perf_counter() - start)
         elapsed = time.perf_counter() - start
-        golden_file = self.golden_path(preset.name)
-        if update:
-            self.golden_dir.mkdir(parents=True, exist_ok=True)
-            golden_file.write_bytes(png)
-            self.renderers[preset.name] = renderer
-            self.renderers_path.write_text(json.dumps(self.renderers, indent=2, sort_keys=True))
-            return Outcome(preset.name, "updated", "golden written", elapsed, 0.0, renderer)
-        if not golden_file.is_file():
-            self._write_report(preset.name, png, None)
+        if update and family is None:
+            self._approve(name, self.golden_path(name), png, renderer)
+            return Outcome(name, "updated", "golden written", elapsed, 0.0, renderer)
+        try:
+            tolerance, reason = self.preset_tolerance(name)
+        except ValueError as exc:
+            return Outcome(name, "error", f"tolerance: {exc}", elapsed)
+        baselines = self.baselines(name)
+        keys = [b.key for b in baselines]
+        if not baselines:
+            self._write_report(name, png, None, None)
             return Outcome(
-                preset.name,
+                name,
                 "missing",
-                f"no golden {golden_file.name}; run `toonlab regress --update` on purpose",
+                f"no golden {self.golden_path(name).name}; run `toonlab regress --update` on "
+                "purpose",
                 elapsed,
             )
         actual = decode_png(png)
-        result = compare(actual, decode_png(golden_file.read_bytes()))
-        if result.passed():
-            return Outcome(
-                preset.name,
-                "passed",
-                f"{result.fraction:.3%} of pixels differ "
-                f"(max channel diff {result.max_channel_diff})",
-                elapsed,
-                result.fraction,
-                made_by,
-                result.max_channel_diff,
-            )
-        self._write_report(preset.name, png, result.diff_image)
-        return Outcome(
-            preset.name,
-            "failed",
-            f"{result.fraction:.3%} of pixels differ by more than {CHANNEL_THRESHOLD}/255 "
-            f"(allowed {MAX_DIFF_FRACTION:.2%}); see {self.report_dir}/{preset.name}.*.png",
+        results = [
+            (b, compare_images(actual, decode_png(b.path.read_bytes()), tolerance))
+            for b in baselines
+        ]
+        matched = next(((b, r) for b, r in results if r.passed), None)
+        base, result = matched or results[0]
+        outcome = Outcome(
+            name,
+            "passed" if matched else "failed",
+            "",
             elapsed,
             result.fraction,
-            made_by,
+            base.renderer,
             result.max_channel_diff,
+            baseline=base.key,
+            figures=result.figures(),
+            tolerance_reason=reason,
+            reasons=list(result.reasons),
+            baselines=keys,
         )
+        if matched is None and family is not None:
+            key = f"{name}@{family}"
+            self._approve(key, self.golden_dir / f"{key}.png", png, renderer)
+            outcome.status, outcome.baseline, outcome.golden_renderer = "added", key, renderer
+            outcome.message = f"baseline {key} added (none of {', '.join(keys)} matched)"
+            outcome.baselines = [*keys, key] if key not in keys else keys
+            return outcome
+        outcome.images = self._write_report(name, png, base.path.read_bytes(), result.diff_image)
+        if matched:
+            outcome.message = f"matches {base.key}" + (
+                f" (one of {len(keys)} baselines)" if len(keys) > 1 else ""
+            )
+            if family is not None:
+                outcome.message += "; no baseline added"
+            return outcome
+        outcome.message = (
+            "; ".join(result.reasons)
+            + f" (against {base.key}"
+            + (f", and {len(keys) - 1} other baselines" if len(keys) > 1 else "")
+            + f"); see {self.report_dir}/{name}.*.png"
+        )
+        return outcome
 
-    def _write_report(self, name: str, png: bytes, diff: np.ndarray | None) -> None:
+    def _write_report(
+        self, name: str, png: bytes, golden: bytes | None, diff: np.ndarray | None
+    ) -> dict[str, str]:
+        """The actual image (and its baseline and the metric's map) in the report folder."""
         self.report_dir.mkdir(parents=True, exist_ok=True)
-        (self.report_dir / f"{name}.actual.png").write_bytes(png)
+        files = {"actual": f"{name}.actual.png"}
+        (self.report_dir / files["actual"]).write_bytes(png)
+        if golden is not None:
+            files["golden"] = f"{name}.golden.png"
+            (self.report_dir / files["golden"]).write_bytes(golden)
         if diff is not None:
-            (self.report_dir / f"{name}.diff.png").write_bytes(encode_png(diff))
+            files["diff"] = f"{name}.diff.png"
+            (self.report_dir / files["diff"]).write_bytes(encode_png(diff))
+        return files
 
 
 def write_junit(outcomes: list[Outcome], path: Path) -> None:
@@ -175,6 +314,8 @@ def write_junit(outcomes: list[Outcome], path: Path) -> None:
             ET.SubElement(case, "failure", message=o.message)
         elif o.status == "error":
             ET.SubElement(case, "error", message=o.message)
+        elif o.status == "slow":  # past the batch deadline: not a wrong image
+            ET.SubElement(case, "skipped", message=o.message)
     path.parent.mkdir(parents=True, exist_ok=True)
     ET.ElementTree(suite).write(path, encoding="utf-8", xml_declaration=True)
 
@@ -183,7 +324,7 @@ def write_json(outcomes: list[Outcome], renderer: str, path: Path) -> None:
     """Every preset's outcome, for the record (e.g. the GPU check: how far goldens carry)."""
     record = {
         "renderer": renderer,
-        "tolerance": {"channel": CHANNEL_THRESHOLD, "max_fraction": MAX_DIFF_FRACTION},
+        "tolerance": DEFAULT_TOLERANCE.as_dict(),
         "presets": [
             {
                 "name": o.name,
@@ -195,6 +336,11 @@ def write_json(outcomes: list[Outcome], renderer: str, path: Path) -> None:
                 "renderer": o.renderer,
                 "seconds": round(o.seconds, 3),
                 "message": o.message,
+                "baseline": o.baseline,
+                "baselines": o.baselines,
+                "figures": o.figures,
+                "reasons": o.reasons,
+                "tolerance_reason": o.tolerance_reason,
             }
             for o in outcomes
         ],

@@ -87,7 +87,7 @@ def test_gl_lists_the_devices_and_regress_writes_a_record_per_preset(tmp_path):
     assert done.returncode == 0, done.stdout + done.stderr
     record = json.loads(record_file.read_text())
     assert record["renderer"].startswith(first["renderer"])
-    assert record["tolerance"] == {"channel": 8, "max_fraction": 0.005}
+    assert record["tolerance"]["channel"] == 8 and record["tolerance"]["max_fraction"] == 0.005
     [entry] = record["presets"]
     assert (entry["name"], entry["status"]) == ("cel-two-tone-teapot", "passed")
     assert entry["fraction_differing"] <= 0.005
