@@ -28,6 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from server.config import REPO_ROOT  # noqa: E402
 from server.image_compare import compare, largest_cluster, shift_distance  # noqa: E402
+from server.regress import Regression  # noqa: E402
 from server.render.png import decode_png  # noqa: E402
 
 GOLDEN = REPO_ROOT / "tests" / "golden"
@@ -90,8 +91,9 @@ def ensure_renders(what: str, folder: Path, driver: str | None) -> None:
     )
 
 
-def candidates(a: np.ndarray, b: np.ndarray, flip: object) -> dict[str, float]:
-    """Each candidate's figure for one pair (higher = more different)."""
+def candidates(a: np.ndarray, b: np.ndarray, flip: object, preset: str) -> dict[str, float]:
+    """Each candidate's figure for one pair (higher = more different); the chosen comparison
+    at the preset's own tolerance where it has one (tests/golden/NAME.tolerance.json)."""
     plain = np.abs(a.astype(np.int16) - b.astype(np.int16)).max(axis=2)
     s16 = a.astype(np.int16)
     g16 = b.astype(np.int16)
@@ -107,7 +109,8 @@ def candidates(a: np.ndarray, b: np.ndarray, flip: object) -> dict[str, float]:
         axis=0,
     )
     distance = shift_distance(a, b)
-    chosen = compare(a, b)
+    tolerance, _ = Regression(GOLDEN, GOLDEN, "bench").preset_tolerance(preset)
+    chosen = compare(a, b, tolerance)
     row = {
         "pixel": float((plain > 8).mean()),  # today's rule (fails above 0.5 %)
         "shift": float((np.maximum(nearest, back) > 8).mean()),  # rendiff, no blends
@@ -126,7 +129,7 @@ def candidates(a: np.ndarray, b: np.ndarray, flip: object) -> dict[str, float]:
         row["flip_area_0.1"] = float((fmap > 0.1).mean())
         row["flip_s"] = time.perf_counter() - start
     start = time.perf_counter()
-    compare(a, b)
+    compare(a, b, tolerance)
     row["chosen_s"] = time.perf_counter() - start
     return row
 
@@ -150,15 +153,15 @@ def main() -> None:
     ensure_renders("mutants", args.work / "mutants", None)
     rows: dict[str, dict[str, dict[str, float]]] = {"softpipe": {}, "mutant": {}}
     pairs = [
-        ("softpipe", p.stem, p, GOLDEN / p.name)
-        for p in sorted((args.work / "softpipe").glob("*.png"))
+        ("softpipe", p.stem, p.stem, p) for p in sorted((args.work / "softpipe").glob("*.png"))
     ]
     pairs += [
-        ("mutant", name, args.work / "mutants" / f"{name}.png", GOLDEN / f"{preset}.png")
+        ("mutant", name, preset, args.work / "mutants" / f"{name}.png")
         for name, preset, _ in mutant_presets()
     ]
-    for group, name, actual, golden in pairs:
-        row = candidates(decode_png(actual.read_bytes()), decode_png(golden.read_bytes()), flip)
+    for group, name, preset, actual in pairs:
+        golden = decode_png((GOLDEN / f"{preset}.png").read_bytes())
+        row = candidates(decode_png(actual.read_bytes()), golden, flip, preset)
         rows[group][name] = row
         figures = " ".join(f"{k}={v:.4g}" for k, v in row.items())
         print(f"{group:8} {name:36} {figures}", flush=True)

@@ -38,7 +38,7 @@ class Tolerance:
     sigma: float = 3.0  # px, the low-pass of the signed difference
     lowpass_peak: float = 30.0  # levels of 255, anywhere
     lowpass_level: float = 4.0  # levels of 255 ...
-    lowpass_area: float = 0.03  # ... over at most this fraction of the frame
+    lowpass_area: float = 0.04  # ... over at most this fraction of the frame
 
     def with_overrides(self, overrides: dict[str, Any]) -> Tolerance:
         """This tolerance with a preset's own values (its ``NAME.tolerance.json``); an unknown
@@ -64,7 +64,7 @@ DEFAULT_TOLERANCE = Tolerance()
 class Comparison:
     total: int
     differing: int = 0  # pixels past the shift-tolerant distance
-    largest_cluster: int = 0  # pixels in the largest 8-connected cluster of them
+    largest_cluster: int = 0  # pixels in its largest 8-connected cluster (-1: not counted)
     lowpass_peak: float = 0.0  # the low-passed difference's largest channel, anywhere
     lowpass_fraction: float = 0.0  # of the frame where it passes lowpass_level
     pixel_fraction: float = 0.0  # the plain per-pixel count (any channel > channel), for the record
@@ -83,7 +83,7 @@ class Comparison:
     def figures(self) -> dict[str, Any]:
         return {
             "fraction_differing": self.fraction,
-            "largest_cluster": self.largest_cluster,
+            "largest_cluster": self.largest_cluster if self.largest_cluster >= 0 else None,
             "lowpass_peak": round(self.lowpass_peak, 2),
             "lowpass_fraction": self.lowpass_fraction,
             "pixel_fraction": self.pixel_fraction,

@@ -36,6 +36,7 @@ figure { margin: 0; } figcaption { font-size: 12px; color: #b0b0b0; max-width: 3
 .wipe .top { clip-path: inset(0 calc(100% - var(--wipe, 50%)) 0 0); }
 .wipe .base { position: static; }
 input[type=range] { width: 320px; }
+.views label { display: block; } details > summary { cursor: pointer; color: #b0b0b0; }
 .flicker img.hidden { visibility: hidden; }
 .flicker { position: relative; width: 320px; cursor: pointer; }
 .flicker img + img { position: absolute; top: 0; left: 0; }
@@ -80,6 +81,12 @@ def _figure(src: str, caption: str, alt: str) -> str:
     )
 
 
+def _number(value: object) -> str:
+    if value is None:
+        return "not counted"
+    return f"{value:.4g}" if isinstance(value, float) else html.escape(str(value))
+
+
 def _case(o: Outcome) -> str:
     e = html.escape
     parts = [
@@ -95,6 +102,9 @@ def _case(o: Outcome) -> str:
     golden_by = e(o.golden_renderer or "unknown renderer")
     actual_by = e(o.renderer or "unknown renderer")
     images = o.images
+    folded = o.status == "passed"  # a pass's images are there, folded away
+    if images and folded:
+        parts.append("<details><summary>images, wipe and flicker</summary>")
     if images:
         parts.append('<div class="row">')
         if "golden" in images:
@@ -119,7 +129,7 @@ def _case(o: Outcome) -> str:
         if "golden" in images:
             g, a = e(images["golden"]), e(images["actual"])
             parts.append(
-                '<div class="row">'
+                '<div class="row views">'
                 f'<div><div class="wipe"><img class="base" src="{g}" alt="wipe: baseline">'
                 f'<img class="top" src="{a}" alt="wipe: actual"></div>'
                 '<label>wipe: actual on the left <input type="range" min="0" max="100" '
@@ -130,12 +140,11 @@ def _case(o: Outcome) -> str:
                 '</div><label><input type="checkbox" class="auto"> flicker every 0.5 s</label> '
                 'showing <span class="showing">actual</span></div></div>'
             )
+    if images and folded:
+        parts.append("</details>")
     if o.figures:
         rows = "".join(
-            f"<tr><td>{e(k)}</td><td>{v:.4g}</td></tr>"
-            if isinstance(v, float)
-            else f"<tr><td>{e(k)}</td><td>{e(str(v))}</td></tr>"
-            for k, v in o.figures.items()
+            f"<tr><td>{e(k)}</td><td>{_number(v)}</td></tr>" for k, v in o.figures.items()
         )
         parts.append(f'<table class="figures">{rows}</table>')
     if len(o.baselines) > 1:

@@ -1,0 +1,43 @@
+"""Goldens made on llvmpipe pass on Mesa's softpipe (issue 23): another, independent GL on the
+same machine (its own rasterisation, rounding and sampling), through `toonlab regress` as a
+user runs it. One preset of each technique kind, rendered as it is; the whole set passes too
+(bench/README.md), but softpipe takes minutes for it."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+from server.config import REPO_ROOT
+
+# One of each kind: material, edges (the worst of the per-pixel count's failures on softpipe:
+# 1.14 % of pixels), post (the emboss's rounding), stencil, HDR.
+SUBSET = [
+    "tf2-teapot",
+    "gooch-illustration-teapot",
+    "post-convolution-emboss-teapot",
+    "post-stencil-effects-teapot",
+    "post-hdr-reinhard-teapot",
+]
+
+
+def test_llvmpipe_goldens_pass_on_softpipe(tmp_path):
+    record_file = tmp_path / "record.json"
+    cmd = [sys.executable, "-m", "server.cli", "regress", "--json", str(record_file)]
+    cmd += ["--report", str(tmp_path / "report")]
+    for name in SUBSET:
+        cmd += ["--preset", name]
+    env = {**os.environ, "GALLIUM_DRIVER": "softpipe", "TOONLAB_WARM_PRESET": ""}
+    done = subprocess.run(cmd, env=env, cwd=REPO_ROOT, capture_output=True, text=True, timeout=600)
+    record = json.loads(record_file.read_text())
+    assert record["renderer"].startswith("softpipe"), record["renderer"]
+    statuses = {p["name"]: p["status"] for p in record["presets"]}
+    assert statuses == dict.fromkeys(SUBSET, "passed"), done.stdout
+    assert done.returncode == 0, done.stdout + done.stderr
+    for entry in record["presets"]:
+        assert entry["baseline"] == entry["name"]  # the llvmpipe golden, no softpipe baseline
+        assert entry["golden_renderer"].startswith("llvmpipe")
+    # The old per-pixel count would have failed some of these (the issue's figures).
+    assert max(p["figures"]["pixel_fraction"] for p in record["presets"]) > 0.005
