@@ -312,6 +312,9 @@ def _render_frames(args: argparse.Namespace, preset: Preset, settings: Settings)
     bad = [r for r in results if not r.ok]
     for r in bad:
         print(f"{r.label}: {r.status} {r.kind}: {_one_line(r.message)}", file=sys.stderr)
+    slow = _too_slow(bad)
+    if bad and len(slow) == len(bad):
+        return _fail(_slow_line(len(slow), len(jobs), "frames", settings) + "; nothing written", 3)
     if bad:
         return _fail(f"{len(bad)} of {len(jobs)} frames failed; nothing written", 1)
     try:
@@ -323,6 +326,19 @@ def _render_frames(args: argparse.Namespace, preset: Preset, settings: Settings)
         f"wrote {where} ({args.frames} frames at {args.fps:g} fps, {preset.width}x{preset.height})"
     )
     return 0
+
+
+def _too_slow(bad: list) -> list:  # batch Results
+    """The failed jobs that failed only by running past the batch deadline."""
+    return [r for r in bad if r.kind == "timeout"]
+
+
+def _slow_line(slow: int, total: int, what: str, settings: Settings) -> str:
+    """Exit status 3's message: jobs too slow for this renderer, not failures."""
+    return (
+        f"{slow} of {total} {what} too slow for this renderer (past the "
+        f"{settings.batch_deadline_s:g} s batch deadline, TOONLAB_BATCH_DEADLINE_S)"
+    )
 
 
 def _add_backend_options(parser: argparse.ArgumentParser) -> None:
@@ -427,10 +443,8 @@ def cmd_regress(args: argparse.Namespace) -> int:
     else:
         print(f"regress: {passed} passed, {len(bad)} failed, {len(slow)} too slow here")
     if slow:
-        print(
-            f"too slow for this renderer (past the {settings.batch_deadline_s:g} s batch "
-            f"deadline, TOONLAB_BATCH_DEADLINE_S): {', '.join(o.name for o in slow)}"
-        )
+        names = ", ".join(o.name for o in slow)
+        print(f"{_slow_line(len(slow), len(outcomes), 'presets', settings)}: {names}")
     if args.junit:
         write_junit(outcomes, Path(args.junit))
         print(f"JUnit report: {args.junit}")
@@ -532,8 +546,14 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     bad = [r for r in results if not r.ok]
     for r in bad:
         print(f"cell {r.label}: {r.status} {r.kind}: {_one_line(r.message)}", file=sys.stderr)
-    print(f"wrote {out}/sheet.png, {len(files)} cells and index.json ({len(bad)} failed)")
-    return 1 if bad else 0
+    slow = _too_slow(bad)
+    print(
+        f"wrote {out}/sheet.png, {len(files)} cells and index.json "
+        f"({len(bad) - len(slow)} failed, {len(slow)} too slow for this renderer)"
+    )
+    if slow:
+        print(_slow_line(len(slow), len(jobs), "cells", settings), file=sys.stderr)
+    return 1 if len(bad) > len(slow) else 3 if slow else 0
 
 
 def cmd_gl(args: argparse.Namespace) -> int:

@@ -188,3 +188,32 @@ def test_sweep_frames_and_regress_get_the_batch_deadline(tmp_path):
         assert settings.job_deadline_s != 77.0
     finally:
         backend.close()
+
+
+def _cli(env: dict[str, str], *args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "server.cli", *args],
+        env={**os.environ, **env},
+        cwd=REPO_ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+
+
+def test_frames_and_sweep_past_the_batch_deadline_exit_3(tmp_path):
+    """Every job of a fresh worker compiles its programs first: far past 20 ms."""
+    env = {"TOONLAB_BATCH_DEADLINE_S": "0.02", "TOONLAB_WARM_PRESET": ""}
+    preset = str(PRESETS / "post-dof-teapot.json")
+    out = tmp_path / "dof.webp"
+    frames = _cli(env, "render", preset, "--frames", "2", "-o", str(out))
+    assert frames.returncode == 3, frames.stdout + frames.stderr
+    assert "2 of 2 frames too slow for this renderer" in frames.stderr
+    assert "TOONLAB_BATCH_DEADLINE_S" in frames.stderr and not out.exists()
+    sweep_dir = tmp_path / "sheet"
+    args = ["sweep", preset, "--param", "post.0.params.aperture=[10,14]", "-o", str(sweep_dir)]
+    sweep = _cli(env, *args)
+    assert sweep.returncode == 3, sweep.stdout + sweep.stderr
+    assert "(0 failed, 2 too slow for this renderer)" in sweep.stdout
+    cells = json.loads((sweep_dir / "index.json").read_text())["cells"]
+    assert [c["status"] for c in cells] == [504, 504]
