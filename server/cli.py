@@ -429,7 +429,8 @@ def cmd_regress(args: argparse.Namespace) -> int:
     print(f"{'preset':<{col}} {'status':<8} {'differ':>8}  baseline: made by / message")
     for o in outcomes:
         made = f"{o.baseline or o.name}: {o.golden_renderer or '-'}"
-        print(f"{o.name:<{col}} {o.status:<8} {o.fraction:>8.3%}  {made}")
+        differ = f"{o.fraction:.3%}" if o.figures else "-"  # not compared: nothing to say
+        print(f"{o.name:<{col}} {o.status:<8} {differ:>8}  {made}")
         if o.status not in ("passed", "updated"):
             print(f"{'':<{col}} {o.message}")
     bad = [o for o in outcomes if o.status in ("failed", "missing", "error")]

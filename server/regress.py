@@ -96,7 +96,7 @@ class Outcome:
 
 RenderFn = Callable[[Preset], bytes]
 TOLERANCE_SUFFIX = ".tolerance.json"
-_FAMILY = re.compile(r"^[a-z0-9][a-z0-9-]{0,39}$")
+_FAMILY = re.compile(r"[a-z0-9][a-z0-9-]{0,39}")
 
 
 def renderer_family(renderer: str) -> str:
@@ -108,7 +108,7 @@ def renderer_family(renderer: str) -> str:
 
 def check_family(family: str) -> str | None:
     """What is wrong with a baseline family name, or None."""
-    if not _FAMILY.match(family):
+    if not _FAMILY.fullmatch(family):
         return f"a baseline family is lower-case letters, digits and '-', not {family!r}"
     return None
 

@@ -112,6 +112,7 @@ def test_renderer_families():
     assert renderer_family("AMD Radeon RX 7900 XTX (radeonsi, navi31)") == "amd"
     assert check_family("nvidia") is None and check_family("Nvidia") is not None
     assert check_family("../x") is not None and check_family("") is not None
+    assert check_family("nvidia\n") is not None and check_family("a" * 41) is not None
 
 
 def _toonlab(env: dict[str, str], *args: str) -> subprocess.CompletedProcess[str]:
