@@ -115,15 +115,19 @@ def test_renderer_families():
     assert check_family("nvidia\n") is not None and check_family("a" * 41) is not None
 
 
-def _toonlab(env: dict[str, str], *args: str) -> subprocess.CompletedProcess[str]:
+def _cli(env: dict[str, str], *args: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
-        [sys.executable, "-m", "server.cli", "regress", *args],
+        [sys.executable, "-m", "server.cli", *args],
         env={**os.environ, **env},
         cwd=REPO_ROOT,
         capture_output=True,
         text=True,
         timeout=300,
     )
+
+
+def _toonlab(env: dict[str, str], *args: str) -> subprocess.CompletedProcess[str]:
+    return _cli(env, "regress", *args)
 
 
 def test_regress_options_are_checked_before_anything_renders(tmp_path):
@@ -189,17 +193,6 @@ def test_sweep_frames_and_regress_get_the_batch_deadline(tmp_path):
         assert settings.job_deadline_s != 77.0
     finally:
         backend.close()
-
-
-def _cli(env: dict[str, str], *args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "server.cli", *args],
-        env={**os.environ, **env},
-        cwd=REPO_ROOT,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
 
 
 def test_frames_and_sweep_past_the_batch_deadline_exit_3(tmp_path):
