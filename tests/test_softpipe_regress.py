@@ -41,3 +41,27 @@ def test_llvmpipe_goldens_pass_on_softpipe(tmp_path):
         assert entry["golden_renderer"].startswith("llvmpipe")
     # The old per-pixel count would have failed some of these (the issue's figures).
     assert max(p["figures"]["pixel_fraction"] for p in record["presets"]) > 0.005
+
+
+def test_a_mutant_rendered_on_softpipe_still_fails(tmp_path):
+    """Across renderers too: the creases switched off, rendered on softpipe, against the
+    llvmpipe golden (all 27 mutants do, bench/README.md; one here)."""
+    doc = json.loads((REPO_ROOT / "presets" / "gooch-illustration-part.json").read_text())
+    doc["edges"][0]["params"]["creases"] = False
+    presets = tmp_path / "presets"
+    presets.mkdir()
+    (presets / "gooch-illustration-part.json").write_text(json.dumps(doc))
+    record_file = tmp_path / "record.json"
+    cmd = [sys.executable, "-m", "server.cli", "regress", "--json", str(record_file)]
+    cmd += ["--report", str(tmp_path / "report")]
+    env = {
+        **os.environ,
+        "GALLIUM_DRIVER": "softpipe",
+        "TOONLAB_WARM_PRESET": "",
+        "TOONLAB_PRESETS_DIR": str(presets),
+    }
+    done = subprocess.run(cmd, env=env, cwd=REPO_ROOT, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 1, done.stdout + done.stderr
+    [entry] = json.loads(record_file.read_text())["presets"]
+    assert entry["status"] == "failed" and entry["renderer"].startswith("softpipe")
+    assert any("connected run" in r for r in entry["reasons"])
