@@ -369,6 +369,13 @@ def _png_or_raise(result) -> bytes:  # noqa: ANN001 - a batch Result
 def cmd_regress(args: argparse.Namespace) -> int:
     """Exit 0: all passed; 1: a preset failed, is missing or broke; 3: none of those, but a
     preset was too slow for this renderer (past TOONLAB_BATCH_DEADLINE_S)."""
+    slow: list[str] = []
+    code = _regress(args, slow)
+    return 3 if code == 0 and slow else code
+
+
+def _regress(args: argparse.Namespace, slow: list[str]) -> int:
+    """The regression; the presets too slow for this renderer go into ``slow``."""
     from .config import get_settings
     from .preset_store import PresetStore
     from .regress import Regression, check_family, renderer_family, write_json, write_junit
@@ -434,29 +441,27 @@ def cmd_regress(args: argparse.Namespace) -> int:
         if o.status not in ("passed", "updated"):
             print(f"{'':<{col}} {o.message}")
     bad = [o for o in outcomes if o.status in ("failed", "missing", "error")]
-    slow = [o for o in outcomes if o.status == "slow"]
+    slow.extend(o.name for o in outcomes if o.status == "slow")
     passed = sum(o.status == "passed" for o in outcomes)
+    if slow:
+        line = _slow_line(len(slow), len(outcomes), "presets", settings)
+        print(f"{line}: {', '.join(slow)}")
+    if not args.update:
+        print(f"report: {write_html_report(outcomes, renderer, Path(args.report))}")
     if family is not None:
         added = sum(o.status == "added" for o in outcomes)
         print(f"{added} baselines added for {family} ({renderer}); {passed} matched already")
     elif args.update:
         print(f"{len(outcomes)} goldens written by {renderer}")
     else:
-        print(f"regress: {passed} passed, {len(bad)} failed, {len(slow)} too slow here")
-    if slow:
-        names = ", ".join(o.name for o in slow)
-        print(f"{_slow_line(len(slow), len(outcomes), 'presets', settings)}: {names}")
+        print(f"regress: {passed} passed, {len(bad)} failed")
     if args.junit:
         write_junit(outcomes, Path(args.junit))
         print(f"JUnit report: {args.junit}")
     if args.json:
         write_json(outcomes, renderer, Path(args.json))
         print(f"JSON report: {args.json}")
-    if not args.update:
-        print(f"report: {write_html_report(outcomes, renderer, Path(args.report))}")
-    if bad or broken:
-        return 1
-    return 3 if slow else 0
+    return 1 if bad or broken else 0
 
 
 def _read_preset_doc(ref: str, settings: Settings) -> dict:

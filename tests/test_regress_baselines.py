@@ -175,8 +175,9 @@ def test_a_preset_past_the_batch_deadline_exits_3(tmp_path):
     }
     done = _toonlab(env, "--preset", "post-dof-teapot", "--report", str(tmp_path / "r"))
     assert done.returncode == 3, done.stdout + done.stderr
-    assert "0 passed, 0 failed, 1 too slow here" in done.stdout
-    assert "TOONLAB_BATCH_DEADLINE_S" in done.stdout
+    assert "regress: 0 passed, 0 failed" in done.stdout
+    assert "1 of 1 presets too slow for this renderer" in done.stdout
+    assert "TOONLAB_BATCH_DEADLINE_S): post-dof-teapot" in done.stdout
 
 
 def test_sweep_frames_and_regress_get_the_batch_deadline(tmp_path):
