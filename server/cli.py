@@ -312,14 +312,17 @@ def _one_line(detail: object) -> str:
 
 
 def _backend(args: argparse.Namespace, settings: Settings):  # noqa: ANN202 - lazy imports
-    """The batch backend the options name: the local worker pool, or Ray."""
+    """The batch backend the options name: the local worker pool, or Ray; each job under the
+    batch deadline (TOONLAB_BATCH_DEADLINE_S), not the interactive one."""
     if args.backend == "ray":
         from .batch.ray_backend import RayBackend
 
-        return RayBackend(settings, address=args.address, actors=args.workers)
+        return RayBackend(
+            settings, address=args.address, actors=args.workers, deadline=settings.batch_deadline_s
+        )
     from .batch.local import LocalBackend
 
-    return LocalBackend(settings)
+    return LocalBackend(settings, deadline=settings.batch_deadline_s)
 
 
 def _start_backend(args: argparse.Namespace, settings: Settings):  # noqa: ANN202
@@ -374,6 +377,9 @@ def _render_frames(args: argparse.Namespace, preset: Preset, settings: Settings)
     bad = [r for r in results if not r.ok]
     for r in bad:
         print(f"{r.label}: {r.status} {r.kind}: {_one_line(r.message)}", file=sys.stderr)
+    slow = _too_slow(bad)
+    if bad and len(slow) == len(bad):
+        return _fail(_slow_line(len(slow), len(jobs), "frames", settings) + "; nothing written", 3)
     if bad:
         return _fail(f"{len(bad)} of {len(jobs)} frames failed; nothing written", 1)
     try:
@@ -385,6 +391,19 @@ def _render_frames(args: argparse.Namespace, preset: Preset, settings: Settings)
         f"wrote {where} ({args.frames} frames at {args.fps:g} fps, {preset.width}x{preset.height})"
     )
     return 0
+
+
+def _too_slow(bad: list) -> list:  # batch Results
+    """The failed jobs that failed only by running past the batch deadline."""
+    return [r for r in bad if r.kind == "timeout"]
+
+
+def _slow_line(slow: int, total: int, what: str, settings: Settings) -> str:
+    """Exit status 3's message: jobs too slow for this renderer, not failures."""
+    return (
+        f"{slow} of {total} {what} too slow for this renderer (past the "
+        f"{settings.batch_deadline_s:g} s batch deadline, TOONLAB_BATCH_DEADLINE_S)"
+    )
 
 
 def _add_backend_options(parser: argparse.ArgumentParser) -> None:
@@ -413,10 +432,24 @@ def _png_or_raise(result) -> bytes:  # noqa: ANN001 - a batch Result
 
 
 def cmd_regress(args: argparse.Namespace) -> int:
+    """Exit 0: all passed; 1: a preset failed, is missing or broke; 3: none of those, but a
+    preset was too slow for this renderer (past TOONLAB_BATCH_DEADLINE_S)."""
+    slow: list[str] = []
+    code = _regress(args, slow)
+    return 3 if code == 0 and slow else code
+
+
+def _regress(args: argparse.Namespace, slow: list[str]) -> int:
+    """The regression; the presets too slow for this renderer go into ``slow``."""
     from .config import get_settings
     from .preset_store import PresetStore
-    from .regress import Regression, write_json, write_junit
+    from .regress import Regression, check_family, renderer_family, write_json, write_junit
+    from .regress_report import write_html_report
 
+    if args.add_baseline is not None and not args.update:
+        return _fail("--add-baseline approves images: give it with --update")
+    if args.add_baseline and (problem := check_family(args.add_baseline)):
+        return _fail(problem)
     settings = get_settings()
     store = PresetStore(settings.presets_dir)
     presets, broken = store.load_all()
@@ -437,18 +470,27 @@ def cmd_regress(args: argparse.Namespace) -> int:
     from .worker.protocol import render_job
 
     jobs = [Job(i, p.name, render_job(p.model_dump(mode="json"))) for i, p in enumerate(presets)]
-    backend = _backend(args, settings)
+    backend = _start_backend(args, settings)
+    if isinstance(backend, str):
+        return _fail(backend, 1)
     try:
         renderers = sorted({r for rs in backend.describe()["nodes"].values() for r in rs})
         results: list[Result] = backend.run(jobs, Progress(len(jobs), "regress "))
     finally:
         backend.close()
     renderer = renderers[0] if len(renderers) == 1 else " + ".join(renderers)
+    family = None
+    if args.add_baseline is not None:
+        family = args.add_baseline or renderer_family(renderer)
     regression = Regression(settings.golden_dir, Path(args.report), renderer)
     outcomes = []
     for preset, result in zip(presets, results, strict=True):
         outcome = regression.check(
-            preset, lambda _p, r=result: _png_or_raise(r), update=args.update, made=result
+            preset,
+            lambda _p, r=result: _png_or_raise(r),
+            update=args.update,
+            made=result,
+            add_baseline=family,
         )
         outcomes.append(outcome)
     retried = [r for r in results if r.retried_on]
@@ -456,15 +498,25 @@ def cmd_regress(args: argparse.Namespace) -> int:
         print(f"{r.label}: retried after losing {', '.join(r.retried_on)}; made on {r.node}")
     print(f"renderer now: {renderer}")
     col = max(len(o.name) for o in outcomes) + 2
-    print(f"{'preset':<{col}} {'status':<8} {'differ':>8}  golden made by / message")
+    print(f"{'preset':<{col}} {'status':<8} {'differ':>8}  baseline: made by / message")
     for o in outcomes:
-        made = o.golden_renderer or "-"
-        print(f"{o.name:<{col}} {o.status:<8} {o.fraction:>8.3%}  {made}")
+        made = f"{o.baseline or o.name}: {o.golden_renderer or '-'}"
+        differ = f"{o.fraction:.3%}" if o.figures else "-"  # not compared: nothing to say
+        print(f"{o.name:<{col}} {o.status:<8} {differ:>8}  {made}")
         if o.status not in ("passed", "updated"):
             print(f"{'':<{col}} {o.message}")
     bad = [o for o in outcomes if o.status in ("failed", "missing", "error")]
+    slow.extend(o.name for o in outcomes if o.status == "slow")
     passed = sum(o.status == "passed" for o in outcomes)
-    if args.update:
+    if slow:
+        line = _slow_line(len(slow), len(outcomes), "presets", settings)
+        print(f"{line}: {', '.join(slow)}")
+    if not args.update:
+        print(f"report: {write_html_report(outcomes, renderer, Path(args.report))}")
+    if family is not None:
+        added = sum(o.status == "added" for o in outcomes)
+        print(f"{added} baselines added for {family} ({renderer}); {passed} matched already")
+    elif args.update:
         print(f"{len(outcomes)} goldens written by {renderer}")
     else:
         print(f"regress: {passed} passed, {len(bad)} failed")
@@ -570,8 +622,14 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     bad = [r for r in results if not r.ok]
     for r in bad:
         print(f"cell {r.label}: {r.status} {r.kind}: {_one_line(r.message)}", file=sys.stderr)
-    print(f"wrote {out}/sheet.png, {len(files)} cells and index.json ({len(bad)} failed)")
-    return 1 if bad else 0
+    slow = _too_slow(bad)
+    print(
+        f"wrote {out}/sheet.png, {len(files)} cells and index.json "
+        f"({len(bad) - len(slow)} failed, {len(slow)} too slow for this renderer)"
+    )
+    if slow:
+        print(_slow_line(len(slow), len(jobs), "cells", settings), file=sys.stderr)
+    return 1 if len(bad) > len(slow) else 3 if slow else 0
 
 
 def cmd_gl(args: argparse.Namespace) -> int:
@@ -683,9 +741,18 @@ def build_parser() -> argparse.ArgumentParser:
     regress.add_argument(
         "--report",
         default=str(REPO_ROOT / "regress-report"),
-        help="folder for actual and diff images of failures",
+        help="folder for index.html and each preset's actual, baseline and difference images",
     )
     regress.add_argument("--preset", action="append", help="only this preset (repeatable)")
+    regress.add_argument(
+        "--add-baseline",
+        nargs="?",
+        const="",
+        metavar="FAMILY",
+        help="with --update: approve this renderer's image as another baseline (NAME@FAMILY.png; "
+        "FAMILY defaults to the renderer's first word) for each preset none of whose baselines "
+        "matches; the golden stays",
+    )
     regress.add_argument("--json", metavar="FILE", help="write every preset's outcome as JSON")
     _add_backend_options(regress)
     regress.set_defaults(func=cmd_regress)
