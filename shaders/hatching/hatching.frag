@@ -48,15 +48,12 @@ float plane_lod(vec2 gx, vec2 gy) {
     return log2(max(max(length(gx), length(gy)) * u_texels, 1e-8));
 }
 
-// The implicit level of detail (one per 2 x 2 quad on llvmpipe, the cheap path) for the
-// dominant plane, whose lookups are under uniform control flow only; the explicit ``lod`` for
-// the blended planes, which are sampled under per-pixel branches. Chosen when the program is
-// built (PROJECTION_BLEND): a run-time choice samples both ways here.
-#ifdef PROJECTION_BLEND
+// Every lookup takes its level of detail from plane_lod, GL's own formula (the larger
+// derivative length, not an implementation's approximation of it, which the GL specification
+// allows and renderers differ in: at grazing angles softpipe and llvmpipe pick other levels,
+// and a thresholded TAM shows the level it reads). The derivatives are of the continuous
+// object-space position, taken outside any branch, so a plane switch is no seam in them.
 #define TAM_LOOKUP(s, p, lod) textureLod(s, p, lod)
-#else
-#define TAM_LOOKUP(s, p, lod) texture(s, p)
-#endif
 
 // The ink of one projection at coordinates uv.
 float ink_at(vec2 uv, float lod, float x) {
@@ -85,13 +82,17 @@ void main() {
 #ifndef PROJECTION_BLEND
     // The plane the object-space normal faces most: one lookup; the strokes turn where the
     // plane changes (a seam along which the normal is diagonal).
+    vec3 px = dFdx(p), py = dFdy(p);
     vec3 an = abs(v_object_normal);
-    vec2 uv = an.x >= an.y && an.x >= an.z ? p.yz : (an.y >= an.z ? p.zx : p.xy);
-    ink = ink_at(uv, 0.0, x);
+    bool on_x = an.x >= an.y && an.x >= an.z;
+    vec2 uv = on_x ? p.yz : (an.y >= an.z ? p.zx : p.xy);
+    float lod = on_x ? plane_lod(px.yz, py.yz)
+                     : (an.y >= an.z ? plane_lod(px.zx, py.zx) : plane_lod(px.xy, py.xy));
+    ink = ink_at(uv, lod, x);
 #else
     // Triplanar: the three planes blended by |n|^sharpness; a plane whose weight is under
     // 1 % is skipped (its level of detail is explicit, so the branch is safe).
-    vec3 px = dFdx(p), py = dFdy(p);
+    vec3 px = dFdx(p), py = dFdy(p);  // outside the branches below
     vec3 w = pow(abs(normalize(v_object_normal)), vec3(u_sharpness));
     w /= max(w.x + w.y + w.z, 1e-6);
     ink = 0.0;
