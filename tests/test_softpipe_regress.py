@@ -13,9 +13,11 @@ import sys
 from server.config import REPO_ROOT
 
 # One of each kind: material, edges (the worst of the per-pixel count's failures on softpipe:
-# 1.14 % of pixels), post (the emboss's rounding), stencil, HDR.
+# 1.14 % of pixels), post (the emboss's rounding), stencil, HDR, and the thresholded hatching
+# (its mip level at grazing angles, which renderers may approximate differently).
 SUBSET = [
     "tf2-teapot",
+    "hatching-cross-torus",
     "gooch-illustration-teapot",
     "post-convolution-emboss-teapot",
     "post-stencil-effects-teapot",
