@@ -14,7 +14,7 @@ SIZES = [(1024, 700), (1280, 800), (1920, 1080)]
 
 # Every control in the bars, each checked at its centre and just inside its four corners.
 CLIPPED = """() => {
-  const bars = '#topbar, .stage-bar, .tabs-bar, .code-foot';
+  const bars = '#topbar, .stage-bar, #inspect-bar, .tabs-bar, .code-foot';
   const els = [...document.querySelectorAll(bars)].flatMap((bar) =>
     [...bar.querySelectorAll('button, select, a[href], input')]);
   const out = [];

@@ -50,10 +50,13 @@ export class ControlsPanel {
     this.lists = { edges: list("edge", "edge pass", "edge passes"), post: list("post", "post pass", "post passes") };
   }
 
-  /** Rebuild every section (a preset loaded, a technique switched, a list item added). */
+  /** Rebuild every section (a preset loaded, a technique switched, a list item added). The
+   * focused control keeps the focus: the same field's control of the same kind takes it back,
+   * with its caret and selection (issue 26: a rebuild dropped the focus to <body>). */
   rebuild() {
     if (!this.doc.preset) return;
     const scroll = this.container.parentElement.scrollTop;
+    const focus = focusOf(this.container);
     this.form.reset();
     const props = this.form.deref(this.schema).properties;
     const scene = this.form.deref(props.scene).properties;
@@ -79,6 +82,7 @@ export class ControlsPanel {
     this.container.replaceChildren(...sections.filter(Boolean));
     this.container.parentElement.scrollTop = scroll;
     this.form.applyRules(); // disabled-with-reason and sibling limits, before the first paint
+    if (focus) restoreFocus(this.container, focus);
     if (this.revealUniforms) {
       // A uniform just got its first control: show it (it is below the material's params).
       this.revealUniforms = false;
@@ -234,6 +238,48 @@ export class ControlsPanel {
     }, el);
     showCounts();
     return el;
+  }
+}
+
+const FOCUSABLE = "input, select, textarea, button, summary, [tabindex]";
+
+/** Where the focus is inside `container`, as something that outlives a rebuild: the field (or
+ * section) holding it, by its selector, which of that field's focusable elements it is, and
+ * its caret. Null when the focus is elsewhere. */
+function focusOf(container) {
+  const el = document.activeElement;
+  if (!el || el === container || !container.contains(el)) return null;
+  const anchor = el.closest("[data-path], [data-section]");
+  if (!anchor || !container.contains(anchor)) return null;
+  const kind = anchor.classList[0] ? `.${CSS.escape(anchor.classList[0])}` : anchor.tagName.toLowerCase();
+  const [key, value] = anchor.dataset.path !== undefined ? ["path", anchor.dataset.path] : ["section", anchor.dataset.section];
+  let caret = null;
+  try {
+    if (typeof el.selectionStart === "number") caret = [el.selectionStart, el.selectionEnd, el.selectionDirection];
+  } catch {
+    /* a type without a caret */
+  }
+  return {
+    selector: `${kind}[data-${key}="${CSS.escape(value)}"]`,
+    index: [...anchor.querySelectorAll(FOCUSABLE)].indexOf(el),
+    tag: el.tagName,
+    type: el.type ?? "",
+    caret,
+  };
+}
+
+function restoreFocus(container, { selector, index, tag, type, caret }) {
+  const anchor = container.querySelector(selector);
+  if (!anchor) return;
+  const el = index < 0 ? anchor : anchor.querySelectorAll(FOCUSABLE)[index];
+  if (!el || el.tagName !== tag || (el.type ?? "") !== type || el.disabled) return;
+  el.focus({ preventScroll: true });
+  if (caret && typeof el.setSelectionRange === "function") {
+    try {
+      el.setSelectionRange(...caret);
+    } catch {
+      /* the new value is shorter, or the type has no caret */
+    }
   }
 }
 

@@ -13,7 +13,7 @@ import { ShadertoyInput } from "./shadertoy-input.js";
 
 const MODE_NAMES = { side: "side by side", wipe: "wipe", diff: "difference" };
 
-export function installInspect({ preview, doc, live, tabs, editor, catalogue, targetSelect, timeline, stageBar, openFile }) {
+export function installInspect({ preview, doc, live, tabs, editor, catalogue, targetSelect, timeline, stageBar, openFile, sheetButton }) {
   const getTarget = () => targetSelect.value || "final";
   const getTime = () => timeline.time ?? 0;
   const refSelect = h("select", { id: "compare-ref", "aria-label": "compare with" });
@@ -34,12 +34,19 @@ export function installInspect({ preview, doc, live, tabs, editor, catalogue, ta
     { id: "inspect-bar", class: "inspect-bar", role: "toolbar", "aria-label": "inspect" },
     h("label", { class: "inline", title: "Compare the frame on screen with a reference" }, h("span", {}, "compare"), refSelect),
     h("div", { class: "seg", role: "group", "aria-label": "compare mode" }, ...modeButtons),
-    h("label", { class: "inline" }, h("span", {}, "zoom"), zoomSelect),
-    // Readouts in lines of a fixed height (cut with an ellipsis, the whole text in the tooltip):
-    // a text that wrapped would push the preview down while the pointer moves (issue 15, item 8).
-    h("div", { class: "inspect-readouts" }, probeOut, compareStatus, passTimes),
+    h("div", { class: "spacer" }),
+    sheetButton,
+    // Readouts in one line of a fixed height (cut with an ellipsis, the whole text in the
+    // tooltip): a text that wrapped would push the preview down while the pointer moves (issue
+    // 15, item 8). The probe's readout lies over the preview, away from the pointer.
+    h("div", { class: "inspect-readouts" }, h("label", { class: "inline" }, h("span", {}, "zoom"), zoomSelect), compareStatus, passTimes),
   );
   stageBar.after(bar);
+  preview.el.append(probeOut);
+  preview.el.addEventListener("pointermove", (e) => {
+    const bottom = preview.el.getBoundingClientRect().bottom;
+    probeOut.classList.toggle("high", bottom - e.clientY < 64);
+  });
 
   const compare = new CompareView({ preview, doc, getTarget, getTime, statusEl: compareStatus });
   const probe = new PixelProbe({ preview, doc, getTarget, getTime, readoutEl: probeOut });

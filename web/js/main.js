@@ -28,20 +28,26 @@ import { installSplitter } from "./splitter.js";
 import { Timeline } from "./timeline.js";
 import { uniformSchema } from "./uniform-annotations.js";
 import { installInspect } from "./inspect.js";
+import { bootFailed, fetchAll, setBusy } from "./boot.js";
 
 const DEFAULT_PRESET = "cel-two-tone-teapot";
 
 async function boot() {
   if (tokenMissing) toast("No write token in this page: saving and uploads will fail.", "error");
   const catalogue = new ShaderCatalogue();
-  const [techList, schema, presetList] = await Promise.all([
-    getJSON("/api/techniques"),
-    getJSON("/api/schema"),
-    getJSON("/api/presets"),
-  ]);
-  let meshes = await getJSON("/api/meshes").catch(() => ({ builtin: [], files: [], uploads: [], formats: [] }));
-  let images = await getJSON("/api/images").catch(() => ({ files: [], uploads: [] }));
-  await catalogue.loadList().catch((err) => toast(`Shader files unavailable: ${err.message}`, "error"));
+  // Until the end of boot the page is busy (boot.js): a failed fetch names itself and retries.
+  const fetched = await fetchAll({
+    techList: ["/api/techniques", "the techniques"],
+    schema: ["/api/schema", "the preset schema"],
+    presetList: ["/api/presets", "the preset list"],
+    meshes: ["/api/meshes", "the mesh list"],
+    images: ["/api/images", "the image list"],
+    shaders: ["/api/shaders", "the shader files"],
+  });
+  const { techList, schema, presetList } = fetched;
+  let { meshes, images } = fetched;
+  catalogue.files = fetched.shaders.files;
+  let booting = true;
   const techniques = new Map(techList.techniques.map((t) => [t.name, t]));
 
   const doc = new PresetDocument();
@@ -130,7 +136,8 @@ async function boot() {
   };
   const actions = new PresetActions({ doc, browser, editor, settle, beforeOpen: () => preview.setState("waiting") });
   const history = new EditHistory({ doc });
-  new HistoryPanel({ history, after: document.querySelector('#topbar .toolbar[aria-label="preset"]') });
+  const historyPanel = new HistoryPanel({ history, after: document.querySelector('#topbar .toolbar[aria-label="preset"]') });
+  Object.assign(historyPanel.menuButton, { disabled: true }).dataset.boot = ""; // enabled by setBusy(false)
   const saver = new WorkSaver({ doc, editor });
   // An undo, a redo or a restore can change shader overrides: the tabs show them.
   doc.addEventListener("change", (e) => e.detail.path[0] === "shaders" && e.detail.origin !== "editor" && tabs.sync());
@@ -150,7 +157,7 @@ async function boot() {
       for (const u of missing) next[u.name] = controls.form.defaultsFor(uniformSchema(u));
       doc.set(["uniforms"], next, { origin: "uniforms", structural: true });
     } else if (changed) {
-      controls.rebuild();
+      rebuildControls();
     }
   }
 
@@ -162,29 +169,47 @@ async function boot() {
     $("doc-name").title = doc.name ? `${doc.name}: the open preset (the URL names it)` : ""; // it may be cut off
     $("doc-dirty").hidden = !doc.dirty;
     document.title = `${doc.dirty ? "● " : ""}${doc.name || "toonlab"} · toonlab`;
-    $("btn-save").disabled = !doc.preset;
+    $("btn-save").disabled = booting || !doc.preset;
   }
 
   // -- document events ------------------------------------------------------------------------
+  // The panel is built once per document change (issue 26: a second build after the first frame
+  // took the focus away). A load builds it once its shader files are read, their user uniforms
+  // and the defaults written for them included; rebuilds asked for meanwhile join that build,
+  // and the first state goes out after it.
+  let loading = null; // the load in progress, until its panel is built
   let rebuildQueued = false;
   let refreshQueued = false;
+  function rebuildControls() {
+    if (loading || rebuildQueued) return;
+    rebuildQueued = true;
+    queueMicrotask(() => {
+      rebuildQueued = false;
+      if (!loading) controls.rebuild();
+    });
+  }
   doc.addEventListener("load", () => {
-    controls.rebuild();
     updateTargets();
     updateTitle();
     tabs.extra.clear();
-    tabs.sync({ reset: true });
-    live.changed();
+    $("controls").setAttribute("aria-busy", "true");
+    const done = tabs
+      .sync({ reset: true })
+      .catch((err) => console.error("toonlab: reading the shader files failed", err))
+      .then(() => {
+        if (loading !== done) return; // a newer load builds the panel
+        loading = null;
+        controls.rebuild();
+        $("controls").setAttribute("aria-busy", "false");
+        live.changed();
+      });
+    loading = done;
   });
   doc.addEventListener("change", (e) => {
     const { path, structural, origin } = e.detail;
-    if (structural && !rebuildQueued) {
-      rebuildQueued = true;
-      queueMicrotask(() => {
-        rebuildQueued = false;
-        controls.rebuild();
-      });
-    } else if (origin !== "controls" && !refreshQueued) {
+    if (structural) {
+      rebuildControls();
+    } else if (!loading && origin !== "controls" && !refreshQueued) { // a load's build reads them all
       refreshQueued = true;
       requestAnimationFrame(() => {
         refreshQueued = false;
@@ -199,6 +224,7 @@ async function boot() {
       targets = updateTargets(); // a mode may add or drop a pass (a technique's target_when)
     }
     if (origin !== "camera") camera.drawGizmo();
+    if (loading) return; // the load sends the state once its panel is built
     // Viewing another target than the final image: the edit may remove it, so the next frame
     // waits for the new list (the menu falls back to final when its target is gone).
     if (targets && targetSelect.value !== "final") targets.then(() => live.changed());
@@ -335,7 +361,7 @@ async function boot() {
 
   const inspect = installInspect({
     preview, doc, live, tabs, editor, catalogue, targetSelect, timeline,
-    stageBar: document.querySelector("#stage .stage-bar"), openFile: $("open-file"),
+    stageBar: document.querySelector("#stage .stage-bar"), openFile: $("open-file"), sheetButton: $("btn-sheet"),
   });
   // For the browser tests and the benchmark: the live objects, read-only by convention.
   window.toonlab = {
@@ -351,6 +377,10 @@ async function boot() {
   if (wanted && first !== wanted) toast(`No preset named “${wanted}”`, "error");
   if (first) await actions.open(first, { force: true });
   else toast("No presets in the presets folder", "error");
+  await loading; // its panel built and its first state sent
+  booting = false;
+  setBusy(false);
+  updateTitle();
 }
 
 function installDrop(zone, hint, onFile) {
@@ -384,5 +414,5 @@ function installDrop(zone, hint, onFile) {
 
 boot().catch((err) => {
   console.error(err);
-  toast(`toonlab could not start: ${err.message}`, "error", 60_000);
+  bootFailed(`toonlab could not start: ${err.message}`, () => location.reload());
 });
