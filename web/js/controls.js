@@ -98,13 +98,24 @@ export class ControlsPanel {
     return this.form.showErrors(errors);
   }
 
+  /** A new document: no user uniforms until its shader files are read (setUniforms, which
+   * then says whether the panel must be built again: only when the preset has some). Those
+   * first ones are not news: the panel does not scroll to them. */
+  forgetUniforms() {
+    this.uniforms = [];
+    this._uniformKey = JSON.stringify([]);
+    this._uniformsRead = false;
+  }
+
   /** User uniforms changed (new annotation, new declaration): redraw that section only. */
   setUniforms(list) {
+    const first = !this._uniformsRead;
+    this._uniformsRead = true;
     const key = JSON.stringify(list.map((u) => [u.name, uniformSchema(u)]));
     if (key === this._uniformKey) return false;
     this._uniformKey = key;
     const known = new Set(this.uniforms.map((u) => u.name));
-    this.revealUniforms = list.some((u) => !known.has(u.name));
+    this.revealUniforms = !first && list.some((u) => !known.has(u.name));
     this.uniforms = list;
     return true;
   }

@@ -157,7 +157,7 @@ async function boot() {
       for (const u of missing) next[u.name] = controls.form.defaultsFor(uniformSchema(u));
       doc.set(["uniforms"], next, { origin: "uniforms", structural: true });
     } else if (changed) {
-      rebuildControls();
+      controls.rebuild();
     }
   }
 
@@ -173,43 +173,30 @@ async function boot() {
   }
 
   // -- document events ------------------------------------------------------------------------
-  // The panel is built once per document change (issue 26: a second build after the first frame
-  // took the focus away). A load builds it once its shader files are read, their user uniforms
-  // and the defaults written for them included; rebuilds asked for meanwhile join that build,
-  // and the first state goes out after it.
-  let loading = null; // the load in progress, until its panel is built
   let rebuildQueued = false;
   let refreshQueued = false;
-  function rebuildControls() {
-    if (loading || rebuildQueued) return;
-    rebuildQueued = true;
-    queueMicrotask(() => {
-      rebuildQueued = false;
-      if (!loading) controls.rebuild();
-    });
-  }
   doc.addEventListener("load", () => {
+    // Built once for the new document (issue 26): its user uniforms are not known until its
+    // shader files are read, so none are shown yet; the panel is built again only when the
+    // preset has some (a rebuild that keeps the focus). Before, a second build came for every
+    // preset, often after the first frame, and took the focus away.
+    controls.forgetUniforms();
+    controls.rebuild();
     updateTargets();
     updateTitle();
     tabs.extra.clear();
-    $("controls").setAttribute("aria-busy", "true");
-    const done = tabs
-      .sync({ reset: true })
-      .catch((err) => console.error("toonlab: reading the shader files failed", err))
-      .then(() => {
-        if (loading !== done) return; // a newer load builds the panel
-        loading = null;
-        controls.rebuild();
-        $("controls").setAttribute("aria-busy", "false");
-        live.changed();
-      });
-    loading = done;
+    tabs.sync({ reset: true });
+    live.changed();
   });
   doc.addEventListener("change", (e) => {
     const { path, structural, origin } = e.detail;
-    if (structural) {
-      rebuildControls();
-    } else if (!loading && origin !== "controls" && !refreshQueued) { // a load's build reads them all
+    if (structural && !rebuildQueued) {
+      rebuildQueued = true;
+      queueMicrotask(() => {
+        rebuildQueued = false;
+        controls.rebuild();
+      });
+    } else if (origin !== "controls" && !refreshQueued) {
       refreshQueued = true;
       requestAnimationFrame(() => {
         refreshQueued = false;
@@ -224,7 +211,6 @@ async function boot() {
       targets = updateTargets(); // a mode may add or drop a pass (a technique's target_when)
     }
     if (origin !== "camera") camera.drawGizmo();
-    if (loading) return; // the load sends the state once its panel is built
     // Viewing another target than the final image: the edit may remove it, so the next frame
     // waits for the new list (the menu falls back to final when its target is gone).
     if (targets && targetSelect.value !== "final") targets.then(() => live.changed());
@@ -377,7 +363,7 @@ async function boot() {
   if (wanted && first !== wanted) toast(`No preset named “${wanted}”`, "error");
   if (first) await actions.open(first, { force: true });
   else toast("No presets in the presets folder", "error");
-  await loading; // its panel built and its first state sent
+  // Ready: every part wired and the first preset's panel built (the load built it).
   booting = false;
   setBusy(false);
   updateTitle();
