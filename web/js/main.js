@@ -29,20 +29,26 @@ import { Timeline } from "./timeline.js";
 import { uniformSchema } from "./uniform-annotations.js";
 import { installInspect } from "./inspect.js";
 import { describeUpload } from "./mesh-info.js";
+import { bootFailed, fetchAll, setBusy } from "./boot.js";
 
 const DEFAULT_PRESET = "cel-two-tone-teapot";
 
 async function boot() {
   if (tokenMissing) toast("No write token in this page: saving and uploads will fail.", "error");
   const catalogue = new ShaderCatalogue();
-  const [techList, schema, presetList] = await Promise.all([
-    getJSON("/api/techniques"),
-    getJSON("/api/schema"),
-    getJSON("/api/presets"),
-  ]);
-  let meshes = await getJSON("/api/meshes").catch(() => ({ builtin: [], files: [], uploads: [], formats: [] }));
-  let images = await getJSON("/api/images").catch(() => ({ files: [], uploads: [] }));
-  await catalogue.loadList().catch((err) => toast(`Shader files unavailable: ${err.message}`, "error"));
+  // Until the end of boot the page is busy (boot.js): a failed fetch names itself and retries.
+  const fetched = await fetchAll({
+    techList: ["/api/techniques", "the techniques"],
+    schema: ["/api/schema", "the preset schema"],
+    presetList: ["/api/presets", "the preset list"],
+    meshes: ["/api/meshes", "the mesh list"],
+    images: ["/api/images", "the image list"],
+    shaders: ["/api/shaders", "the shader files"],
+  });
+  const { techList, schema, presetList } = fetched;
+  let { meshes, images } = fetched;
+  catalogue.files = fetched.shaders.files;
+  let booting = true;
   const techniques = new Map(techList.techniques.map((t) => [t.name, t]));
 
   const doc = new PresetDocument();
@@ -131,7 +137,8 @@ async function boot() {
   };
   const actions = new PresetActions({ doc, browser, editor, settle, beforeOpen: () => preview.setState("waiting") });
   const history = new EditHistory({ doc });
-  new HistoryPanel({ history, after: document.querySelector('#topbar .toolbar[aria-label="preset"]') });
+  const historyPanel = new HistoryPanel({ history, after: document.querySelector('#topbar .toolbar[aria-label="preset"]') });
+  Object.assign(historyPanel.menuButton, { disabled: true }).dataset.boot = ""; // enabled by setBusy(false)
   const saver = new WorkSaver({ doc, editor });
   // An undo, a redo or a restore can change shader overrides: the tabs show them.
   doc.addEventListener("change", (e) => e.detail.path[0] === "shaders" && e.detail.origin !== "editor" && tabs.sync());
@@ -163,13 +170,18 @@ async function boot() {
     $("doc-name").title = doc.name ? `${doc.name}: the open preset (the URL names it)` : ""; // it may be cut off
     $("doc-dirty").hidden = !doc.dirty;
     document.title = `${doc.dirty ? "● " : ""}${doc.name || "toonlab"} · toonlab`;
-    $("btn-save").disabled = !doc.preset;
+    $("btn-save").disabled = booting || !doc.preset;
   }
 
   // -- document events ------------------------------------------------------------------------
   let rebuildQueued = false;
   let refreshQueued = false;
   doc.addEventListener("load", () => {
+    // Built once for the new document: its user uniforms are not known until its
+    // shader files are read, so none are shown yet; the panel is built again only when the
+    // preset has some (a rebuild that keeps the focus). Before, a second build came for every
+    // preset, often after the first frame, and took the focus away.
+    controls.forgetUniforms();
     controls.rebuild();
     updateTargets();
     updateTitle();
@@ -346,7 +358,7 @@ async function boot() {
 
   const inspect = installInspect({
     preview, doc, live, tabs, editor, catalogue, targetSelect, timeline,
-    stageBar: document.querySelector("#stage .stage-bar"), openFile: $("open-file"),
+    stageBar: document.querySelector("#stage .stage-bar"), openFile: $("open-file"), sheetButton: $("btn-sheet"),
   });
   // For the browser tests and the benchmark: the live objects, read-only by convention.
   window.toonlab = {
@@ -362,6 +374,10 @@ async function boot() {
   if (wanted && first !== wanted) toast(`No preset named “${wanted}”`, "error");
   if (first) await actions.open(first, { force: true });
   else toast("No presets in the presets folder", "error");
+  // Ready: every part wired and the first preset's panel built (the load built it).
+  booting = false;
+  setBusy(false);
+  updateTitle();
 }
 
 function installDrop(zone, hint, onFile) {
@@ -395,5 +411,5 @@ function installDrop(zone, hint, onFile) {
 
 boot().catch((err) => {
   console.error(err);
-  toast(`toonlab could not start: ${err.message}`, "error", 60_000);
+  bootFailed(`toonlab could not start: ${err.message}`, () => location.reload());
 });
