@@ -68,10 +68,10 @@ def test_invalid_preset_names_the_field(client):
 
 
 def test_unknown_technique_lists_known(client):
-    r = render(client, {"material": {"technique": "hatching"}})
+    r = render(client, {"material": {"technique": "stippling"}})
     assert r.status_code == 422
     msg = r.json()["detail"]["errors"][0]["msg"]
-    assert "hatching" in msg and "cel" in msg
+    assert "stippling" in msg and "cel" in msg and "hatching" in msg
 
 
 def test_shader_error_is_structured_and_points_at_the_users_line(client):

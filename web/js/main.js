@@ -274,7 +274,10 @@ async function boot() {
   // EXR where the view shows a float target (the frame's meta says what its texels hold).
   const exrButton = $("btn-export-exr");
   preview.el.addEventListener("painted", (e) => {
-    exrButton.hidden = !String(e.detail.meta.precision ?? "").startsWith("float");
+    // Set only when it changes: a frame arrives on every drag step, and an attribute set to
+    // the value it had still costs the panel a style pass.
+    const hidden = !String(e.detail.meta.precision ?? "").startsWith("float");
+    if (exrButton.hidden !== hidden) exrButton.hidden = hidden;
   });
   exrButton.addEventListener("click", () => {
     const target = preview.lastMeta?.target || targetSelect.value;
