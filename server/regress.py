@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from .atomic import StagedFiles
 from .golden_files import RENDERERS_FILE, golden_path
 from .image_compare import DEFAULT_TOLERANCE, Tolerance
 from .image_compare import compare as compare_images
@@ -197,11 +198,22 @@ class Regression:
         return outcome
 
     def _approve(self, key: str, path: Path, png: bytes, renderer: str) -> None:
-        """Write a baseline and record its renderer: only ``regress --update`` comes here."""
-        self.golden_dir.mkdir(parents=True, exist_ok=True)
-        path.write_bytes(png)
-        self.renderers[key] = renderer
-        self.renderers_path.write_text(json.dumps(self.renderers, indent=2, sort_keys=True))
+        """Write a baseline and record its renderer: only ``regress --update`` comes here.
+        Both files appear together or neither does (a full disk leaves the approved ones as
+        they were, none torn); the OSError is raised."""
+        renderers = {**self.renderers, key: renderer}
+        staged = StagedFiles()
+        try:
+            staged.add(path, png)
+            staged.add(
+                self.renderers_path,
+                json.dumps(renderers, indent=2, sort_keys=True).encode("utf-8"),
+            )
+            staged.commit()
+        except BaseException:
+            staged.discard()
+            raise
+        self.renderers = renderers
 
     def _check(
         self, preset: Preset, render: RenderFn, update: bool, renderer: str, family: str | None

@@ -212,3 +212,44 @@ def test_frames_and_sweep_past_the_batch_deadline_exit_3(tmp_path):
     assert "(0 failed, 2 too slow for this renderer)" in sweep.stdout
     cells = json.loads((sweep_dir / "index.json").read_text())["cells"]
     assert [c["status"] for c in cells] == [504, 504]
+
+
+@pytest.fixture
+def write_limit():
+    """Files may grow to ``limit(n)`` bytes: a write past it writes what fits and fails (EFBIG),
+    as a write on a disk that fills up meanwhile does. The limit is lifted afterwards."""
+    import resource
+    import signal
+
+    old = resource.getrlimit(resource.RLIMIT_FSIZE)
+    old_handler = signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+    yield lambda n: resource.setrlimit(resource.RLIMIT_FSIZE, (n, old[1]))
+    resource.setrlimit(resource.RLIMIT_FSIZE, old)
+    signal.signal(signal.SIGXFSZ, old_handler)
+
+
+def test_a_golden_that_cannot_be_written_whole_leaves_the_approved_ones_as_they_were(
+    preset, tmp_path, write_limit
+):
+    golden_dir = tmp_path / "golden"
+    regression = Regression(golden_dir, tmp_path / "report", LLVMPIPE)
+    regression.check(preset, lambda _p: image(200), update=True)
+    # renderers.json as the project's is: long, past what fits.
+    many = {f"preset-{i}": LLVMPIPE for i in range(40)}
+    (golden_dir / "renderers.json").write_text(json.dumps({NAME: LLVMPIPE, **many}))
+    before = files(golden_dir)
+    noise = encode_png(np.random.default_rng(1).integers(0, 256, (64, 64, 3), np.uint8))
+    small = image(120)
+    record = len((golden_dir / "renderers.json").read_bytes())
+    assert len(small) < 1000 < record and len(noise) > 2000
+    # The new golden past the limit; then a golden that fits and the record that does not.
+    for png, limit in ((noise, 2000), (small, 1000)):
+        write_limit(limit)
+        with pytest.raises(OSError):
+            Regression(golden_dir, tmp_path / "report", GPU).check(
+                preset, lambda _p, b=png: b, update=True
+            )
+        write_limit(1 << 30)
+        assert files(golden_dir) == before  # neither torn nor one without the other
+    again = Regression(golden_dir, tmp_path / "report", LLVMPIPE)  # renderers.json reads
+    assert again.check(preset, lambda _p: image(200)).status == "passed"
