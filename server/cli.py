@@ -484,15 +484,18 @@ def _regress(args: argparse.Namespace, slow: list[str]) -> int:
         family = args.add_baseline or renderer_family(renderer)
     regression = Regression(settings.golden_dir, Path(args.report), renderer)
     outcomes = []
-    for preset, result in zip(presets, results, strict=True):
-        outcome = regression.check(
-            preset,
-            lambda _p, r=result: _png_or_raise(r),
-            update=args.update,
-            made=result,
-            add_baseline=family,
-        )
-        outcomes.append(outcome)
+    try:  # a golden or report file that cannot be written ends the run, saying which and why
+        for preset, result in zip(presets, results, strict=True):
+            outcome = regression.check(
+                preset,
+                lambda _p, r=result: _png_or_raise(r),
+                update=args.update,
+                made=result,
+                add_baseline=family,
+            )
+            outcomes.append(outcome)
+    except OSError as exc:
+        return _fail(f"cannot write {exc.filename or 'a golden or report file'}: {_why(exc)}", 1)
     retried = [r for r in results if r.retried_on]
     for r in retried:
         print(f"{r.label}: retried after losing {', '.join(r.retried_on)}; made on {r.node}")
@@ -512,7 +515,10 @@ def _regress(args: argparse.Namespace, slow: list[str]) -> int:
         line = _slow_line(len(slow), len(outcomes), "presets", settings)
         print(f"{line}: {', '.join(slow)}")
     if not args.update:
-        print(f"report: {write_html_report(outcomes, renderer, Path(args.report))}")
+        try:
+            print(f"report: {write_html_report(outcomes, renderer, Path(args.report))}")
+        except OSError as exc:
+            return _fail(f"cannot write {exc.filename or args.report}: {_why(exc)}", 1)
     if family is not None:
         added = sum(o.status == "added" for o in outcomes)
         print(f"{added} baselines added for {family} ({renderer}); {passed} matched already")

@@ -253,3 +253,20 @@ def test_a_golden_that_cannot_be_written_whole_leaves_the_approved_ones_as_they_
         assert files(golden_dir) == before  # neither torn nor one without the other
     again = Regression(golden_dir, tmp_path / "report", LLVMPIPE)  # renderers.json reads
     assert again.check(preset, lambda _p: image(200)).status == "passed"
+
+
+def test_a_golden_or_report_folder_that_cannot_be_written_is_one_line_not_a_traceback(tmp_path):
+    blocker = tmp_path / "a-file"  # a file where a folder should be: no folder can go there
+    blocker.write_text("")
+    golden_dir = tmp_path / "golden"
+    env = {"TOONLAB_GOLDEN_DIR": str(blocker / "golden")}
+    done = _toonlab(env, "--update", "--preset", NAME, "--report", str(tmp_path / "report"))
+    assert "Traceback" not in done.stderr and done.returncode == 1, done.stderr
+    last = done.stderr.splitlines()[-1]
+    assert last == f"toonlab: cannot write {blocker}/golden: Not a directory"
+    env = {"TOONLAB_GOLDEN_DIR": str(golden_dir)}
+    done = _toonlab(env, "--preset", NAME, "--report", str(blocker / "report"))
+    assert "Traceback" not in done.stderr and done.returncode == 1, done.stderr
+    last = done.stderr.splitlines()[-1]
+    assert last == f"toonlab: cannot write {blocker}/report: Not a directory"
+    assert not golden_dir.exists()
