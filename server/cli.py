@@ -523,7 +523,8 @@ def _regress(args: argparse.Namespace, slow: list[str]) -> int:
         added = sum(o.status == "added" for o in outcomes)
         print(f"{added} baselines added for {family} ({renderer}); {passed} matched already")
     elif args.update:
-        print(f"{len(outcomes)} goldens written by {renderer}")
+        written = sum(o.status == "updated" for o in outcomes)  # not the slow or broken ones
+        print(f"{written} of {len(outcomes)} goldens written by {renderer}")
     else:
         print(f"regress: {passed} passed, {len(bad)} failed")
     for path, write, kind in (

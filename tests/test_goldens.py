@@ -154,7 +154,7 @@ def test_regress_command_end_to_end(tmp_path):
     updated = run("--update")
     assert updated.returncode == 0 and (tmp_path / "golden" / f"{small.name}.png").is_file()
     made_by = json.loads((tmp_path / "golden" / "renderers.json").read_text())[small.name]
-    assert made_by in updated.stdout  # "N goldens written by <renderer>"
+    assert made_by in updated.stdout  # "N of M goldens written by <renderer>"
     again = run()
     assert again.returncode == 0, again.stdout + again.stderr
     assert "1 passed, 0 failed" in again.stdout

@@ -180,6 +180,19 @@ def test_a_preset_past_the_batch_deadline_exits_3(tmp_path):
     assert "TOONLAB_BATCH_DEADLINE_S): post-dof-teapot" in done.stdout
 
 
+def test_update_counts_only_the_goldens_it_wrote(tmp_path):
+    golden_dir = tmp_path / "golden"
+    env = {
+        "TOONLAB_BATCH_DEADLINE_S": "0.05",
+        "TOONLAB_WARM_PRESET": "",
+        "TOONLAB_GOLDEN_DIR": str(golden_dir),
+    }
+    done = _toonlab(env, "--update", "--preset", "post-dof-teapot", "--report", str(tmp_path))
+    assert done.returncode == 3, done.stdout + done.stderr
+    assert "0 of 1 goldens written by " in done.stdout, done.stdout
+    assert not golden_dir.exists()
+
+
 def test_sweep_frames_and_regress_get_the_batch_deadline(tmp_path):
     import argparse
 
