@@ -13,6 +13,8 @@ import html
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from .atomic import write_atomic
+
 if TYPE_CHECKING:
     from .regress import Outcome
 
@@ -178,7 +180,6 @@ def write_html_report(outcomes: list[Outcome], renderer: str, folder: Path) -> P
         + "\n".join(_case(o) for o in ordered)
         + f"<script>{SCRIPT}</script></body></html>"
     )
-    folder.mkdir(parents=True, exist_ok=True)
     path = folder / "index.html"
-    path.write_text(page, encoding="utf-8")
+    write_atomic(path, page.encode("utf-8"))  # a full disk leaves the last report, not half
     return path

@@ -283,3 +283,19 @@ def test_a_golden_or_report_folder_that_cannot_be_written_is_one_line_not_a_trac
     last = done.stderr.splitlines()[-1]
     assert last == f"toonlab: cannot write {blocker}/report: Not a directory"
     assert not golden_dir.exists()
+
+
+def test_a_report_that_cannot_be_written_whole_leaves_the_last_one(tmp_path, write_limit):
+    from server.regress_report import write_html_report
+
+    hostile = '<img src=x onerror="alert(1)">'  # a message or reason is text, never markup
+    outcomes = [Outcome(NAME, "failed", f"{hostile} failed", 0.1, reasons=[hostile])]
+    first = write_html_report(outcomes, f"GPU {hostile}", tmp_path).read_text()
+    assert hostile not in first and "&lt;img src=x onerror=&quot;alert(1)&quot;&gt;" in first
+    more = outcomes + [Outcome(f"preset-{i}", "passed", "matches", 0.1) for i in range(40)]
+    write_limit(len(first.encode()) + 100)  # the longer page does not fit
+    with pytest.raises(OSError):
+        write_html_report(more, "GPU", tmp_path)
+    write_limit(1 << 30)
+    assert [p.name for p in tmp_path.iterdir()] == ["index.html"]
+    assert (tmp_path / "index.html").read_text() == first
