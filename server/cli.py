@@ -815,6 +815,21 @@ def main(argv: list[str] | None = None) -> int:
             raise
         where = f"cannot write {exc.filename}" if exc.filename else "a write failed"
         return _fail(f"{where}: {_why(exc)}", 1)
+    except ValueError as exc:  # pydantic's ValidationError of a TOONLAB_* variable
+        if getattr(exc, "title", None) != "Settings":
+            raise
+        return _fail(_setting_problem(exc.errors()))  # type: ignore[attr-defined]
+
+
+def _setting_problem(errors: list[dict]) -> str:
+    """A settings variable that cannot be used, named as it is set, in the validator's words."""
+    from .config import ENV_PREFIX
+    from .preset import plain_message
+
+    first = errors[0]
+    name = ENV_PREFIX + "_".join(str(p) for p in first.get("loc") or ("settings",)).upper()
+    more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
+    return f"{name}: {plain_message(str(first.get('msg', 'invalid')))}{more}"
 
 
 if __name__ == "__main__":

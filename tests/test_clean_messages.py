@@ -96,6 +96,28 @@ def test_cli_messages_have_no_pydantic_prefix(tmp_path, capsys):
     assert "size: width and height must be within 16..4096" in err
 
 
+@pytest.mark.parametrize(
+    ("value", "words"),
+    [
+        ("0", "Input should be greater than 0"),
+        ("soon", "Input should be a valid number, unable to parse string as a number"),
+    ],
+)
+def test_a_bad_setting_is_one_line_naming_its_variable(value, words):
+    import subprocess
+    import sys
+
+    from server.config import REPO_ROOT
+
+    env = {**os.environ, "TOONLAB_BATCH_DEADLINE_S": value}
+    done = subprocess.run(
+        [sys.executable, "-m", "server.cli", "regress", "--preset", "cel-two-tone-teapot"],
+        env=env, cwd=REPO_ROOT, capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr
+    assert done.stderr.splitlines() == [f"toonlab: TOONLAB_BATCH_DEADLINE_S: {words}"]
+
+
 def test_a_broken_preset_file_is_listed_without_the_prefix(client):
     presets = client.app.state.settings.presets_dir
     (presets / "tiny-broken.json").write_text('{"name": "tiny-broken", "size": [8, 8]}')
