@@ -183,3 +183,21 @@ def test_exr_of_an_unknown_target_is_a_422(client):
     r = client.post("/api/render?format=exr&target=nope", json={"size": [32, 32]})
     assert r.status_code == 422, r.text
     assert "unknown target 'nope'" in r.json()["detail"]["message"]
+
+
+@pytest.mark.parametrize(
+    ("query", "name", "words"),
+    [
+        ("format=exr&hidden=true", "hidden", "hidden is for format=svg or pdf, not exr"),
+        ("format=png16&target=depth&underlay=true", "underlay", "underlay is for format=svg"),
+        ("underlay=true", "underlay", "underlay is for format=svg or pdf, not png"),
+        ("format=exr&x=3", "x", "x is for format=json-probe, not exr"),
+        ("format=svg&y=3", "y", "y is for format=json-probe, not svg"),
+    ],
+)
+def test_a_parameter_the_format_does_not_take_is_a_422_naming_it(client, query, name, words):
+    r = client.post(f"/api/render?{query}", json={"size": [32, 32]})
+    assert r.status_code == 422, r.text
+    detail = r.json()["detail"]
+    assert detail["errors"][0]["loc"] == ["query", name]
+    assert words in detail["message"]

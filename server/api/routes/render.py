@@ -233,6 +233,16 @@ async def render(
     explicit-edges drawing with hidden lines removed: one group per edge class, each polyline
     one path, in output pixels."""
     check_renderable(preset, target, settings)
+    # A parameter the asked format does not take is named, not ignored.
+    for name, given, takes in (
+        ("hidden", hidden, ("svg", "pdf")),
+        ("underlay", underlay, ("svg", "pdf")),
+        ("x", x is not None, ("json-probe",)),
+        ("y", y is not None, ("json-probe",)),
+    ):
+        if given and format not in takes:
+            msg = f"{name} is for format={' or '.join(takes)}, not {format}"
+            raise HTTPException(422, [problem(["query", name], msg)])
     if format in ("svg", "pdf"):
         if target != "final":
             msg = f"format={format} draws the visible edges of the final frame; target is for png"
