@@ -484,15 +484,18 @@ def _regress(args: argparse.Namespace, slow: list[str]) -> int:
         family = args.add_baseline or renderer_family(renderer)
     regression = Regression(settings.golden_dir, Path(args.report), renderer)
     outcomes = []
-    for preset, result in zip(presets, results, strict=True):
-        outcome = regression.check(
-            preset,
-            lambda _p, r=result: _png_or_raise(r),
-            update=args.update,
-            made=result,
-            add_baseline=family,
-        )
-        outcomes.append(outcome)
+    try:  # a golden or report file that cannot be written ends the run, saying which and why
+        for preset, result in zip(presets, results, strict=True):
+            outcome = regression.check(
+                preset,
+                lambda _p, r=result: _png_or_raise(r),
+                update=args.update,
+                made=result,
+                add_baseline=family,
+            )
+            outcomes.append(outcome)
+    except OSError as exc:
+        return _fail(f"cannot write {exc.filename or 'a golden or report file'}: {_why(exc)}", 1)
     retried = [r for r in results if r.retried_on]
     for r in retried:
         print(f"{r.label}: retried after losing {', '.join(r.retried_on)}; made on {r.node}")
@@ -512,12 +515,16 @@ def _regress(args: argparse.Namespace, slow: list[str]) -> int:
         line = _slow_line(len(slow), len(outcomes), "presets", settings)
         print(f"{line}: {', '.join(slow)}")
     if not args.update:
-        print(f"report: {write_html_report(outcomes, renderer, Path(args.report))}")
+        try:
+            print(f"report: {write_html_report(outcomes, renderer, Path(args.report))}")
+        except OSError as exc:
+            return _fail(f"cannot write {exc.filename or args.report}: {_why(exc)}", 1)
     if family is not None:
         added = sum(o.status == "added" for o in outcomes)
         print(f"{added} baselines added for {family} ({renderer}); {passed} matched already")
     elif args.update:
-        print(f"{len(outcomes)} goldens written by {renderer}")
+        written = sum(o.status == "updated" for o in outcomes)  # not the slow or broken ones
+        print(f"{written} of {len(outcomes)} goldens written by {renderer}")
     else:
         print(f"regress: {passed} passed, {len(bad)} failed")
     for path, write, kind in (
@@ -808,6 +815,21 @@ def main(argv: list[str] | None = None) -> int:
             raise
         where = f"cannot write {exc.filename}" if exc.filename else "a write failed"
         return _fail(f"{where}: {_why(exc)}", 1)
+    except ValueError as exc:  # pydantic's ValidationError of a TOONLAB_* variable
+        if getattr(exc, "title", None) != "Settings":
+            raise
+        return _fail(_setting_problem(exc.errors()))  # type: ignore[attr-defined]
+
+
+def _setting_problem(errors: list[dict]) -> str:
+    """A settings variable that cannot be used, named as it is set, in the validator's words."""
+    from .config import ENV_PREFIX
+    from .preset import plain_message
+
+    first = errors[0]
+    name = ENV_PREFIX + "_".join(str(p) for p in first.get("loc") or ("settings",)).upper()
+    more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
+    return f"{name}: {plain_message(str(first.get('msg', 'invalid')))}{more}"
 
 
 if __name__ == "__main__":

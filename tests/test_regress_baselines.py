@@ -180,6 +180,19 @@ def test_a_preset_past_the_batch_deadline_exits_3(tmp_path):
     assert "TOONLAB_BATCH_DEADLINE_S): post-dof-teapot" in done.stdout
 
 
+def test_update_counts_only_the_goldens_it_wrote(tmp_path):
+    golden_dir = tmp_path / "golden"
+    env = {
+        "TOONLAB_BATCH_DEADLINE_S": "0.05",
+        "TOONLAB_WARM_PRESET": "",
+        "TOONLAB_GOLDEN_DIR": str(golden_dir),
+    }
+    done = _toonlab(env, "--update", "--preset", "post-dof-teapot", "--report", str(tmp_path))
+    assert done.returncode == 3, done.stdout + done.stderr
+    assert "0 of 1 goldens written by " in done.stdout, done.stdout
+    assert not golden_dir.exists()
+
+
 def test_sweep_frames_and_regress_get_the_batch_deadline(tmp_path):
     import argparse
 
@@ -212,3 +225,77 @@ def test_frames_and_sweep_past_the_batch_deadline_exit_3(tmp_path):
     assert "(0 failed, 2 too slow for this renderer)" in sweep.stdout
     cells = json.loads((sweep_dir / "index.json").read_text())["cells"]
     assert [c["status"] for c in cells] == [504, 504]
+
+
+@pytest.fixture
+def write_limit():
+    """Files may grow to ``limit(n)`` bytes: a write past it writes what fits and fails (EFBIG),
+    as a write on a disk that fills up meanwhile does. The limit is lifted afterwards."""
+    import resource
+    import signal
+
+    old = resource.getrlimit(resource.RLIMIT_FSIZE)
+    old_handler = signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+    yield lambda n: resource.setrlimit(resource.RLIMIT_FSIZE, (n, old[1]))
+    resource.setrlimit(resource.RLIMIT_FSIZE, old)
+    signal.signal(signal.SIGXFSZ, old_handler)
+
+
+def test_a_golden_that_cannot_be_written_whole_leaves_the_approved_ones_as_they_were(
+    preset, tmp_path, write_limit
+):
+    golden_dir = tmp_path / "golden"
+    regression = Regression(golden_dir, tmp_path / "report", LLVMPIPE)
+    regression.check(preset, lambda _p: image(200), update=True)
+    # renderers.json as the project's is: long, past what fits.
+    many = {f"preset-{i}": LLVMPIPE for i in range(40)}
+    (golden_dir / "renderers.json").write_text(json.dumps({NAME: LLVMPIPE, **many}))
+    before = files(golden_dir)
+    noise = encode_png(np.random.default_rng(1).integers(0, 256, (64, 64, 3), np.uint8))
+    small = image(120)
+    record = len((golden_dir / "renderers.json").read_bytes())
+    assert len(small) < 1000 < record and len(noise) > 2000
+    # The new golden past the limit; then a golden that fits and the record that does not.
+    for png, limit in ((noise, 2000), (small, 1000)):
+        write_limit(limit)
+        with pytest.raises(OSError):
+            Regression(golden_dir, tmp_path / "report", GPU).check(
+                preset, lambda _p, b=png: b, update=True
+            )
+        write_limit(1 << 30)
+        assert files(golden_dir) == before  # neither torn nor one without the other
+    again = Regression(golden_dir, tmp_path / "report", LLVMPIPE)  # renderers.json reads
+    assert again.check(preset, lambda _p: image(200)).status == "passed"
+
+
+def test_a_golden_or_report_folder_that_cannot_be_written_is_one_line_not_a_traceback(tmp_path):
+    blocker = tmp_path / "a-file"  # a file where a folder should be: no folder can go there
+    blocker.write_text("")
+    golden_dir = tmp_path / "golden"
+    env = {"TOONLAB_GOLDEN_DIR": str(blocker / "golden")}
+    done = _toonlab(env, "--update", "--preset", NAME, "--report", str(tmp_path / "report"))
+    assert "Traceback" not in done.stderr and done.returncode == 1, done.stderr
+    last = done.stderr.splitlines()[-1]
+    assert last == f"toonlab: cannot write {blocker}/golden: Not a directory"
+    env = {"TOONLAB_GOLDEN_DIR": str(golden_dir)}
+    done = _toonlab(env, "--preset", NAME, "--report", str(blocker / "report"))
+    assert "Traceback" not in done.stderr and done.returncode == 1, done.stderr
+    last = done.stderr.splitlines()[-1]
+    assert last == f"toonlab: cannot write {blocker}/report: Not a directory"
+    assert not golden_dir.exists()
+
+
+def test_a_report_that_cannot_be_written_whole_leaves_the_last_one(tmp_path, write_limit):
+    from server.regress_report import write_html_report
+
+    hostile = '<img src=x onerror="alert(1)">'  # a message or reason is text, never markup
+    outcomes = [Outcome(NAME, "failed", f"{hostile} failed", 0.1, reasons=[hostile])]
+    first = write_html_report(outcomes, f"GPU {hostile}", tmp_path).read_text()
+    assert hostile not in first and "&lt;img src=x onerror=&quot;alert(1)&quot;&gt;" in first
+    more = outcomes + [Outcome(f"preset-{i}", "passed", "matches", 0.1) for i in range(40)]
+    write_limit(len(first.encode()) + 100)  # the longer page does not fit
+    with pytest.raises(OSError):
+        write_html_report(more, "GPU", tmp_path)
+    write_limit(1 << 30)
+    assert [p.name for p in tmp_path.iterdir()] == ["index.html"]
+    assert (tmp_path / "index.html").read_text() == first
