@@ -13,7 +13,13 @@ preset's first frame split into the mesh (built or read from the mesh disk cache
 (programs compiled, targets made, the frame drawn and read back), and a second frame.
 Then the footprint: every process of the server, PSS, a few seconds after the second frame
 (the spare made by then).
-Run: .venv/bin/python bench/cold_start.py [--rounds 5]
+
+The start's own timeline (``TOONLAB_START_MARKS``, server/start_marks.py): when each process
+reached each mark (ms after the launch) and the CPU it had used by then, and each process's
+CPU time when the first frame arrived (/proc). Under load the wall times stretch; the CPU
+times hold. ``--root DIR`` launches another checkout (a copy of main, to compare before and
+after in the same minutes; one without the marks gives the rest).
+Run: .venv/bin/python bench/cold_start.py [--rounds 5] [--root DIR] [--no-phases]
 """
 
 from __future__ import annotations
@@ -33,8 +39,9 @@ import httpx
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from bench.processes import memory, roles  # noqa: E402
-from server.devserver import free_port, launch  # noqa: E402
+from bench.processes import cpu_ms, memory, roles  # noqa: E402
+from server.devserver import child_env, free_port  # noqa: E402
+from server.start_marks import ENV as MARKS_ENV  # noqa: E402
 
 SETTLE_S = 4.0  # after the second frame, before the footprint is read
 
@@ -93,13 +100,28 @@ def phases() -> dict[str, list[float]]:
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
-def end_to_end(tmp: Path, footprint: dict[str, float]) -> dict[str, float]:
-    """Launch the server, wait for /healthz, ask for the default preset's frame."""
+def end_to_end(
+    tmp: Path, footprint: dict[str, float], root: Path, timeline: dict[str, float]
+) -> dict[str, float]:
+    """Launch the server (of checkout ``root``), wait for /healthz, ask for the default
+    preset's frame. ``timeline``: each mark's ms after the launch and its process's CPU ms, and
+    each process's CPU ms at the first frame."""
     port = free_port()
     body = DEFAULT.read_bytes()
     url = f"http://127.0.0.1:{port}"
+    marks = tmp / "marks.txt"
+    marks.unlink(missing_ok=True)
+    env = child_env({MARKS_ENV: str(marks)}, root)
+    launched = time.time()
     start = time.perf_counter()
-    server = launch({}, tmp / "server.log", port)
+    with (tmp / "server.log").open("ab") as log:
+        server = subprocess.Popen(
+            [sys.executable, "-m", "server.cli", "serve", "--port", str(port)],
+            cwd=root,
+            env=env,
+            stdout=log,
+            stderr=subprocess.STDOUT,
+        )
     try:
         with httpx.Client(base_url=url, timeout=60) as client:
             while True:
@@ -114,6 +136,17 @@ def end_to_end(tmp: Path, footprint: dict[str, float]) -> dict[str, float]:
             )
             reply.raise_for_status()
             first = time.perf_counter()
+            first_wall = time.time()
+            for role, pid in roles(server.pid, None).items():  # the worker is a 'spare' here
+                try:
+                    timeline[f"CPU at the first frame: {role}"] = cpu_ms(pid)
+                except OSError:
+                    continue
+            for line in marks.read_text().splitlines() if marks.exists() else ():
+                wall, cpu, _pid, label = line.split(" ", 3)
+                if float(wall) <= first_wall:
+                    timeline[f"{label} (ms, CPU ms)"] = (float(wall) - launched) * 1000
+                    timeline[f"{label} CPU"] = float(cpu)
             second = client.post(
                 "/api/render", content=body, headers={"content-type": "application/json"}
             )
@@ -141,26 +174,40 @@ def end_to_end(tmp: Path, footprint: dict[str, float]) -> dict[str, float]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--root", type=Path, default=ROOT, help="the checkout to launch")
+    parser.add_argument("--no-phases", action="store_true", help="only the launches")
     args = parser.parse_args()
+    root = args.root.resolve()
+    lines: dict[str, list[float]] = {}
     e2e: dict[str, list[float]] = {}
     phase: dict[str, list[list[float]]] = {}
     pss: dict[str, list[float]] = {}
     with tempfile.TemporaryDirectory() as tmp:
-        end_to_end(Path(tmp), {})  # once first: the mesh disk cache and the OS's file cache
+        end_to_end(Path(tmp), {}, root, {})  # once first: the mesh disk cache, the file cache
         for round_no in range(1, args.rounds + 1):
             # Alternating, so that a busy moment slows both alike.
             footprint: dict[str, float] = {}
-            for k, v in end_to_end(Path(tmp), footprint).items():
+            timeline: dict[str, float] = {}
+            for k, v in end_to_end(Path(tmp), footprint, root, timeline).items():
                 e2e.setdefault(k, []).append(v)
+            for k, v in timeline.items():
+                lines.setdefault(k, []).append(v)
             for k, v in footprint.items():
                 pss.setdefault(k, []).append(v)
             pss.setdefault("total", []).append(sum(footprint.values()))
-            for k, v in phases().items():
+            for k, v in ({} if args.no_phases else phases()).items():
                 phase.setdefault(k, []).append(v)
             print(f"round {round_no}: first frame {e2e['first frame'][-1]:.0f} ms", flush=True)
     print(f"\nlaunch → default preset's first frame ({args.rounds} launches, median, range):")
     for k, v in e2e.items():
         print(f"  {k:28} {statistics.median(v):7.0f} ms  ({min(v):.0f}–{max(v):.0f})")
+    print("\nthe start's timeline (ms after the launch, its process's CPU ms; median):")
+    for k in sorted((k for k in lines if k.endswith("(ms, CPU ms)")), key=lambda k: min(lines[k])):
+        cpu = statistics.median(lines[k.replace("(ms, CPU ms)", "CPU")])
+        print(f"  {k[:-13]:44} {statistics.median(lines[k]):7.0f} {cpu:7.0f}")
+    for k, v in lines.items():
+        if k.startswith("CPU at"):
+            print(f"  {k:44} {statistics.median(v):7.0f} CPU ms  ({min(v):.0f}–{max(v):.0f})")
     print("\nphases in a fresh process (median wall ms, CPU ms):")
     for k, v in phase.items():
         wall = statistics.median(x[0] for x in v)

@@ -63,9 +63,12 @@ def cmd_serve(args: argparse.Namespace) -> int:
 
     from .api.app import create_app
     from .api.security import http_protocol
+    from .start_marks import mark
 
+    mark("web: imports done")
     _log_to_stderr()
     app = create_app(settings, pool=pool)
+    mark("web: app made")
     print(f"toonlab: http://{settings.host}:{settings.port}/  (write token: {app.state.token})")
     uvicorn.run(
         app,
@@ -728,7 +731,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     if (sys.argv[1:] if argv is None else argv)[:1] == ["serve"]:
+        from .start_marks import mark
         from .worker.fork_server import start_fork_server
+
+        mark("web: cli main")
 
         start_fork_server()  # its imports run beside this process's (server/worker/fork_server.py)
     args = build_parser().parse_args(argv)

@@ -15,6 +15,7 @@ from fastapi.staticfiles import StaticFiles
 from ..atomic import remove_stale_temps
 from ..config import Settings, get_settings
 from ..preset_store import PresetStore
+from ..start_marks import mark
 from ..worker.pool import WorkerPool, server_pool
 from .body_limit import BodyLimit
 from .errors import install_error_handlers
@@ -43,6 +44,7 @@ def create_app(settings: Settings | None = None, pool: WorkerPool | None = None)
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         pool.launch()  # the warm-up render (toonlab serve launched it before its imports)
         await asyncio.to_thread(pool.start)
+        mark("web: worker ready, serving")
         stop = asyncio.Event()
         watcher = asyncio.create_task(
             watch_folders(app.state.hub, settings.shaders_dir, settings.presets_dir, stop)

@@ -13,6 +13,8 @@ import os
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy's first import
 
+from ..start_marks import mark  # noqa: E402
 from . import process  # noqa: E402, F401
 
 gc.freeze()
+mark("fork server: preload done")

@@ -47,6 +47,7 @@ from ..render.shader_errors import ShaderBuildError
 from ..render.shader_source import SourceError
 from ..render.target_pool import Target
 from ..render.vector import VectorLimitError
+from ..start_marks import mark
 from .protocol import Op, WorkerConfig, recv_message, send_message
 from .vector_job import VectorSourceError, vector_job
 
@@ -116,7 +117,9 @@ def worker_main(conn: Connection, config: WorkerConfig, dormant: bool = False) -
         conn.send({"ok": False, "kind": "startup", "detail": str(exc)})
         return
     conn.send({"ok": True, "ready": True, "pid": os.getpid(), "gl": describe(renderer.ctx)})
+    mark("worker: context ready")
     trimmed = False
+    answered = 0
     while True:
         try:
             if not trimmed and not conn.poll(IDLE_TRIM_S):
@@ -129,6 +132,9 @@ def worker_main(conn: Connection, config: WorkerConfig, dormant: bool = False) -
         if job.get("op") == Op.STOP:
             return
         send_message(conn, handle(renderer, job, config))
+        if answered < 2:  # the warm-up job, then the first one asked for (cold_start.py)
+            answered += 1
+            mark(f"worker: job {answered} answered")
 
 
 def gl_job(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dict[str, Any]:
