@@ -25,6 +25,7 @@ Run: .venv/bin/python bench/cold_start.py [--rounds 5] [--root DIR] [--no-phases
 from __future__ import annotations
 
 import argparse
+import compileall
 import json
 import os
 import statistics
@@ -137,7 +138,8 @@ def end_to_end(
             reply.raise_for_status()
             first = time.perf_counter()
             first_wall = time.time()
-            for role, pid in roles(server.pid, None).items():  # the worker is a 'spare' here
+            active = client.get("/healthz").json()["worker_pid"]
+            for role, pid in roles(server.pid, active).items():
                 try:
                     timeline[f"CPU at the first frame: {role}"] = cpu_ms(pid)
                 except OSError:
@@ -182,6 +184,11 @@ def main() -> None:
     e2e: dict[str, list[float]] = {}
     phase: dict[str, list[list[float]]] = {}
     pss: dict[str, list[float]] = {}
+    # Bytecode as an installed server has it from its second start on: with
+    # PYTHONDONTWRITEBYTECODE set (as on the shared build machine) every launch would compile
+    # the project's ~150 modules from source again, ~50 ms of the web process's CPU and ~100 ms
+    # of the fork server's.
+    compileall.compile_dir(root / "server", quiet=1)
     with tempfile.TemporaryDirectory() as tmp:
         end_to_end(Path(tmp), {}, root, {})  # once first: the mesh disk cache, the file cache
         for round_no in range(1, args.rounds + 1):
