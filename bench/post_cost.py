@@ -120,6 +120,7 @@ def main() -> None:
         for label, times in (("wall time", wall), ("process CPU time", cpu)):
             med = {name: statistics.median(values) for name, values in times.items()}
             report_chain(label, size, med)
+        report_chain_passes(renderer, cases, args.rounds)
     if args.only == "chain":
         return
 
@@ -147,6 +148,26 @@ def report_chain(label: str, size: int, med: dict[str, float]) -> None:
         verdict = "met" if adds / sepia <= CHAIN_GOAL else "NOT met"
         ratio = adds / sepia
         print(f"{name:14} adds {adds:6.1f} ms = {ratio:4.2f}x sepia (goal {CHAIN_GOAL}x {verdict})")
+
+
+def report_chain_passes(renderer, cases: dict, rounds: int) -> None:  # noqa: ANN001
+    """Where the chain's time goes: each post pass's GPU time (the frame's timer queries, what
+    X-Pass-Ms reports), median of ``rounds`` frames of each case in turn."""
+    scene = {p["name"] for p in renderer.render(cases["plain"]).passes}  # not post passes
+    times: dict[str, dict[str, list[float]]] = {name: {} for name in cases if name != "plain"}
+    for _ in range(rounds):
+        for name in times:
+            preset, keep = cases[name] if isinstance(cases[name], tuple) else (cases[name], ())
+            for p in renderer.render(preset, keep=keep).passes:
+                if p["name"] not in scene:
+                    times[name].setdefault(str(p["name"]), []).append(float(p["ms"] or 0.0))
+    print("\n=== the post passes' GPU times (X-Pass-Ms), median ms ===")
+    sepia = sum(statistics.median(v) for v in times["sepia"].values())
+    for name, passes in times.items():
+        each = {k: statistics.median(v) for k, v in passes.items()}
+        total = sum(each.values())
+        parts = ", ".join(f"{k} {v:.1f}" for k, v in each.items())
+        print(f"{name:14} {total:6.1f} ms = {total / sepia:4.2f}x sepia's pass  ({parts})")
 
 
 def report(med: dict[str, float]) -> None:
