@@ -131,10 +131,11 @@ def worker_main(conn: Connection, config: WorkerConfig, dormant: bool = False) -
             return
         if job.get("op") == Op.STOP:
             return
-        send_message(conn, handle(renderer, job, config))
+        reply = handle(renderer, job, config)
         if answered < 2:  # the warm-up job, then the first one asked for (cold_start.py)
             answered += 1
-            mark(f"worker: job {answered} answered")
+            mark(f"worker: job {answered} done")  # before the reply: the parent sees it after
+        send_message(conn, reply)
 
 
 def gl_job(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dict[str, Any]:
