@@ -12,12 +12,11 @@ from __future__ import annotations
 import io
 import zlib
 from collections.abc import Mapping
-from typing import TYPE_CHECKING
 
-# numpy and Pillow are imported where they are used: the web process reads this module's names
-# (PNG16_TARGETS, in routes/render.py) and never loads either (tests/test_web_imports.py).
-if TYPE_CHECKING:
-    import numpy as np
+import numpy as np
+from PIL import Image
+
+from .png import assemble_png
 
 # A file suffix and the format it writes (``toonlab render -o``): the suffix is the format.
 SUFFIXES = {
@@ -51,8 +50,6 @@ PNG16_TARGETS = ("normal", "depth")
 def encode_8bit(pixels: np.ndarray, fmt: str, quality: int | None = None) -> bytes:
     """(H, W, 3) uint8 as JPEG (``quality``, default 90), WebP (lossless unless ``quality``)
     or TIFF (deflate: lossless)."""
-    from PIL import Image
-
     image = Image.fromarray(pixels)
     buf = io.BytesIO()
     if fmt == "jpeg":
@@ -71,8 +68,6 @@ def encode_8bit(pixels: np.ndarray, fmt: str, quality: int | None = None) -> byt
 
 def to_uint16(values: np.ndarray) -> np.ndarray:
     """Values in 0..1 as 16-bit steps (round(v * 65535)); outside 0..1 clamped, NaN as 0."""
-    import numpy as np
-
     clean = np.nan_to_num(np.asarray(values, dtype=np.float64), nan=0.0)
     return np.round(np.clip(clean, 0.0, 1.0) * 65535.0).astype(np.uint16)
 
@@ -80,10 +75,6 @@ def to_uint16(values: np.ndarray) -> np.ndarray:
 def encode_png16(values: np.ndarray, compress_level: int = 6) -> bytes:
     """(H, W) or (H, W, 3) uint16 as a 16-bit greyscale or RGB PNG (Pillow writes 16 bits only
     for grey, so the file is put together here: IHDR, one zlib IDAT of filter-0 rows, IEND)."""
-    import numpy as np
-
-    from .png import assemble_png
-
     if values.dtype != np.uint16 or values.ndim not in (2, 3):
         raise ValueError("a 16-bit PNG is made from (H, W) or (H, W, 3) uint16")
     if values.ndim == 3 and values.shape[2] != 3:
@@ -95,7 +86,6 @@ def encode_exr(rgba: np.ndarray, attributes: Mapping[str, str]) -> bytes:
     """(H, W, 4) float16 or float32, top row first, as a single-part scanline OpenEXR file
     (ZIP compressed: lossless) with channels R, G, B, A of that type, the values as they are
     (above 1, below 0, Inf, NaN), and ``attributes`` as string attributes of its header."""
-    import numpy as np
     import OpenEXR  # here: the worker's fork server imports this module, never its threads
 
     if rgba.ndim != 3 or rgba.shape[2] != 4 or rgba.dtype not in (np.float16, np.float32):
