@@ -40,6 +40,7 @@ from ..render.shader_errors import ShaderBuildError
 from ..render.shader_source import SourceError
 from ..render.target_pool import Target
 from ..render.vector import VectorLimitError
+from ..start_marks import mark
 from .protocol import Op, WorkerConfig, recv_message, send_message
 from .vector_job import VectorSourceError, vector_job
 
@@ -109,7 +110,9 @@ def worker_main(conn: Connection, config: WorkerConfig, dormant: bool = False) -
         conn.send({"ok": False, "kind": "startup", "detail": str(exc)})
         return
     conn.send({"ok": True, "ready": True, "pid": os.getpid(), "gl": describe(renderer.ctx)})
+    mark("worker: context ready")
     trimmed = False
+    answered = 0
     while True:
         try:
             if not trimmed and not conn.poll(IDLE_TRIM_S):
@@ -121,7 +124,11 @@ def worker_main(conn: Connection, config: WorkerConfig, dormant: bool = False) -
             return
         if job.get("op") == Op.STOP:
             return
-        send_message(conn, handle(renderer, job, config))
+        reply = handle(renderer, job, config)
+        if answered < 2:  # the warm-up job, then the first one asked for (cold_start.py)
+            answered += 1
+            mark(f"worker: job {answered} done")  # before the reply: the parent sees it after
+        send_message(conn, reply)
 
 
 def gl_job(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dict[str, Any]:
