@@ -34,7 +34,7 @@ import numpy as np
 class Tolerance:
     channel: int = 8  # a pixel differs when its shift-tolerant distance passes this (of 255)
     max_fraction: float = 0.005  # of the frame's pixels that may differ
-    max_cluster: int = 150  # pixels in one 8-connected cluster of differing pixels
+    max_cluster: int = 96  # pixels in one 8-connected cluster (softpipe: 56 at most, all presets)
     sigma: float = 3.0  # px, the low-pass of the signed difference
     lowpass_peak: float = 30.0  # levels of 255, anywhere
     lowpass_level: float = 4.0  # levels of 255 ...

@@ -68,6 +68,27 @@ def test_a_missing_one_pixel_line_fails_however_few_pixels_it_is():
     assert r.largest_cluster == 200
 
 
+@pytest.mark.parametrize("length", [100, 120])
+def test_a_short_line_gone_fails(length):
+    """A line class vanishing where it is short (a crease of 100-120 px): more than softpipe's
+    largest legitimate run over every preset (56 px, bench/README.md) leaves room for another
+    renderer, and no room for a line a person sees at once."""
+    a = disc(canvas(), 128, 128, 90, SHAPE)
+    b = a.copy()
+    b[68 : 68 + length, 128] = (255, 255, 255)  # a white crease one pixel wide
+    r = compare(a, b)
+    assert r.lowpass_peak < DEFAULT_TOLERANCE.lowpass_peak  # too thin for the ink's mass
+    assert not r.passed and r.largest_cluster == length, r.figures()
+
+
+def test_a_small_patch_moved_16_levels_fails():
+    a = disc(canvas(), 128, 128, 60, SHAPE)
+    b = a.copy()
+    b[100:112, 100:112, 1] += 16  # a 12 x 12 highlight a little brighter: 144 px
+    r = compare(a, b)
+    assert not r.passed, r.figures()
+
+
 def test_a_line_one_pixel_wider_fails_on_the_ink_mass():
     a = disc(canvas(), 128, 128, 60, SHAPE, 3)
     b = disc(canvas(), 128, 128, 60, SHAPE, 4)
