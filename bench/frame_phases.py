@@ -1,4 +1,4 @@
-"""Where a frame's time goes, per phase, through REST and through the live stream (issue 25).
+"""Where a frame's time goes, per phase, through REST and through the live stream.
 
 One `toonlab serve` (server/devserver.py) on loopback; a preset (default: the default preset,
 cel-two-tone-teapot, 512², 4× MSAA) asked ``--frames`` times by one httpx client

@@ -1,4 +1,4 @@
-"""Reading compressed glTF (issue 24): a 100 k-triangle model as a plain, a Draco and a meshopt
+"""Reading compressed glTF: a 100 k-triangle model as a plain, a Draco and a meshopt
 GLB: parsed and decoded (gltf_reader.read_gltf, against trimesh parsing the plain GLB as the
 loader did before), read whole (weld and normalise too: read_mesh_file, what an upload's
 inspection costs), and read and prepared for drawing (smooth normals, index rows, edge table).
@@ -149,7 +149,7 @@ def files(positions: np.ndarray, faces: np.ndarray) -> dict[str, bytes]:
 
 
 def trimesh_read(data: bytes) -> None:
-    """The loader before issue 24: trimesh's glTF reader on the plain GLB."""
+    """The reference loader: trimesh's glTF reader on the plain GLB."""
     import trimesh
 
     trimesh.load(io.BytesIO(data), file_type="glb", force="scene", process=False).dump()

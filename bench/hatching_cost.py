@@ -1,4 +1,4 @@
-"""What hatching costs (issue 27): the reference scene (bench/reference.py: the teapot at detail
+"""What hatching costs: the reference scene (bench/reference.py: the teapot at detail
 32, 4x MSAA) shaded by hatching (blend and threshold modes) against the same frame in two-tone
 cel, at 512x512 and 1536x1536 (the dominant plane; the three planes blended once); and the
 tonal art map's build time.
@@ -38,7 +38,7 @@ MATERIALS: dict[str, dict] = {
         "params": {"mode": "blend", "projection": "blend"},
     },
 }
-GOAL = 1.5  # issue 27: the hatched frame within 1.5x the cel frame at 512x512
+GOAL = 1.5  # the hatched frame within 1.5x the cel frame at 512x512
 
 
 def tam_build_ms(builds: int) -> tuple[float, float, int]:

@@ -1,4 +1,4 @@
-"""PNG encoders on the presets' frames: time, size, and the pixels after decoding (issue 25).
+"""PNG encoders on the presets' frames: time, size, and the pixels after decoding.
 
 The frames are the presets' goldens (tests/golden/*.png, decoded: what the worker renders, at
 each preset's size), so no GL is needed. Each candidate encodes every frame; its best of

@@ -1,5 +1,5 @@
 """The PNG's way back from the worker: through the pipe (the protocol's send_message, as now)
-against a shared-memory handoff (issue 25, item 2), by payload size.
+against a shared-memory handoff, by payload size.
 
 A child process answers each job with a reply of the worker's shape carrying ``size`` bytes:
 either inside the message (``send_message``: pickled below 256 KiB, sent raw after it from

@@ -1,5 +1,5 @@
 """Candidate image comparisons for `toonlab regress`, on the two kinds of pair they must tell
-apart (issue 23): every preset rendered on Mesa's softpipe against its llvmpipe golden (a
+apart: every preset rendered on Mesa's softpipe against its llvmpipe golden (a
 legitimate difference: must pass) and every mutant of tests/mutants.json rendered here against
 its original's golden (a visible change: must fail).
 

@@ -73,7 +73,7 @@ class Settings(BaseModel):
         gt=0,
         le=3600,
         description="Per-render deadline of batch jobs (regress, sweep, render --frames), longer "
-        "than the interactive one: a frame past it is too slow for this renderer (issue 23)",
+        "than the interactive one: a frame past it is too slow for this renderer",
     )
     worker_start_timeout_s: float = Field(60.0, gt=0)
     max_size: int = Field(2048, ge=16, le=8192, description="Largest output width or height")

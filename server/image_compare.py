@@ -1,5 +1,5 @@
 """The regression's image comparison: tolerant of where a renderer puts an edge, strict about
-what a person sees (issue 23; the figures behind every number are in bench/README.md).
+what a person sees (the figures behind every number are in bench/README.md).
 
 Two images of the same size are compared by three detectors, each for one kind of change:
 

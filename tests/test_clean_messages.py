@@ -1,4 +1,4 @@
-"""Clean messages (issue 29, item 4): no markup in --help, no pydantic prefixes ("Value error, ")
+"""Clean messages: no markup in --help, no pydantic prefixes ("Value error, ")
 in the API's or the command line's messages, and a write the disk has no room for answered
 with what failed and why: 507 Insufficient Storage in the one error shape, or the command's
 non-zero exit with the same words; nothing half-written is left behind.

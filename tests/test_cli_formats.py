@@ -1,4 +1,4 @@
-"""The suffix is the format (issue 29, item 1): ``toonlab render -o`` writes PNG, JPEG, WebP,
+"""The suffix is the format: ``toonlab render -o`` writes PNG, JPEG, WebP,
 TIFF, OpenEXR and 16-bit PNG by the file's suffix, each read back with an independent reader
 (Pillow, OpenEXR's own, pypng) and compared with the PNG of the same render; any other suffix,
 and options that do not fit the suffix, exit 2 naming what works, before anything renders."""

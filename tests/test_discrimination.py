@@ -1,4 +1,4 @@
-"""The discrimination suite (issue 23, OpenUSD#1866's lesson): small but visible changes to
+"""The discrimination suite (OpenUSD#1866's lesson): small but visible changes to
 presets of every technique kind, each of which the regression must fail against its original's
 golden. The mutants are tests/mutants.json; their figures under every candidate comparison are
 bench/regress_compare.py's (bench/README.md)."""
@@ -56,9 +56,9 @@ def test_each_mutant_fails_against_its_originals_golden(m, worker_pool, tmp_path
     assert outcome.reasons and outcome.baseline == m["preset"]
 
 
-def test_creases_off_passed_the_old_pixel_count_and_fails_now(worker_pool, tmp_path):
-    """The issue's case: gooch-illustration-part without its white creases differs on 0.469 %
-    of its pixels, under the old 0.5 % limit."""
+def test_creases_off_fails_though_under_half_a_percent_of_pixels_differ(worker_pool, tmp_path):
+    """gooch-illustration-part without its white creases differs on 0.469 % of its pixels,
+    under a plain 0.5 % pixel-count limit, and still fails."""
     [m] = [m for m in MUTANTS if m["name"] == "gooch-creases-off"]
     png = render_with(worker_pool)(mutant(m))
     golden = decode_png((GOLDEN / "gooch-illustration-part.png").read_bytes())

@@ -1,4 +1,4 @@
-"""Where a frame's time goes (issue 25, item 5): the readback is reported apart from the render
+"""Where a frame's time goes: the readback is reported apart from the render
 it is part of, and the worker round trip (the job with its pipe and thread hop) comes with
 every REST frame and every streamed frame, consistent with the parts inside it."""
 

@@ -1,4 +1,4 @@
-"""glTF as people publish it (issue 24): Draco, meshopt and quantized twins of one plain file,
+"""glTF as people publish it: Draco, meshopt and quantized twins of one plain file,
 the scene as the file places it, required extensions, missing buffers and other formats.
 
 The files in tests/fixtures/gltf/ are made by real tools (scripts/make-gltf-fixtures.sh: glTF
@@ -510,7 +510,7 @@ PUBLISHED = Path(__file__).parent / "fixtures" / "gltf-published"
 
 
 def test_suzanne_as_published_on_npm_reads_as_trimesh_and_draco_read_it():
-    """The Draco Suzanne of the issue against an independent reader: trimesh's own glTF
+    """The published Draco Suzanne against an independent reader: trimesh's own glTF
     loader with its Draco handler (DracoPy), welded the same way."""
     import trimesh
 
@@ -534,8 +534,8 @@ def test_suzanne_as_published_on_npm_reads_as_trimesh_and_draco_read_it():
 
 
 def test_suzanne_without_a_draco_decoder_is_refused_by_name(monkeypatch):
-    """What the issue met was "only degenerate triangles" (the accessors' zeros, read as if
-    the required extension were not there)."""
+    """Not "only degenerate triangles" (the accessors' zeros, read as if the required
+    extension were not there), but a refusal naming the missing decoder."""
     monkeypatch.setattr(gltf_draco, "available", lambda: False)
     data = (PUBLISHED / "suzanne-draco.glb").read_bytes()
     with pytest.raises(MeshError, match="requires the glTF extension KHR_draco_mesh_compression"):

@@ -1,4 +1,4 @@
-"""glTF uploads through the API and the worker (issue 24): compressed twins upload and render
+"""glTF uploads through the API and the worker: compressed twins upload and render
 as their plain file does, refusals are 422s naming the file's problem, the answer says what was
 read, and scene.mesh.up turns a Z-up model upright."""
 

@@ -1,4 +1,4 @@
-"""Hatching (issue 27): the tonal art map's construction, and the properties of the hatched
+"""Hatching: the tonal art map's construction, and the properties of the hatched
 image measured on screen against figures computed here, not against goldens.
 
 The TAM tests read the built arrays. The image tests render the orthographic unit sphere of

@@ -1,4 +1,4 @@
-"""Images in the formats people use (issue 29): OpenEXR of a target's stored values and 16-bit
+"""Images in the formats people use: OpenEXR of a target's stored values and 16-bit
 PNG of the G-buffer's views, over REST, each read back with an independent reader (OpenEXR's
 own, Pillow, pypng) and compared pixel by pixel with json-probe, the API's own readout."""
 

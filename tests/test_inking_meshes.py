@@ -33,7 +33,7 @@ ICOSAHEDRON = {"source": "file:icosahedron.obj", "normals": "flat"}
 OCTAHEDRON = {"source": "file:octahedron.obj", "normals": "flat"}
 TORUS = {"source": "builtin:torus", "detail": 64}
 VIEWS: dict[str, tuple[Any, dict[str, Any]]] = {
-    # The view: along the axis, orthographic; the hole's rim is a silhouette too.
+    # The view along the axis, orthographic; the hole's rim is a silhouette too.
     "torus-axis": (TORUS, {"type": "orthographic", "eye": [0, 4, 0], "up": [0, 0, -1]}),
     "torus-tilt": (TORUS, {"type": "perspective", "eye": [0, 2.2, 3]}),
     "teapot-side": ("builtin:teapot", {"type": "perspective", "eye": [0, 0.9, 3.6], "fov": 38}),

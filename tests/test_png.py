@@ -1,4 +1,4 @@
-"""The PNG encoders (issue 25): every path of encode_frame gives Pillow's pixels back, and the
+"""The PNG encoders: every path of encode_frame gives Pillow's pixels back, and the
 fast path writes a PNG whose chunks, header and rows check out against an independent reading
 (zlib and the PNG spec here, not Pillow)."""
 

@@ -1,5 +1,5 @@
-"""Regress's approved baselines, per-preset tolerances, batch deadline and exit statuses
-(issue 23): Regression on drawn images, and `toonlab regress` end to end."""
+"""Regress's approved baselines, per-preset tolerances, batch deadline and exit statuses:
+regression on drawn images, and `toonlab regress` end to end."""
 
 from __future__ import annotations
 

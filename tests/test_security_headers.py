@@ -146,7 +146,7 @@ def test_real_server_refuses_two_host_headers(server):
         head = b"GET /healthz HTTP/1.1\r\nHost: " + first + b"\r\nHost: " + second
         answer = raw_request(server.port, head + b"\r\nConnection: close\r\n\r\n")
         assert status(answer) == 400, answer[:200]
-        # The WebSocket handshake of the issue: a foreign Host first, a hostile Origin.
+        # A WebSocket handshake with a foreign Host first, then a hostile Origin.
         ws = b"".join(k + b": " + v + b"\r\n" for k, v in WS_HEADERS)
         head = b"GET /api/stream HTTP/1.1\r\nHost: " + first + b"\r\nHost: " + second + b"\r\n"
         answer = raw_request(server.port, head + ws + b"\r\n")

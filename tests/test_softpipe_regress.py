@@ -1,4 +1,4 @@
-"""Goldens made on llvmpipe pass on Mesa's softpipe (issue 23): another, independent GL on the
+"""Goldens made on llvmpipe pass on Mesa's softpipe: another, independent GL on the
 same machine (its own rasterisation, rounding and sampling), through `toonlab regress` as a
 user runs it. One preset of each technique kind, rendered as it is; the whole set passes too
 (bench/README.md), but softpipe takes minutes for it."""
@@ -41,7 +41,7 @@ def test_llvmpipe_goldens_pass_on_softpipe(tmp_path):
     for entry in record["presets"]:
         assert entry["baseline"] == entry["name"]  # the llvmpipe golden, no softpipe baseline
         assert entry["golden_renderer"].startswith("llvmpipe")
-    # The old per-pixel count would have failed some of these (the issue's figures).
+    # A plain per-pixel count (0.5 % of pixels) would fail some of these.
     assert max(p["figures"]["pixel_fraction"] for p in record["presets"]) > 0.005
 
 

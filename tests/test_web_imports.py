@@ -12,7 +12,7 @@ from pathlib import Path
 from server.config import REPO_ROOT
 
 HEAVY = ("numpy", "PIL", "moderngl", "glcontext", "OpenGL", "trimesh", "shapely")
-HEAVY += ("DracoPy", "meshopt")  # the glTF decoders (issue 24): the worker's only
+HEAVY += ("DracoPy", "meshopt")  # the glTF decoders: the worker's only
 
 SCRIPT = """
 import json, sys

@@ -1,6 +1,6 @@
 """PNG encoding of rendered frames.
 
-Two encoders, chosen by measurement (bench/png_encoders.py, bench/README.md issue 25):
+Two encoders, chosen by measurement (bench/png_encoders.py; figures in bench/README.md):
 
 - ``encode_frame``, every frame the worker sends (REST, the stream, ``toonlab render -o``,
   regress, sweep cells): the PNG written here, rows unfiltered, deflated by ISA-L (the ``isal``

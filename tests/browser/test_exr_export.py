@@ -1,4 +1,4 @@
-"""The EXR button (issue 29): shown where the view shows a float target, it downloads the
+"""The EXR button: shown where the view shows a float target, it downloads the
 target's stored values as the API writes them (POST /api/render?format=exr); hidden on an
 8-bit one."""
 

@@ -1,4 +1,4 @@
-"""Hatching on the page (issue 27, item 5): its controls come from its schema alone, a change
+"""Hatching on the page: its controls come from its schema alone, a change
 re-renders the preview, and the TAM is in the pass inspector's menu."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The page after a glTF upload (issue 24): what was read of the file, shown to the person who
+"""The page after a glTF upload: what was read of the file, shown to the person who
 dropped it in, and the up axis as a field of the schema-driven form."""
 
 from __future__ import annotations

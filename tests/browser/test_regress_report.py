@@ -1,4 +1,4 @@
-"""`toonlab regress --report DIR`'s index.html in Chromium (issue 23, item 6): failures first,
+"""`toonlab regress --report DIR`'s index.html in Chromium: failures first,
 each preset's baseline, actual and the comparison's map, the renderer of each, a working wipe
 and flicker."""
 
