@@ -10,30 +10,8 @@ in the render worker, not at its top: the web process holds neither (tests/test_
 
 from __future__ import annotations
 
-from .base import SceneInfo, Technique, TechniqueKind
-
-REGISTRY: dict[str, Technique] = {}
-
-
-def register(technique: Technique) -> Technique:
-    if technique.name in REGISTRY:
-        raise ValueError(f"technique {technique.name!r} registered twice")
-    REGISTRY[technique.name] = technique
-    return technique
-
-
-def by_kind(kind: TechniqueKind) -> list[Technique]:
-    return [t for t in REGISTRY.values() if t.kind == kind]
-
-
-def get(name: str) -> Technique:
-    try:
-        return REGISTRY[name]
-    except KeyError:
-        raise KeyError(
-            f"unknown technique {name!r}; known: {', '.join(sorted(REGISTRY))}"
-        ) from None
-
+from .base import SceneInfo, Technique
+from .registry import REGISTRY, by_kind, get, register
 
 # The registry's one list: importing a technique module registers it, in this order (the
 # order of GET /api/techniques and the page's lists): the materials (cel first, the default),

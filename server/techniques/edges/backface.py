@@ -17,7 +17,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from ...render.plan import MeshDraw, ProgramSpec
 from ...schema_types import Color, Float, rgb
-from .. import register
+from ..registry import register
 from ..schema_rules import active_when
 from .inking import ink_field, ink_layer
 

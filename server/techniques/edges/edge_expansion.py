@@ -17,7 +17,7 @@ from pydantic import BaseModel, ConfigDict
 
 from ...render.plan import MeshDraw, ProgramSpec
 from ...schema_types import Color, Float
-from .. import register
+from ..registry import register
 from .inking import ink_field, ink_layer, silhouette_band, width_field
 
 FACE_OFFSET_VERT = "edges/face_offset.vert"

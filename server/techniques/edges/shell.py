@@ -17,7 +17,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from ...render.plan import MeshDraw, ProgramSpec
 from ...schema_types import Color, Float
-from .. import register
+from ..registry import register
 from .inking import OFFSET_VERT, ink_field, ink_layer, silhouette_band, width_field
 
 

@@ -20,8 +20,8 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from ...render.plan import GBUFFER, IMAGE, ProgramSpec, SceneInfo, ScreenPass
 from ...schema_types import Color, Float, rgb
-from .. import register
 from ..base import Technique
+from ..registry import register
 from ..schema_rules import active_when
 from .inking import ink_field
 

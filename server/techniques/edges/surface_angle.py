@@ -12,7 +12,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from ...render.plan import MeshDraw, ProgramSpec
 from ...schema_types import Color, Float, rgb
-from .. import register
+from ..registry import register
 from .inking import MESH_VERT, ink_field, ink_layer
 
 

@@ -21,8 +21,8 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from ...render.plan import MaterialPlan, ProgramSpec, TextureSpec, ramp_texture
 from ...schema_types import Color, Float, Int, rgb
-from .. import register
 from ..base import SceneInfo, Technique
+from ..registry import register
 from ..schema_rules import active_when, bound, rules
 
 if TYPE_CHECKING:  # imported where data is built, in the worker (techniques/__init__.py)

@@ -25,8 +25,8 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from ...render.plan import MaterialPlan, ProgramSpec, TextureSpec, ramp_texture
 from ...schema_types import Color, Float, Int, rgb
-from .. import register
 from ..base import SceneInfo, Technique
+from ..registry import register
 from ..schema_rules import active_when
 from .ramps import (
     GradientStop,

@@ -33,8 +33,8 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from ...render.plan import MaterialPlan, ProgramSpec
 from ...schema_types import Color, Direction, Float, Int, rgb
-from .. import register
 from ..base import SceneInfo, Technique
+from ..registry import register
 from ..schema_rules import active_when
 from .ramps import WARP_RAMPS, GradientStop, GradientStops, WarpName, stops_texture
 

@@ -30,8 +30,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validat
 from ...render.image_refs import ImageRef
 from ...render.plan import MaterialPlan, ProgramSpec, TextureSpec
 from ...schema_types import Float
-from .. import register
 from ..base import SceneInfo, Technique
+from ..registry import register
 from ..schema_rules import active_when, bound, rules
 from .tonemaps import tonemap_data
 

@@ -20,8 +20,8 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from ...render.plan import SceneInfo, ScreenPass
 from ...schema_types import Float, Int
-from .. import register
 from ..base import Technique
+from ..registry import register
 from .blur import FRAGMENT as BLUR
 from .blur import MAX_RADIUS, TAPS_LIB, BlurParams
 from .blur import build as build_blur

@@ -19,8 +19,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validat
 
 from ...render.plan import IMAGE, SceneInfo, ScreenPass
 from ...schema_types import Float, Int
-from .. import register
 from ..base import Technique
+from ..registry import register
 from ..schema_rules import active_when
 from .common import SCREEN_QUAD, SOURCE_LIB, Addressing, addressing_field, image_pass
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 from pydantic import BaseModel, ConfigDict, Field
 
 from ...schema_types import Float
-from .. import register
+from ..registry import register
 from .common import Addressing, addressing_field, ceiling, per_pixel_effect
 
 

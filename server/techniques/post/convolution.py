@@ -19,8 +19,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validat
 
 from ...render.plan import SceneInfo, ScreenPass
 from ...schema_types import Float
-from .. import register
 from ..base import Technique
+from ..registry import register
 from .common import SCREEN_QUAD, SOURCE_LIB, Addressing, addressing_field, image_pass
 
 if TYPE_CHECKING:  # imported where data is built, in the worker (techniques/__init__.py)

@@ -21,8 +21,8 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from ...render.plan import GBUFFER, ProgramSpec, SceneInfo, ScreenPass
 from ...schema_types import Float, Int
-from .. import register
 from ..base import Technique
+from ..registry import register
 from .common import SCREEN_QUAD, SOURCE_LIB, Addressing, addressing_field, image_pass
 
 COC = "post/dof_coc.frag"

@@ -10,7 +10,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 from ...schema_types import Float
-from .. import register
+from ..registry import register
 from .common import Addressing, addressing_field, amount_field, per_pixel_effect
 
 LUMA = {"rec601": (0.299, 0.587, 0.114), "rec709": (0.2126, 0.7152, 0.0722)}

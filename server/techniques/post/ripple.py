@@ -21,8 +21,8 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from ...render.plan import GBUFFER, IMAGE, ProgramSpec, SceneInfo, ScreenPass
 from ...schema_types import Color, Float, rgb
-from .. import register
 from ..base import Technique
+from ..registry import register
 from .common import (
     SCREEN_QUAD,
     SOURCE_LIB,

@@ -9,7 +9,7 @@ from __future__ import annotations
 from pydantic import BaseModel, ConfigDict
 
 from ...schema_types import Float
-from .. import register
+from ..registry import register
 from .common import Addressing, addressing_field, amount_field, ceiling, per_pixel_effect
 
 # Rows give R', G', B' (the shader's mat3 holds the transpose: GLSL constructs by columns).

@@ -12,8 +12,8 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from ...render.plan import SceneInfo, ScreenPass
 from ...schema_types import Float
-from .. import register
 from ..base import Technique
+from ..registry import register
 from .common import SCREEN_QUAD, SOURCE_LIB, Addressing, addressing_field, image_pass
 
 FRAGMENT = "post/shockwave.frag"

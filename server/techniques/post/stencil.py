@@ -36,8 +36,8 @@ from pydantic import (
 
 from ...render.plan import GBUFFER, IMAGE, ProgramSpec, SceneInfo, ScreenPass, StencilUse
 from ...schema_types import Float, Int
-from .. import REGISTRY, by_kind, register
 from ..base import Technique
+from ..registry import REGISTRY, by_kind, register
 from ..schema_rules import active_when
 from .common import SCREEN_QUAD, SOURCE_LIB, Addressing, addressing_field, image_pass
 

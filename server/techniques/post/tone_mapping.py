@@ -21,7 +21,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 from ...schema_types import Float
-from .. import register
+from ..registry import register
 from .common import Addressing, addressing_field, per_pixel_effect
 
 OPERATORS = {"clamp": 0, "reinhard": 1, "aces": 2}
