@@ -439,3 +439,23 @@ def test_hatching_takes_every_edge_method_and_post_effect(renderer, name, kind):
     out = _with(renderer, key, [{"technique": name, "params": params}])
     assert out.shape == (96, 96, 3)
     assert np.abs(out.astype(int) - plain).max() > 0, name
+
+
+def test_a_tone_the_strokes_cannot_reach_is_refused_not_left_short(renderer):
+    """Strokes 0.5 texels wide ink a texel at most 0.75 (coverage w/2 + 1/2 at the stroke's
+    centre), so a darkest tone of 0.85 cannot be drawn: the build stops with an error naming
+    the tone and the parameters to change, instead of serving tones under their targets (the
+    darker ones alike)."""
+    spec = TamSpec(size=64, levels=3, width=0.5, darkest=0.85)
+    with pytest.raises(ValueError, match=r"tone 6 of 6 .* 0\.85") as err:
+        build_tam(spec)
+    assert "stroke_width" in str(err.value) and "darkest" in str(err.value)
+    # Through a render: a 422-kind error located at the darkest tone's parameter.
+    from server.render.image_refs import ImageError
+
+    with pytest.raises(ImageError) as err2:
+        _ink(renderer, {"stroke_width": 0.5, "tam_size": 64})
+    assert err2.value.loc == ("material", "params", "darkest")
+    # Strokes too short for the tile: as many as a level may take fall short of the target.
+    with pytest.raises(ValueError, match="length_min"):
+        build_tam(TamSpec(size=512, levels=5, tones=2, length_min=0.005, length_max=0.005))

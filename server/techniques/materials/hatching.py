@@ -119,6 +119,7 @@ class HatchingParams(BaseModel):
 
 
 STROKE_LOC = ("material", "params", "stroke_image")
+DARKEST_LOC = ("material", "params", "darkest")
 STAMP_SIZE = (16, 64)  # rows (across) x columns (along) a user's stroke is resampled to
 
 
@@ -226,9 +227,13 @@ def _unused(array: bool) -> TextureSpec:
 
 
 def build(params: HatchingParams, scene: SceneInfo) -> MaterialPlan:
+    from .hatching_tam import TamUnreachable
+
     spec = tam_spec(params, stroke_stamp(params, scene))
     try:
         tam, thresh = tam_textures(spec)
+    except TamUnreachable as exc:  # the darkest tones out of the strokes' reach
+        raise ImageError(str(exc), DARKEST_LOC) from None
     except ValueError as exc:  # a stroke image too faint to fill the tones
         raise ImageError(str(exc), STROKE_LOC) from None
     blend = params.mode == "blend"

@@ -10,14 +10,15 @@ one hatch image per tone, each with its own mipmap levels, built so that
   its width and the strokes their spacing whatever mip level the distance picks.
 
 Strokes are added tone by tone (lightest first) and, within a tone, level by level (coarsest
-first) until that level's mean ink reaches the tone's target; each stroke is the best of a few
-random candidates by Praun's measure: the ink it adds over all the levels it is drawn into,
-divided by the ink it would add on blank paper (candidates that fall on paper win, which spaces
-strokes evenly). Each stroke's tone value (the continuous darkness at which it appears: at
-each level, where that level's ink stands within the tone once the stroke is in) gives Webb et
-al.'s threshold images ("Fine Tone Control in Hardware Hatching", NPAR 2002): a texel holds
-the least value of the strokes covering it, so one texture thresholded per pixel at the
-darkness gives every tone, crisp, with the same nesting.
+first) until that level's mean ink reaches the tone's target (a target the strokes cannot reach
+within a budget is an error, TamUnreachable, never a tone left short); each stroke is the best
+of a few random candidates by Praun's measure: the ink it adds over all the levels it is drawn
+into, divided by the ink it would add on blank paper (candidates that fall on paper win, which
+spaces strokes evenly). Each stroke's tone value (the continuous darkness at which it appears:
+at each level, where that level's ink stands within the tone once the stroke is in) gives Webb
+et al.'s threshold images ("Fine Tone Control in Hardware Hatching", NPAR 2002): a texel holds
+the least value of the strokes covering it, so one texture thresholded per pixel at the darkness
+gives every tone, crisp, with the same nesting.
 
 A stroke is a segment on the torus (the tile repeats) of a given length (a fraction of the tile)
 and width (texels), with antialiased edges: coverage ``clamp(w/2 + 1/2 - d, 0, 1)`` at a texel
@@ -38,9 +39,13 @@ if TYPE_CHECKING:
 
 # More candidates space strokes more evenly and cost build time linearly (Praun uses a few).
 CANDIDATES = 8
-# A tone's level stops gaining strokes here even below its target (a darkest tone near 1 would
-# otherwise take ever more strokes for the last specks of paper).
+# The most strokes one tone's level may take to reach its target. A level that cannot (strokes
+# too thin to ink a texel fully, too short for the tile, a darkest tone near 1) is an error
+# (TamUnreachable), found as soon as its progress so far, every PROGRESS_CHECK strokes, says it
+# would need more (the ink a stroke adds falls as the level fills, so the linear projection
+# errs on the side of going on).
 MAX_STROKES_PER_LEVEL = 4000
+PROGRESS_CHECK = 64
 # A user's stroke image must be at least this dark on average (0 paper, 1 ink).
 MIN_STROKE_INK = 0.2
 
@@ -67,6 +72,23 @@ class TamSpec:
     def targets(self) -> list[float]:
         """Mean ink of tone k = 1..tones (tone 0 is blank paper): evenly spaced up to darkest."""
         return [self.darkest * k / self.tones for k in range(1, self.tones + 1)]
+
+
+class TamUnreachable(ValueError):
+    """A tone's target ink that its strokes cannot reach within MAX_STROKES_PER_LEVEL."""
+
+
+def _unreachable(
+    spec: TamSpec, tone: int, size: int, mean: float, target: float, strokes: int
+) -> None:
+    peak = min(1.0, spec.width / 2 + 0.5)  # the most a stroke inks a texel (at its centre)
+    raise TamUnreachable(
+        f"tone {tone} of {spec.tones} needs mean ink {target:.2f} (darkest {spec.darkest:.2f}) "
+        f"but its {size}² level has {mean:.2f} after {strokes} strokes, too little to reach it "
+        f"within {MAX_STROKES_PER_LEVEL} (a stroke inks a texel at most {peak:.2f}): lower "
+        "darkest, or use wider strokes (stroke_width), longer ones (length_min) or a smaller "
+        "tam_size"
+    )
 
 
 @dataclass(frozen=True)
@@ -163,9 +185,18 @@ def build_tam(spec: TamSpec) -> Tam:
         after: list[dict[int, float]] = []  # each level's mean ink once the stroke is in
         for level in range(spec.levels - 1, -1, -1):  # coarsest first
             finer = range(level, -1, -1)
-            for _ in range(MAX_STROKES_PER_LEVEL):
-                if float(canvas[level].mean()) >= target:
+            checked = float(canvas[level].mean())
+            for n in range(MAX_STROKES_PER_LEVEL + 1):
+                mean = float(canvas[level].mean())
+                if mean >= target:
                     break
+                if n == MAX_STROKES_PER_LEVEL:
+                    _unreachable(spec, tone, sizes[level], mean, target, n)
+                if n and n % PROGRESS_CHECK == 0:
+                    rate = (mean - checked) / PROGRESS_CHECK  # ink per stroke, lately
+                    if rate <= 0 or (target - mean) / rate > MAX_STROKES_PER_LEVEL - n:
+                        _unreachable(spec, tone, sizes[level], mean, target, n)
+                    checked = mean
                 centre = rng.random((CANDIDATES, 2))
                 length = rng.uniform(spec.length_min, spec.length_max, CANDIDATES)
                 turn = rng.uniform(-spec.jitter, spec.jitter, CANDIDATES)
@@ -213,4 +244,4 @@ def build_tam(spec: TamSpec) -> Tam:
     )
 
 
-__all__ = ["Tam", "TamSpec", "build_tam"]
+__all__ = ["Tam", "TamSpec", "TamUnreachable", "build_tam"]
