@@ -1,7 +1,8 @@
 #version 330 core
-// Real-time hatching with a tonal art map (server/techniques/hatching.py, hatching_tam.py):
-// Praun et al. 2001 (the two nearest tones blended) or Webb et al. 2002 (a threshold image
-// compared per pixel). Texture coordinates: object-space triplanar projection, so the strokes
+// Real-time hatching with a tonal art map (server/techniques/materials/hatching.py and
+// hatching_tam.py): Praun et al. 2001 (the two nearest tones blended) or Webb et al. 2002 (a
+// threshold image compared per pixel). Texture coordinates: object-space planar projection
+// (the plane the normal faces most, or the three blended: PROJECTION_BLEND), so the strokes
 // stay on the surface as it moves (see shaders/README.md).
 #include "lib/scene.glsl"
 
