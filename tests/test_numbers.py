@@ -113,7 +113,7 @@ def test_custom_uniforms_take_booleans_only_as_whole_values():
         assert [e["loc"] for e in info.value.errors()] == [("uniforms", "u_x")]
 
 
-def test_presets_folder_still_loads():
+def test_every_preset_in_the_folder_validates():
     for path in sorted((REPO_ROOT / "presets").glob("*.json")):
         Preset.model_validate_json(path.read_text(encoding="utf-8"))
 

@@ -85,7 +85,7 @@ def test_regress_on_ray_reports_node_and_renderer(ray_cluster, tmp_path):
 
 
 @pytest.fixture
-def test_jobs(monkeypatch):
+def with_jobs_of_the_tests(monkeypatch):
     """Actors that also answer the tests' jobs (tests/worker_jobs.py): the backend takes its
     worker config from the settings."""
     from server.worker.protocol import WorkerConfig
@@ -99,7 +99,7 @@ def _sleep(seconds: float, index: int, deadline: float | None = None) -> Job:
 
 
 def test_an_actor_past_its_deadline_is_replaced_and_the_batch_goes_on(
-    ray_cluster, settings, test_jobs
+    ray_cluster, settings, with_jobs_of_the_tests
 ):
     from server.batch.ray_backend import RayBackend
 
@@ -118,7 +118,7 @@ def test_an_actor_past_its_deadline_is_replaced_and_the_batch_goes_on(
 
 
 def test_a_job_whose_actor_dies_is_retried_elsewhere_and_the_result_says_so(
-    ray_cluster, settings, test_jobs
+    ray_cluster, settings, with_jobs_of_the_tests
 ):
     from server.batch.ray_backend import RayBackend
 
