@@ -83,8 +83,8 @@ def _unreachable(
 ) -> None:
     peak = min(1.0, spec.width / 2 + 0.5)  # the most a stroke inks a texel (at its centre)
     raise TamUnreachable(
-        f"tone {tone} of {spec.tones} needs mean ink {target:.2f} (darkest {spec.darkest:.2f}) "
-        f"but its {size}² level has {mean:.2f} after {strokes} strokes, too little to reach it "
+        f"tone {tone} of {spec.tones} needs mean ink {target:.3f} (darkest {spec.darkest:.2f}) "
+        f"but its {size}² level has {mean:.3f} after {strokes} strokes, too little to reach it "
         f"within {MAX_STROKES_PER_LEVEL} (a stroke inks a texel at most {peak:.2f}): lower "
         "darkest, or use wider strokes (stroke_width), longer ones (length_min) or a smaller "
         "tam_size"
