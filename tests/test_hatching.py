@@ -450,12 +450,29 @@ def test_a_tone_the_strokes_cannot_reach_is_refused_not_left_short(renderer):
     with pytest.raises(ValueError, match=r"tone 6 of 6 .* 0\.85") as err:
         build_tam(spec)
     assert "stroke_width" in str(err.value) and "darkest" in str(err.value)
-    # Through a render: a 422-kind error located at the darkest tone's parameter.
-    from server.render.image_refs import ImageError
+    # Through a render: an error of the preset (not of an image), at the darkest tone.
+    from server.render.image_refs import ImageError, ParameterError
 
-    with pytest.raises(ImageError) as err2:
+    with pytest.raises(ParameterError) as err2:
         _ink(renderer, {"stroke_width": 0.5, "tam_size": 64})
+    assert not isinstance(err2.value, ImageError) and err2.value.kind == "preset"
     assert err2.value.loc == ("material", "params", "darkest")
     # Strokes too short for the tile: as many as a level may take fall short of the target.
     with pytest.raises(ValueError, match="length_min"):
         build_tam(TamSpec(size=512, levels=5, tones=2, length_min=0.005, length_max=0.005))
+
+
+def test_the_api_answers_an_unreachable_tone_as_an_invalid_preset(client):
+    """Through the worker: 422, the preset's error (not "a user image cannot be used"), at the
+    darkest tone's parameter, with the reason."""
+    body = {
+        "size": [32, 32],
+        "material": {"technique": "hatching", "params": {"stroke_width": 0.5, "tam_size": 64}},
+    }
+    r = client.post("/api/render", json=body)
+    assert r.status_code == 422, r.text
+    detail = r.json()["detail"]
+    assert detail["error"] == "preset" and detail["message"] == "the preset is invalid"
+    [err] = detail["errors"]
+    assert err["loc"] == ["body", "material", "params", "darkest"]
+    assert "stroke_width" in err["msg"] and "tone 6 of 6" in err["msg"]

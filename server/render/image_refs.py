@@ -25,8 +25,13 @@ MIN_IMAGE_SIDE = 2
 MAX_IMAGE_BYTES = 16 * 1024 * 1024  # a 1024² RGBA PNG at worst is ~4 MiB; more is not an image
 
 
-class ImageError(ValueError):
-    """A user image that cannot be used; ``loc`` is the parameter's path in the preset."""
+class ParameterError(ValueError):
+    """A parameter whose value is found unusable only when its data is built, in the worker (a
+    hatching TAM whose darkest tone its strokes cannot reach); ``loc`` is the parameter's path
+    in the preset. Reported as a validation error of the preset (failure kind ``kind``)."""
+
+    kind = "preset"
+    error_type = "value_error"
 
     def __init__(self, message: str, loc: Sequence[str | int] = ()) -> None:
         super().__init__(message)
@@ -35,7 +40,14 @@ class ImageError(ValueError):
 
     def as_errors(self) -> list[dict[str, object]]:
         """The shape of a FastAPI validation error, so clients handle both alike."""
-        return [{"loc": ["body", *self.loc], "msg": self.message, "type": "image_error"}]
+        return [{"loc": ["body", *self.loc], "msg": self.message, "type": self.error_type}]
+
+
+class ImageError(ParameterError):
+    """A user image that cannot be used; ``loc`` is the parameter's path in the preset."""
+
+    kind = "image"
+    error_type = "image_error"
 
 
 def check_image_ref(value: str) -> str:

@@ -28,7 +28,7 @@ from ..render.camera import camera_matrices
 from ..render.gl_context import create_context, describe
 from ..render.image_format_names import EIGHT_BIT_FORMATS, FORMATS, PNG16_TARGETS
 from ..render.image_formats import encode_8bit, encode_exr, encode_png16, to_uint16
-from ..render.image_refs import ImageError
+from ..render.image_refs import ParameterError
 from ..render.images import load_user_image
 from ..render.meshes import disk_cache
 from ..render.meshes.edges import DEFAULT_CREASE_ANGLE, edge_table
@@ -176,8 +176,8 @@ def handle(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dic
             "kind": "preset",
             "detail": clean_errors(list(exc.errors())),
         }
-    except ImageError as exc:  # a list with loc, like a validation error: names the parameter
-        return {"ok": False, "kind": "image", "detail": exc.as_errors()}
+    except ParameterError as exc:  # a list with loc, like a validation error: names the parameter
+        return {"ok": False, "kind": exc.kind, "detail": exc.as_errors()}
     except Exception as exc:
         for cls, kind in USER_ERRORS:
             if isinstance(exc, cls):

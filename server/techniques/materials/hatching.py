@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from ...render.image_refs import ImageError, ImageRef
+from ...render.image_refs import ImageError, ImageRef, ParameterError
 from ...render.plan import MaterialPlan, ProgramSpec, ScreenPass, TextureSpec
 from ...schema_types import Color, Float, Int, rgb
 from ..base import SceneInfo, Technique
@@ -233,7 +233,7 @@ def build(params: HatchingParams, scene: SceneInfo) -> MaterialPlan:
     try:
         tam, thresh = tam_textures(spec)
     except TamUnreachable as exc:  # the darkest tones out of the strokes' reach
-        raise ImageError(str(exc), DARKEST_LOC) from None
+        raise ParameterError(str(exc), DARKEST_LOC) from None
     except ValueError as exc:  # a stroke image too faint to fill the tones
         raise ImageError(str(exc), STROKE_LOC) from None
     blend = params.mode == "blend"
