@@ -476,3 +476,18 @@ def test_the_api_answers_an_unreachable_tone_as_an_invalid_preset(client):
     [err] = detail["errors"]
     assert err["loc"] == ["body", "material", "params", "darkest"]
     assert "stroke_width" in err["msg"] and "tone 6 of 6" in err["msg"]
+
+
+def test_a_cached_tam_cannot_be_changed_under_its_key():
+    """tam_textures caches by the TAM's parameters and the GPU cache by the texture's digest,
+    computed once: the cached arrays are read-only, so no caller can make either key lie."""
+    from server.techniques.materials.hatching import tam_textures
+
+    spec = TamSpec(size=64, levels=3)
+    blend, thresh = tam_textures(spec)
+    for tex in (blend, thresh):
+        for a in (tex.data, *tex.levels):
+            assert not a.flags.writeable
+            with pytest.raises(ValueError):
+                a[0, 0, 0] = 1
+    assert tam_textures(spec)[0] is blend  # the cached entry itself

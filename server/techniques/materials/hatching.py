@@ -207,6 +207,8 @@ def tam_textures(spec: TamSpec) -> tuple[TextureSpec, TextureSpec]:
 
     blend = packed()
     thresh = threshold()
+    for a in (*blend, *thresh):  # cached under the spec, and by digest on the GPU: read-only
+        a.setflags(write=False)
     # The threshold image is sampled NEAREST (texel and level): a bilinear threshold between a
     # one-texel stroke and paper crosses the darkness at the stroke's centre and thins it to
     # nothing, and one between two levels' different strokes is neither's (measured: half
