@@ -1,4 +1,4 @@
-"""Hatching (issue 27): the tonal art map's construction, and the properties of the hatched
+"""Hatching: the tonal art map's construction, and the properties of the hatched
 image measured on screen against figures computed here, not against goldens.
 
 The TAM tests read the built arrays. The image tests render the orthographic unit sphere of
@@ -439,3 +439,55 @@ def test_hatching_takes_every_edge_method_and_post_effect(renderer, name, kind):
     out = _with(renderer, key, [{"technique": name, "params": params}])
     assert out.shape == (96, 96, 3)
     assert np.abs(out.astype(int) - plain).max() > 0, name
+
+
+def test_a_tone_the_strokes_cannot_reach_is_refused_not_left_short(renderer):
+    """Strokes 0.5 texels wide ink a texel at most 0.75 (coverage w/2 + 1/2 at the stroke's
+    centre), so a darkest tone of 0.85 cannot be drawn: the build stops with an error naming
+    the tone and the parameters to change, instead of serving tones under their targets (the
+    darker ones alike)."""
+    spec = TamSpec(size=64, levels=3, width=0.5, darkest=0.85)
+    with pytest.raises(ValueError, match=r"tone 6 of 6 .* 0\.85") as err:
+        build_tam(spec)
+    assert "stroke_width" in str(err.value) and "darkest" in str(err.value)
+    # Through a render: an error of the preset (not of an image), at the darkest tone.
+    from server.render.image_refs import ImageError, ParameterError
+
+    with pytest.raises(ParameterError) as err2:
+        _ink(renderer, {"stroke_width": 0.5, "tam_size": 64})
+    assert not isinstance(err2.value, ImageError) and err2.value.kind == "preset"
+    assert err2.value.loc == ("material", "params", "darkest")
+    # Strokes too short for the tile: as many as a level may take fall short of the target.
+    with pytest.raises(ValueError, match="length_min"):
+        build_tam(TamSpec(size=512, levels=5, tones=2, length_min=0.005, length_max=0.005))
+
+
+def test_the_api_answers_an_unreachable_tone_as_an_invalid_preset(client):
+    """Through the worker: 422, the preset's error (not "a user image cannot be used"), at the
+    darkest tone's parameter, with the reason."""
+    body = {
+        "size": [32, 32],
+        "material": {"technique": "hatching", "params": {"stroke_width": 0.5, "tam_size": 64}},
+    }
+    r = client.post("/api/render", json=body)
+    assert r.status_code == 422, r.text
+    detail = r.json()["detail"]
+    assert detail["error"] == "preset" and detail["message"] == "the preset is invalid"
+    [err] = detail["errors"]
+    assert err["loc"] == ["body", "material", "params", "darkest"]
+    assert "stroke_width" in err["msg"] and "tone 6 of 6" in err["msg"]
+
+
+def test_a_cached_tam_cannot_be_changed_under_its_key():
+    """tam_textures caches by the TAM's parameters and the GPU cache by the texture's digest,
+    computed once: the cached arrays are read-only, so no caller can make either key lie."""
+    from server.techniques.materials.hatching import tam_textures
+
+    spec = TamSpec(size=64, levels=3)
+    blend, thresh = tam_textures(spec)
+    for tex in (blend, thresh):
+        for a in (tex.data, *tex.levels):
+            assert not a.flags.writeable
+            with pytest.raises(ValueError):
+                a[0, 0, 0] = 1
+    assert tam_textures(spec)[0] is blend  # the cached entry itself

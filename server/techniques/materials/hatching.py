@@ -32,11 +32,11 @@ from typing import TYPE_CHECKING, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from ...render.image_refs import ImageError, ImageRef
+from ...render.image_refs import ImageError, ImageRef, ParameterError
 from ...render.plan import MaterialPlan, ProgramSpec, ScreenPass, TextureSpec
 from ...schema_types import Color, Float, Int, rgb
-from .. import register
 from ..base import SceneInfo, Technique
+from ..registry import register
 from ..schema_rules import active_when, bound, rules
 
 if TYPE_CHECKING:  # imported where data is built, in the worker (techniques/__init__.py)
@@ -119,6 +119,7 @@ class HatchingParams(BaseModel):
 
 
 STROKE_LOC = ("material", "params", "stroke_image")
+DARKEST_LOC = ("material", "params", "darkest")
 STAMP_SIZE = (16, 64)  # rows (across) x columns (along) a user's stroke is resampled to
 
 
@@ -206,6 +207,8 @@ def tam_textures(spec: TamSpec) -> tuple[TextureSpec, TextureSpec]:
 
     blend = packed()
     thresh = threshold()
+    for a in (*blend, *thresh):  # cached under the spec, and by digest on the GPU: read-only
+        a.setflags(write=False)
     # The threshold image is sampled NEAREST (texel and level): a bilinear threshold between a
     # one-texel stroke and paper crosses the darkness at the stroke's centre and thins it to
     # nothing, and one between two levels' different strokes is neither's (measured: half
@@ -226,9 +229,13 @@ def _unused(array: bool) -> TextureSpec:
 
 
 def build(params: HatchingParams, scene: SceneInfo) -> MaterialPlan:
+    from .hatching_tam import TamUnreachable
+
     spec = tam_spec(params, stroke_stamp(params, scene))
     try:
         tam, thresh = tam_textures(spec)
+    except TamUnreachable as exc:  # the darkest tones out of the strokes' reach
+        raise ParameterError(str(exc), DARKEST_LOC) from None
     except ValueError as exc:  # a stroke image too faint to fill the tones
         raise ImageError(str(exc), STROKE_LOC) from None
     blend = params.mode == "blend"
