@@ -1,4 +1,4 @@
-"""Page boot (issue 26): a fresh load of the page in Chromium at 1280×800 → the page wired
+"""Page boot: a fresh load of the page in Chromium at 1280×800 → the page wired
 (``window.toonlab`` set), → its actions enabled (Save as… not disabled, the page not busy), →
 the first frame live, for this checkout's web/ and another copy of it (``--web DIR``, e.g. the
 parent commit's, from ``git archive COMMIT web | tar -x -C DIR``), each on its own server over

@@ -1,4 +1,4 @@
-"""The page is ready when it looks ready (issue 26), over repeated fresh loads at 1280×800:
+"""The page is ready when it looks ready, over repeated fresh loads at 1280×800:
 
 - a control focused as soon as the preview is live keeps the focus (the panel is built once per
   document change, and a rebuild that must happen keeps the focused field and its caret);
