@@ -26,7 +26,8 @@ def store(tmp_path):
 
 def buffer_arrays(cache: GpuCache, mesh, normals="auto", crease=30.0):
     buf = cache.mesh_buffer(mesh, normals, crease)
-    vertices = np.frombuffer(buf.vbo.read(), dtype=np.float32).reshape(-1, 7)
+    width = sum(int(part[:-1]) for part in buf.fmt.split())  # 7 floats; 10 with UVs
+    vertices = np.frombuffer(buf.vbo.read(), dtype=np.float32).reshape(-1, width)
     return vertices, np.frombuffer(buf.ibo.read(), dtype=np.uint32)
 
 

@@ -21,7 +21,7 @@ import numpy as np
 from . import raw_gl
 from .binding import ProgramInfo
 from .meshes import disk_cache
-from .meshes.geometry import VERTEX_ATTRIBUTES, VERTEX_FORMAT, prepare
+from .meshes.geometry import VERTEX_ATTRIBUTES, VERTEX_FORMAT, prepare, row_layout
 from .meshes.mesh import MeshData
 from .plan import GBUFFER_OUTPUT, GBUFFER_OUTPUT_NAME, ProgramSpec, TextureSpec
 from .shader_errors import ShaderBuildError, ShaderError, parse_log
@@ -194,11 +194,14 @@ class GpuCache:
             return cached
         vertices, indices = self.mesh_arrays(mesh, normals, crease_angle)
         self.stats.meshes_uploaded += 1
+        fmt, attributes = row_layout(mesh)
         buffer = MeshBuffer(
             self.ctx.buffer(vertices.tobytes()),
             self.ctx.buffer(indices.tobytes()),
             len(indices),
             key,
+            fmt,
+            attributes,
             row_count=len(vertices),
         )
         return self.buffers.put(key, buffer)

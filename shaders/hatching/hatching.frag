@@ -3,7 +3,8 @@
 // hatching_tam.py): Praun et al. 2001 (the two nearest tones blended) or Webb et al. 2002 (a
 // threshold image compared per pixel). Texture coordinates: object-space planar projection
 // (the plane the normal faces most, or the three blended: PROJECTION_BLEND), so the strokes
-// stay on the surface as it moves (see shaders/README.md).
+// stay on the surface as it moves (see shaders/README.md); or, with PROJECTION_UV, the mesh's
+// own UVs where it has them (v_uv.z is 1), the dominant plane where it has none.
 #include "lib/scene.glsl"
 
 in vec3 v_world_pos;
@@ -11,6 +12,7 @@ in vec3 v_normal;
 in float v_view_depth;
 in vec3 v_object_pos;
 in vec3 v_object_normal;
+in vec3 v_uv;
 flat in int v_material;
 #include "gbuffer/output.glsl"  // write_gbuffer(): the G-buffer as a second output
 
@@ -21,6 +23,8 @@ uniform float u_scale;          // tiles per object-space unit
 uniform float u_texels;         // the TAM's level 0 size in texels
 // Defined (by the technique) to blend the three planes; otherwise the dominant plane only.
 // #define PROJECTION_BLEND
+// Defined to take the mesh's UVs (x u_scale) where it has them.
+// #define PROJECTION_UV
 uniform float u_sharpness;      // triplanar weights |n|^sharpness
 uniform vec3 u_ink;
 uniform vec3 u_paper;
@@ -89,6 +93,15 @@ void main() {
     vec2 uv = on_x ? p.yz : (an.y >= an.z ? p.zx : p.xy);
     float lod = on_x ? plane_lod(px.yz, py.yz)
                      : (an.y >= an.z ? plane_lod(px.zx, py.zx) : plane_lod(px.xy, py.xy));
+#ifdef PROJECTION_UV
+    // The mesh's UVs: their derivatives are taken here, outside the branch, like the planes'.
+    vec2 t = v_uv.xy * u_scale;
+    vec2 tx = dFdx(t), ty = dFdy(t);
+    if (v_uv.z > 0.5) {
+        uv = t;
+        lod = plane_lod(tx, ty);
+    }
+#endif
     ink = ink_at(uv, lod, x);
 #else
     // Triplanar: the three planes blended by |n|^sharpness; a plane whose weight is under

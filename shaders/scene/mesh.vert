@@ -5,6 +5,7 @@
 in vec3 in_position;
 in vec3 in_normal;
 in float in_material;
+in vec3 in_uv;              // (u, v, 1) on a mesh with UVs; unbound: GL's default (0, 0, 0)
 
 out vec3 v_world_pos;
 out vec3 v_normal;          // world space, interpolated (renormalise per fragment)
@@ -13,6 +14,7 @@ out float v_view_depth;     // distance along the view axis
 flat out int v_material;
 out vec3 v_object_pos;      // object space, for textures fixed to the surface (hatching)
 out vec3 v_object_normal;   // object space, not normalised
+out vec3 v_uv;              // the mesh's UVs and, in z, 1 where it has them (0: none)
 
 void main() {
     vec4 world = u_model * vec4(in_position, 1.0);
@@ -25,6 +27,7 @@ void main() {
     v_material = int(in_material + 0.5);
     v_object_pos = in_position;
     v_object_normal = in_normal;
+    v_uv = in_uv;
     vec4 view = u_view * world;
     v_view_depth = -view.z;
     gl_Position = u_proj * view;

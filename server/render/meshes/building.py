@@ -30,12 +30,21 @@ def finish(
     face_material: np.ndarray | None = None,
     material_names: tuple[str, ...] | None = None,
     quantum: float = 1e-5,
+    uv: np.ndarray | None = None,
 ) -> MeshData:
     """Weld by position (``quantum`` in the input's units), drop degenerate triangles, and fit
     the unit sphere. Fitting matters for odd segment counts (a 3-segment cylinder is not
-    symmetric about the origin)."""
-    mesh = make_mesh(positions, faces, face_material, material_names, name)
+    symmetric about the origin). ``uv``: per corner of ``faces``, (F, 3, 2), or None."""
+    mesh = make_mesh(positions, faces, face_material, material_names, name, uv)
     return normalise(weld(mesh, quantum))
+
+
+def grid_uv(rows: int, cols: int) -> np.ndarray:
+    """Per-corner UVs of ``grid_faces`` over an (rows, cols) grid: u = column / (cols - 1),
+    v = row / (rows - 1), in ``grid_faces``' triangle order (F, 3, 2)."""
+    u, v = np.meshgrid(np.linspace(0.0, 1.0, cols), np.linspace(0.0, 1.0, rows))
+    uv = np.stack([u, v], -1).reshape(-1, 2)
+    return uv[grid_faces(np.arange(rows * cols).reshape(rows, cols))]
 
 
 def check_detail(detail: int) -> int:

@@ -17,7 +17,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .building import check_detail, finish, grid_faces
+from .building import check_detail, finish, grid_faces, grid_uv
 from .catalog import BUILTIN_NAMES, MAX_DETAIL
 from .mesh import MeshData
 from .teapot import teapot
@@ -50,8 +50,10 @@ def sphere(detail: int = 32) -> MeshData:
     body = np.concatenate([_ring(math.sin(t), math.cos(t), phi, -1.0) for t in theta])
     pos = np.concatenate([[[0.0, 1.0, 0.0]], body, [[0.0, -1.0, 0.0]]])
     inner = 1 + np.arange((rings - 1) * segs).reshape(rings - 1, segs)
-    idx = np.concatenate([np.zeros((1, segs), int), inner, np.full((1, segs), len(pos) - 1)])
-    return finish(pos, grid_faces(_wrap(idx)), "sphere")
+    idx = _wrap(np.concatenate([np.zeros((1, segs), int), inner, np.full((1, segs), len(pos) - 1)]))
+    # UVs: u = phi / pi (0..2 around; the seam is a UV seam only), v = theta / pi (north
+    # down): a UV unit is as long both ways at the equator (pi), so strokes keep their shape.
+    return finish(pos, grid_faces(idx), "sphere", uv=grid_uv(*idx.shape) * [2.0, 1.0])
 
 
 def torus(detail: int = 32, minor: float = 0.35) -> MeshData:
@@ -79,7 +81,9 @@ def torus(detail: int = 32, minor: float = 0.35) -> MeshData:
     )
     idx = _wrap(np.arange(n_major * n_minor).reshape(n_major, n_minor))
     idx = np.concatenate([idx, idx[:1]], axis=0)  # close the major loop too
-    return finish(pos, grid_faces(idx), "torus")
+    # UVs: u = psi / 2 pi (around the tube, 0..1), v = phi / pi (around the axis, 0..2): a UV
+    # unit about as long both ways (2 pi minor = 2.2, pi major = 2.0 at the defaults).
+    return finish(pos, grid_faces(idx), "torus", uv=grid_uv(*idx.shape) * [1.0, 2.0])
 
 
 # (normal, t1, t2) with t1 x t2 = normal, so a face grid over (t1, t2) winds outwards.

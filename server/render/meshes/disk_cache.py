@@ -47,6 +47,7 @@ FORMAT = 2  # bump when the layout of the prepared arrays changes
 SUFFIX = ".npz"
 DEFAULT_MAX_BYTES = 512 * 1024 * 1024
 ROW = 7  # float32 per vertex row: position, normal, material id
+UV_ROW = 10  # a mesh with UVs: then u, v, 1
 MEMBERS = ("identity.npy", "vertices.npy", "indices.npy")
 OVERHEAD = 4096  # zip and .npy headers and the identity text, generously
 
@@ -64,9 +65,10 @@ class CacheKey:
     identity: str
     corners: int  # 3 x triangles: exactly this many indices
     materials: int  # material ids are 0..materials-1
+    row: int = ROW  # float32 per vertex row (UV_ROW for a mesh with UVs)
 
     def max_bytes(self) -> int:
-        return self.corners * (ROW * 4 + 4) + OVERHEAD
+        return self.corners * (self.row * 4 + 4) + OVERHEAD
 
 
 class PreparedMeshCache:
@@ -88,6 +90,7 @@ class PreparedMeshCache:
             identity,
             3 * len(mesh.faces),
             max(len(mesh.material_names), 1),
+            ROW if mesh.uv is None else UV_ROW,
         )
 
     def path(self, key: CacheKey) -> Path:
@@ -216,7 +219,7 @@ def _parse(data: bytes, key: CacheKey) -> tuple[np.ndarray, np.ndarray]:
             if str(identity) != key.identity:
                 raise BadEntry("made for another mesh or other parameters")
             indices = _member(archive, "indices.npy", "<u4", (key.corners,))
-            vertices = _member(archive, "vertices.npy", "<f4", (-key.corners, ROW))
+            vertices = _member(archive, "vertices.npy", "<f4", (-key.corners, key.row))
     except (zipfile.BadZipFile, zipfile.LargeZipFile, ValueError, EOFError) as exc:
         if isinstance(exc, BadEntry):
             raise
@@ -231,6 +234,8 @@ def _parse(data: bytes, key: CacheKey) -> tuple[np.ndarray, np.ndarray]:
         raise BadEntry("a material id out of range")
     if not np.isfinite(vertices).all():
         raise BadEntry("a value that is not finite")
+    if key.row == UV_ROW and rows and not (vertices[:, 9] == 1.0).all():
+        raise BadEntry("a UV row without its has-UV flag")
     return vertices, indices
 
 

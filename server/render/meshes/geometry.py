@@ -19,6 +19,17 @@ from .mesh import MeshData, MeshError, make_mesh
 # in_position (3), in_normal (3), in_material (1): one row per triangle corner.
 VERTEX_FORMAT = "3f 3f 1f"
 VERTEX_ATTRIBUTES = ("in_position", "in_normal", "in_material")
+# A mesh with UVs adds in_uv (3): (u, v, 1); the 1 tells the shader the mesh has UVs (an
+# attribute the buffer lacks reads GL's default (0, 0, 0), so a mesh without UVs reads 0).
+UV_VERTEX_FORMAT = VERTEX_FORMAT + " 3f"
+UV_VERTEX_ATTRIBUTES = (*VERTEX_ATTRIBUTES, "in_uv")
+
+
+def row_layout(mesh: MeshData) -> tuple[str, tuple[str, ...]]:
+    """The GPU row format and attribute names of ``mesh``'s shaded rows (``prepare``)."""
+    if mesh.uv is None:
+        return VERTEX_FORMAT, VERTEX_ATTRIBUTES
+    return UV_VERTEX_FORMAT, UV_VERTEX_ATTRIBUTES
 
 
 def weld(mesh: MeshData, quantum: float | None = None) -> MeshData:
@@ -50,10 +61,11 @@ def weld(mesh: MeshData, quantum: float | None = None) -> MeshData:
     distinct = (tri[:, 0] != tri[:, 1]) & (tri[:, 1] != tri[:, 2]) & (tri[:, 0] != tri[:, 2])
     keep = distinct & (double_area > 1e-12 * extent**2)
     tri, mat = tri[keep], mat[keep]
+    uv = None if mesh.uv is None else mesh.uv[keep]  # per corner: welding leaves them be
     used = np.zeros(len(pos), dtype=bool)
     used[tri] = True
     tri = (np.cumsum(used) - 1)[tri]
-    return make_mesh(pos[used], tri, mat, mesh.material_names, mesh.name)
+    return make_mesh(pos[used], tri, mat, mesh.material_names, mesh.name, uv)
 
 
 def _grid_order(keys: np.ndarray) -> np.ndarray:
@@ -74,7 +86,12 @@ def normalise(mesh: MeshData) -> MeshData:
     centre = (pos.min(axis=0) + pos.max(axis=0)) / 2.0
     radius = float(np.linalg.norm(pos - centre, axis=1).max()) or 1.0
     return make_mesh(
-        (pos - centre) / radius, mesh.faces, mesh.face_material, mesh.material_names, mesh.name
+        (pos - centre) / radius,
+        mesh.faces,
+        mesh.face_material,
+        mesh.material_names,
+        mesh.name,
+        mesh.uv,
     )
 
 
@@ -255,6 +272,8 @@ def prepare(mesh: MeshData, normals: str, crease_angle: float = 30.0) -> tuple[n
     angle = {"smooth": 180.0, "flat": 0.0, "auto": crease_angle}[normals]
     parts = _normals(mesh, angle)
     corner_vertex = mesh.faces.reshape(-1).astype(np.intp)
+    if mesh.uv is not None:  # corners of one vertex may differ in UV: every corner a row
+        return index_rows(_rows(mesh, parts.corners(corner_vertex)))
     if parts.shared is None or parts.vertex is None or not len(corner_vertex):
         return index_rows(_rows(mesh, parts.corners(corner_vertex)))
     n = len(corner_vertex)
@@ -282,15 +301,20 @@ def prepare(mesh: MeshData, normals: str, crease_angle: float = 30.0) -> tuple[n
 
 
 def _rows(mesh: MeshData, corner_n: np.ndarray) -> np.ndarray:
-    rows = np.empty((len(mesh.faces), 3, 7), dtype=np.float32)
+    width = 7 if mesh.uv is None else 10
+    rows = np.empty((len(mesh.faces), 3, width), dtype=np.float32)
     rows[:, :, 0:3] = mesh.positions[mesh.faces]
     rows[:, :, 3:6] = corner_n.reshape(-1, 3, 3)
     rows[:, :, 6] = mesh.face_material[:, None]
-    return rows.reshape(-1, 7)
+    if mesh.uv is not None:
+        rows[:, :, 7:9] = mesh.uv
+        rows[:, :, 9] = 1.0
+    return rows.reshape(-1, width)
 
 
 def vertex_rows(mesh: MeshData, normals: str, crease_angle: float = 30.0) -> np.ndarray:
-    """Interleaved float32 rows (position, normal, material id), three per triangle.
+    """Interleaved float32 rows (position, normal, material id; then u, v, 1 where the mesh
+    has UVs), three per triangle.
 
     One row per triangle corner, so that each face can carry its own material id and flat
     normal; ``index_rows`` then shares the corners that came out identical.

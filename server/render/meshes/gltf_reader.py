@@ -67,6 +67,7 @@ class GltfParts:
     materials: list[int] = field(default_factory=list)  # index into material_names, each
     material_names: list[str] = field(default_factory=list)
     draco: list[bool] = field(default_factory=list)  # each primitive: decoded from Draco
+    uvs: list[np.ndarray | None] = field(default_factory=list)  # (V, 2) TEXCOORD_0, or None
     decoded: list[str] = field(default_factory=list)
     ignored: list[str] = field(default_factory=list)
 
@@ -468,6 +469,7 @@ class _Reader:
                 raise MeshError(f"the mesh has more than {self.max_triangles} triangles, the limit")
             self.parts.positions.append(pos)
             self.parts.faces.append(faces)
+            self.parts.uvs.append(self.texcoords(prim, len(pos), where))
             self.parts.materials.append(self.material(prim.get("material")))
 
     def primitive(
@@ -503,6 +505,19 @@ class _Reader:
         if skinned and "JOINTS_0" in attributes and "WEIGHTS_0" in attributes:
             extra = {n: self.accessor(attributes[n], where) for n in ("JOINTS_0", "WEIGHTS_0")}
         return pos, faces, extra
+
+    def texcoords(self, prim: dict[str, Any], count: int, where: str) -> np.ndarray | None:
+        """A primitive's TEXCOORD_0 as (V, 2), or None: none, or Draco-compressed (its UVs are
+        not decoded; the primitive is then without them)."""
+        index = (prim.get("attributes") or {}).get("TEXCOORD_0")
+        if index is None or self.parts.draco[-1]:
+            return None
+        uv = self.accessor(index, f"{where}'s TEXCOORD_0")
+        if uv.shape != (count, 2):
+            raise MeshError(f"{self.invalid}: {where}'s TEXCOORD_0 is not one VEC2 a vertex")
+        if not np.isfinite(uv).all():
+            raise MeshError(f"{self.invalid}: {where}'s TEXCOORD_0 is not finite")
+        return uv
 
     def morphed(self, prim: dict[str, Any], pos: np.ndarray, weights: list[Any], where: str):
         for w, target in zip(weights, prim.get("targets", []), strict=False):

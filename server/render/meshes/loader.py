@@ -92,19 +92,20 @@ def read_mesh_file(
         parts = read_gltf(data, kind, max_triangles, resources)
         decoded, ignored = tuple(parts.decoded), tuple(parts.ignored)
         names = list(parts.material_names)
-        positions, faces = parts.positions, parts.faces
+        positions, faces, uvs = parts.positions, parts.faces, parts.uvs
         materials = [
             np.full(len(f), m, dtype=np.int32) for f, m in zip(faces, parts.materials, strict=True)
         ]
     else:
         decoded = ignored = ()
-        positions, faces, materials, names = _read_with_trimesh(data, suffix, max_triangles)
+        positions, faces, materials, names, uvs = _read_with_trimesh(data, suffix, max_triangles)
     offsets = np.cumsum([0] + [len(p) for p in positions[:-1]])
     pos = np.concatenate(positions)
     if not np.isfinite(pos).all():
         raise MeshError("the mesh has non-finite vertex positions")
     tri = np.concatenate([f + o for f, o in zip(faces, offsets, strict=True)])
-    mesh = make_mesh(pos, tri, np.concatenate(materials), tuple(names), name)
+    uv = _corner_uv(uvs, faces)
+    mesh = make_mesh(pos, tri, np.concatenate(materials), tuple(names), name, uv)
     used = np.zeros(len(pos), dtype=bool)
     used[tri] = True
     placed = pos[used] if used.any() else pos
@@ -115,11 +116,22 @@ def read_mesh_file(
     return MeshFile(normalise(mesh), decoded, ignored, bounds)
 
 
+def _corner_uv(uvs: list[np.ndarray | None], faces: list[np.ndarray]) -> np.ndarray | None:
+    """Per-corner UVs (F, 3, 2) of the parts' faces, where every part has UVs (a mesh has
+    UVs or not: a part without them would read (0, 0) everywhere); else None."""
+    if not uvs or any(uv is None for uv in uvs):
+        return None
+    return np.concatenate([uv[f] for uv, f in zip(uvs, faces, strict=True)])  # type: ignore[index]
+
+
 def _read_with_trimesh(
     data: bytes, suffix: str, max_triangles: int
-) -> tuple[list[np.ndarray], list[np.ndarray], list[np.ndarray], list[str]]:
+) -> tuple[
+    list[np.ndarray], list[np.ndarray], list[np.ndarray], list[str], list[np.ndarray | None]
+]:
     """OBJ, PLY and STL through trimesh: each geometry of the loaded scene (OBJ ``usemtl``
-    groups) a material id, merged by material name where the file names them."""
+    groups) a material id, merged by material name where the file names them; and each
+    part's UVs (OBJ ``vt``, PLY texture coordinates), or None."""
     invalid = f"not a valid {suffix.upper()} file"
     if suffix in TEXT_SUFFIXES and b"\0" in data[:65536]:
         # Binary data in a text format: trimesh would guess an encoding (through
@@ -142,6 +154,7 @@ def _read_with_trimesh(
         raise MeshError(f"the mesh has {total} triangles, more than the limit of {max_triangles}")
     names: list[str] = []
     positions, faces, materials = [], [], []
+    uvs: list[np.ndarray | None] = []
     for part in parts:
         material = getattr(getattr(part, "visual", None), "material", None)
         label = getattr(material, "name", None) or part.metadata.get("name") or "default"
@@ -150,7 +163,11 @@ def _read_with_trimesh(
         positions.append(np.asarray(part.vertices, dtype=np.float64))
         faces.append(np.asarray(part.faces, dtype=np.int64))
         materials.append(np.full(len(part.faces), names.index(label), dtype=np.int32))
-    return positions, faces, materials, names
+        uv = getattr(getattr(part, "visual", None), "uv", None)
+        uv = None if uv is None else np.asarray(uv, dtype=np.float64)
+        ok = uv is not None and uv.shape == (len(part.vertices), 2) and np.isfinite(uv).all()
+        uvs.append(uv if ok else None)
+    return positions, faces, materials, names, uvs
 
 
 def upright(mesh: MeshData, up: str) -> MeshData:
@@ -162,7 +179,9 @@ def upright(mesh: MeshData, up: str) -> MeshData:
         raise MeshError(f"unknown up axis {up!r}; use y or z")
     p = mesh.positions
     turned = np.stack([p[:, 0], p[:, 2], -p[:, 1]], axis=1)
-    return make_mesh(turned, mesh.faces, mesh.face_material, mesh.material_names, mesh.name)
+    return make_mesh(
+        turned, mesh.faces, mesh.face_material, mesh.material_names, mesh.name, mesh.uv
+    )
 
 
 def folder_resources(folder: Path) -> Resources:

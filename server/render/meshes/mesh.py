@@ -22,7 +22,9 @@ class MeshData:
 
     positions: (V, 3) float32; faces: (F, 3) int32 indices into positions, counter-clockwise
     seen from outside; face_material: (F,) int32 material id per face (0 when the source has one
-    material); material_names: one name per material id.
+    material); material_names: one name per material id; uv: (F, 3, 2) float32 texture
+    coordinates per triangle corner, or None (no UVs). UVs are per corner, not per vertex, so
+    a UV seam is no seam in the welded topology (edges, silhouettes and normals ignore them).
     """
 
     positions: np.ndarray
@@ -30,6 +32,7 @@ class MeshData:
     face_material: np.ndarray
     material_names: tuple[str, ...] = ("default",)
     name: str = "mesh"
+    uv: np.ndarray | None = None
     _digest: list[str] = field(default_factory=list, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -41,6 +44,8 @@ class MeshData:
             raise ValueError("face_material must hold one id per face")
         if len(self.faces) and (self.faces.min() < 0 or self.faces.max() >= len(self.positions)):
             raise ValueError("face index out of range")
+        if self.uv is not None and self.uv.shape != (self.faces.shape[0], 3, 2):
+            raise ValueError(f"uv must be (F, 3, 2), got {self.uv.shape}")
 
     @property
     def triangle_count(self) -> int:
@@ -56,6 +61,9 @@ class MeshData:
             h = hashlib.sha256()
             for arr in (self.positions, self.faces, self.face_material):
                 h.update(np.ascontiguousarray(arr).tobytes())
+            if self.uv is not None:  # a mesh without UVs keeps the digest it had before them
+                h.update(b"uv")
+                h.update(np.ascontiguousarray(self.uv).tobytes())
             self._digest.append(h.hexdigest()[:32])
         return self._digest[0]
 
@@ -66,8 +74,10 @@ def make_mesh(
     face_material: np.ndarray | None = None,
     material_names: tuple[str, ...] | None = None,
     name: str = "mesh",
+    uv: np.ndarray | None = None,
 ) -> MeshData:
-    """Build a MeshData with the dtypes the rest of the core expects."""
+    """Build a MeshData with the dtypes the rest of the core expects (``uv``: per corner,
+    anything that reshapes to (F, 3, 2))."""
     pos = np.ascontiguousarray(positions, dtype=np.float32).reshape(-1, 3)
     tri = np.ascontiguousarray(faces, dtype=np.int32).reshape(-1, 3)
     mat = (
@@ -79,4 +89,5 @@ def make_mesh(
     names = material_names or tuple(f"material{i}" if i else "default" for i in range(count))
     if len(names) < count:
         names = tuple(names) + tuple(f"material{i}" for i in range(len(names), count))
-    return MeshData(pos, tri, mat, tuple(names), name)
+    corner_uv = None if uv is None else np.ascontiguousarray(uv, dtype=np.float32).reshape(-1, 3, 2)
+    return MeshData(pos, tri, mat, tuple(names), name, corner_uv)

@@ -90,10 +90,11 @@ class HatchingParams(BaseModel):
         "cel ramp does, each hatched at its centre (cel-banded hatching)",
     )
     scale: Float = Field(1.0, gt=0.0, le=64.0, description="TAM tiles per object-space unit")
-    projection: Literal["dominant", "blend"] = Field(
+    projection: Literal["dominant", "blend", "uv"] = Field(
         "dominant",
         description="Object-space planes: the one the normal faces most (one lookup), or all "
-        "three blended by the normal (three lookups)",
+        "three blended by the normal (three lookups); or uv: the mesh's texture coordinates "
+        "(scale tiles per UV unit), the dominant plane on a mesh without them",
     )
     sharpness: Float = Field(
         4.0,
@@ -118,6 +119,11 @@ class HatchingParams(BaseModel):
         return self
 
 
+PROJECTION_DEFINES: dict[str, tuple[tuple[str, str], ...]] = {
+    "dominant": (),
+    "blend": (("PROJECTION_BLEND", "1"),),
+    "uv": (("PROJECTION_UV", "1"),),
+}
 STROKE_LOC = ("material", "params", "stroke_image")
 DARKEST_LOC = ("material", "params", "darkest")
 STAMP_SIZE = (16, 64)  # rows (across) x columns (along) a user's stroke is resampled to
@@ -259,7 +265,7 @@ def build(params: HatchingParams, scene: SceneInfo) -> MaterialPlan:
         program=ProgramSpec(
             "scene/mesh.vert",
             "hatching/hatching.frag",
-            defines=(("PROJECTION_BLEND", "1"),) if params.projection == "blend" else (),
+            defines=PROJECTION_DEFINES[params.projection],
         ),
         uniforms={
             "u_mode": MODES.index(params.mode),
