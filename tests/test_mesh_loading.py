@@ -105,7 +105,7 @@ def test_sphere_smooth_normals_point_outward():
     pos, normal = rows[:, 0:3], rows[:, 3:6]
     radial = pos / np.linalg.norm(pos, axis=1, keepdims=True)
     assert np.einsum("ij,ij->i", radial, normal).min() > 0.99
-    assert rows.shape == (sphere.triangle_count * 3, 7)
+    assert rows.shape == (sphere.triangle_count * 3, 10)  # then u, v, 1: the sphere has UVs
 
 
 def test_material_ids_reach_the_vertex_rows():
