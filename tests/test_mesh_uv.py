@@ -10,7 +10,6 @@ import struct
 import numpy as np
 import pytest
 
-from server.preset import Preset
 from server.render.gpu_cache import GpuCache
 from server.render.meshes import disk_cache
 from server.render.meshes.builtin import load_builtin
@@ -18,6 +17,8 @@ from server.render.meshes.edges import edge_table
 from server.render.meshes.geometry import prepare
 from server.render.meshes.loader import read_mesh_file
 from server.render.meshes.mesh import make_mesh
+
+from .helpers import ortho_sphere
 
 # A 0.6 x 0.8 half-size rectangle in z = 0 split into 2 x 2 quads: its corners are at distance
 # exactly 1 from its centre, so normalising leaves its positions as they are.
@@ -185,34 +186,9 @@ def test_uvs_travel_through_the_disk_cache_and_its_key(tmp_path):
 
 
 def _hatched(renderer, source: str, projection: str, scale: float) -> np.ndarray:
-    preset = Preset.model_validate(
-        {
-            "name": "uv-grid",
-            "size": [128, 128],
-            "scene": {
-                "mesh": {"source": source},
-                "camera": {
-                    "type": "orthographic",
-                    "eye": [0, 0, 5],
-                    "target": [0, 0, 0],
-                    "up": [0, 1, 0],
-                    "height": 1.8,
-                },
-                "lights": [{"direction": [0.0, 0.6, 0.8]}],
-                "background": "#000000",
-            },
-            "material": {
-                "technique": "hatching",
-                "params": {
-                    "mode": "threshold",
-                    "projection": projection,
-                    "scale": scale,
-                    "ink_color": "#000000",
-                    "paper_color": "#ffffff",
-                },
-            },
-        }
-    )
+    params = {"mode": "threshold", "projection": projection, "scale": scale}
+    params |= {"ink_color": "#000000", "paper_color": "#ffffff"}
+    preset = ortho_sphere(params, 128, (0.0, 0.6, 0.8), "hatching", mesh={"source": source})
     return renderer.render(preset).pixels.astype(np.int32)
 
 
