@@ -1,14 +1,15 @@
 """What hatching costs: the reference scene (bench/reference.py: the teapot at detail
 32, 4x MSAA) shaded by hatching (blend and threshold modes) against the same frame in two-tone
-cel, at 512x512 and 1536x1536 (the dominant plane; the three planes blended once); and the
-tonal art map's build time.
+cel, at 512x512 and 1536x1536 (the dominant plane; the three planes blended once; the mesh's
+UVs once, ``--mesh builtin:sphere`` for a mesh that has them); and the tonal art map's build
+time.
 
 In one process (render + readback, no PNG, no server), after a warm-up that builds every
 program, buffer and TAM. Rounds alternate between the cases so that a noisy machine slows all
 of them alike; the figures are the median frame time (wall and process CPU) of each and the
 median of its per-round ratios to the cel frame of the same size. The TAM build is timed
 without its cache (build_tam), a few times, median.
-Run: .venv/bin/python bench/hatching_cost.py [--rounds N] [--builds N]
+Run: .venv/bin/python bench/hatching_cost.py [--rounds N] [--builds N] [--mesh SOURCE]
 """
 
 from __future__ import annotations
@@ -36,6 +37,11 @@ MATERIALS: dict[str, dict] = {
     "hatching (blend, 3 planes)": {
         "technique": "hatching",
         "params": {"mode": "blend", "projection": "blend"},
+    },
+    # The mesh's UVs (the teapot has none: the dominant plane, through the UV path's shader).
+    "hatching (blend, uv)": {
+        "technique": "hatching",
+        "params": {"mode": "blend", "projection": "uv"},
     },
 }
 GOAL = 1.5  # the hatched frame within 1.5x the cel frame at 512x512
@@ -66,6 +72,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--rounds", type=int, default=9)
     parser.add_argument("--builds", type=int, default=3)
+    parser.add_argument(
+        "--mesh", default=None, help="another mesh source for the scene, e.g. builtin:sphere"
+    )
     args = parser.parse_args()
 
     from server.render.gl_context import describe
@@ -84,6 +93,8 @@ def main() -> None:
             data = reference_preset()
             data["size"] = [side, side]
             data["material"] = material
+            if args.mesh:
+                data["scene"]["mesh"] = {"source": args.mesh, "detail": 64}
             presets[name] = Preset.model_validate(data)
         times, cpu_ms = alternating_rounds(renderer, presets, args.rounds)
         print(f"\n{side}x{side}")
