@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from server.render.gpu_cache import GpuCache
-from server.render.meshes import disk_cache
+from server.render.meshes import disk_cache, loader
 from server.render.meshes.builtin import load_builtin
 from server.render.meshes.edges import edge_table
 from server.render.meshes.geometry import prepare
@@ -127,6 +127,37 @@ f 1/5 3/3 4/4
     }
     corner0 = sorted(tuple(mesh.uv[f][list(mesh.faces[f]).index(0)].tolist()) for f in range(2))
     assert corner0 == [(0.0, 0.0), (0.5, 0.5)]
+
+
+def test_ply_texture_coordinates_are_read():
+    ply = b"""ply
+format ascii 1.0
+element vertex 3
+property float x
+property float y
+property float z
+property float s
+property float t
+element face 1
+property list uchar int vertex_indices
+end_header
+0 0 0 0.1 0.2
+1 0 0 0.3 0.4
+0 1 0 0.5 0.6
+3 0 1 2
+"""
+    mesh = read_mesh_file(ply, "ply", "tri", 10).mesh
+    assert mesh.uv is not None
+    np.testing.assert_allclose(mesh.uv[0], [[0.1, 0.2], [0.3, 0.4], [0.5, 0.6]], atol=1e-7)
+
+
+def test_a_mesh_has_uvs_only_where_every_part_has_them():
+    """A part without UVs would read (0, 0) at every corner: then the mesh has none."""
+    faces = [np.array([[0, 1, 2]]), np.array([[0, 1, 2]])]
+    uv = np.arange(6, dtype=np.float64).reshape(3, 2)
+    np.testing.assert_array_equal(loader._corner_uv([uv, uv], faces)[1], uv)
+    assert loader._corner_uv([uv, None], faces) is None
+    assert loader._corner_uv([None, None], faces) is None
 
 
 @pytest.mark.parametrize(("name", "span"), [("sphere", (2.0, 1.0)), ("torus", (1.0, 2.0))])
