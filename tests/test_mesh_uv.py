@@ -16,7 +16,7 @@ from server.render.meshes.builtin import load_builtin
 from server.render.meshes.edges import edge_table
 from server.render.meshes.geometry import prepare
 from server.render.meshes.loader import read_mesh_file
-from server.render.meshes.mesh import make_mesh
+from server.render.meshes.mesh import MeshError, make_mesh
 
 from .helpers import ortho_sphere
 
@@ -95,6 +95,19 @@ def test_gltf_texcoords_survive_welding_per_corner_and_leave_the_topology_be():
     np.testing.assert_array_equal(a.edges, b.edges)
     np.testing.assert_array_equal(a.classes, b.classes)
     assert with_uv.digest() != without.digest()
+
+
+def test_texcoords_of_another_count_are_refused_by_name():
+    with pytest.raises(MeshError, match="TEXCOORD_0 is not one VEC2 a vertex"):
+        read_mesh_file(glb(GRID, GRID_FACES, GRID[:5, :2]), "glb", "grid", 1000)
+
+
+def test_turning_a_mesh_upright_keeps_its_uvs():
+    positions, faces, uv = seamed_grid()
+    mesh = read_mesh_file(glb(positions, faces, uv), "glb", "grid", 1000).mesh
+    turned = loader.upright(mesh, "z")
+    assert turned.uv is not None
+    np.testing.assert_array_equal(turned.uv, mesh.uv)
 
 
 def test_obj_vt_are_read_per_corner():
