@@ -9,12 +9,14 @@ import os
 import random
 import subprocess
 import sys
+from pathlib import Path
 
+import numpy as np
 import pytest
 
 from server.config import REPO_ROOT
 from server.preset import Preset
-from server.render.png import encode_frame
+from server.render.png import decode_png, encode_frame
 
 from .conftest import PRESETS
 
@@ -70,5 +72,21 @@ def test_every_preset_is_the_same_on_ray(fresh, ray_cluster, tmp_path):
     finally:
         backend.close()
     assert [r.status for r in results] == [200] * len(NAMES)
-    differ = [r.label for r in results if r.png != fresh[r.label]]
-    assert not differ, f"these differ on Ray: {differ}"
+    differ = [r for r in results if r.png != fresh[r.label]]
+    assert not differ, "these differ on Ray: " + "; ".join(
+        how_they_differ(r.label, r.png, fresh[r.label], tmp_path) for r in differ
+    )
+
+
+def how_they_differ(name: str, got: bytes, want: bytes, folder: Path) -> str:
+    """A failure's evidence: how many pixels moved and by how much, both images kept."""
+    (folder / f"{name}.ray.png").write_bytes(got)
+    (folder / f"{name}.fresh.png").write_bytes(want)
+    a, b = decode_png(got).astype(int), decode_png(want).astype(int)
+    if a.shape != b.shape:
+        return f"{name}: {a.shape} against {b.shape}"
+    moved = np.abs(a - b).max(axis=2)
+    return (
+        f"{name}: {int((moved > 0).sum())} pixels differ, by up to {int(moved.max())}/255 "
+        f"(both in {folder})"
+    )
