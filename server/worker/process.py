@@ -152,20 +152,6 @@ def inspect_image_job(
     return {"ok": True, "width": int(pixels.shape[1]), "height": int(pixels.shape[0])}
 
 
-JobHandler = Callable[[Renderer, dict[str, Any], WorkerConfig], dict[str, Any]]
-# Each job's handler by its op (protocol.Op). WorkerConfig.job_modules may add more.
-JOBS: dict[str, JobHandler] = {
-    Op.GL: gl_job,
-    Op.RENDER: lambda renderer, job, config: render_job(renderer, job, config),
-    Op.PROBE: lambda renderer, job, config: probe_job(renderer, job),
-    Op.IMAGE: lambda renderer, job, config: image_job(renderer, job),
-    Op.VECTOR: lambda renderer, job, config: vector_job(renderer, job, config),
-    Op.INSPECT_MESH: inspect_mesh_job,
-    Op.MESH_EDGES: lambda renderer, job, config: mesh_edges_job(renderer, job),
-    Op.INSPECT_IMAGE: inspect_image_job,
-}
-
-
 def handle(renderer: Renderer, job: dict[str, Any], config: WorkerConfig) -> dict[str, Any]:
     op = job.get("op")
     handler = JOBS.get(op) if isinstance(op, str) else None
@@ -260,7 +246,9 @@ EXR_CHANNELS = {
 }
 
 
-def image_job(renderer: Renderer, job: dict[str, Any]) -> dict[str, Any]:
+def image_job(
+    renderer: Renderer, job: dict[str, Any], config: WorkerConfig
+) -> dict[str, Any]:
     """The target as JPEG, WebP or TIFF (the 8-bit frame, as the PNG shows it), as OpenEXR
     (its stored values: half or float as the target holds them, an 8-bit one's as value/255,
     read as json-probe reads them), or as a 16-bit PNG of the G-buffer's normal or depth."""
@@ -311,7 +299,9 @@ def image_job(renderer: Renderer, job: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def probe_job(renderer: Renderer, job: dict[str, Any]) -> dict[str, Any]:
+def probe_job(
+    renderer: Renderer, job: dict[str, Any], config: WorkerConfig
+) -> dict[str, Any]:
     """The raw float values of the asked target at one pixel (x right, y down from the top):
     the target's RGBA as stored (8-bit targets in steps of 1/255), the normal as the vector,
     depth as the G-buffer's linear depth."""
@@ -340,7 +330,9 @@ def probe_job(renderer: Renderer, job: dict[str, Any]) -> dict[str, Any]:
     return reply
 
 
-def mesh_edges_job(renderer: Renderer, job: dict[str, Any]) -> dict[str, Any]:
+def mesh_edges_job(
+    renderer: Renderer, job: dict[str, Any], config: WorkerConfig
+) -> dict[str, Any]:
     """Counts of each edge class of a mesh (validated by the preset model's MeshSpec)."""
     spec = MeshSpec.model_validate(job["mesh"])
     angle = float(job.get("crease_angle", DEFAULT_CREASE_ANGLE))
@@ -354,3 +346,18 @@ def mesh_edges_job(renderer: Renderer, job: dict[str, Any]) -> dict[str, Any]:
         "vertices": mesh.vertex_count,
         "edges": edge_table(mesh, angle).counts(),
     }
+
+
+JobHandler = Callable[[Renderer, dict[str, Any], WorkerConfig], dict[str, Any]]
+# Each job's handler by its op (protocol.Op), all of one signature; WorkerConfig.job_modules
+# may add more.
+JOBS: dict[str, JobHandler] = {
+    Op.GL: gl_job,
+    Op.RENDER: render_job,
+    Op.PROBE: probe_job,
+    Op.IMAGE: image_job,
+    Op.VECTOR: vector_job,
+    Op.INSPECT_MESH: inspect_mesh_job,
+    Op.MESH_EDGES: mesh_edges_job,
+    Op.INSPECT_IMAGE: inspect_image_job,
+}
