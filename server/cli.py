@@ -261,16 +261,31 @@ def cmd_render(args: argparse.Namespace) -> int:
     problem = _unwritable(output.parent)
     if problem:
         return _fail(problem)
-    job = {
-        "op": "render" if vector is None else "vector",
-        "preset": preset.model_dump(mode="json"),
-        "target": args.target,
-        "time": args.time,
-    }
+    from .worker.protocol import ImageJob, Job, Op, VectorJob, render_job
+
+    body = preset.model_dump(mode="json")
+    job: Job
     if vector is not None:
-        job.update(format=vector, hidden=args.hidden, underlay=args.underlay)
+        job = VectorJob(
+            op=Op.VECTOR,
+            preset=body,
+            target=args.target,
+            time=args.time,
+            format=vector,
+            hidden=args.hidden,
+            underlay=args.underlay,
+        )
     elif image is not None:  # anything but the 8-bit PNG (render/image_formats.py)
-        job.update(op="image", format=image, quality=args.quality)
+        job = ImageJob(
+            op=Op.IMAGE,
+            preset=body,
+            target=args.target,
+            time=args.time,
+            format=image,
+            quality=args.quality,
+        )
+    else:
+        job = render_job(body, args.target, args.time)
     try:
         pool = _pool(settings)
     except WorkerError as exc:

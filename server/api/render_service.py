@@ -16,6 +16,7 @@ from ..preset import Preset
 from ..worker.pool import WorkerPool
 from ..worker.protocol import (
     GlJob,
+    ImageJob,
     Job,
     Op,
     ProbeJob,
@@ -140,9 +141,16 @@ class RenderService:
     ) -> dict[str, Any]:
         """The target as an image file other than the 8-bit PNG (``fmt``: a key of
         render/image_format_names.py FORMATS), made in the worker as a request."""
-        job = {**render_job(preset.model_dump(mode="json"), target, time), "op": "image"}
+        job = ImageJob(
+            op=Op.IMAGE,
+            preset=preset.model_dump(mode="json"),
+            target=target,
+            time=time,
+            format=fmt,
+            quality=quality,
+        )
         start = perf_counter()
-        reply = await self.call({**job, "format": fmt, "quality": quality})
+        reply = await self.call(job)
         reply["roundtrip_ms"] = (perf_counter() - start) * 1000.0
         return reply
 
