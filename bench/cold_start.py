@@ -19,7 +19,7 @@ reached each mark (ms after the launch) and the CPU it had used by then, and eac
 CPU time when the first frame arrived (/proc). Under load the wall times stretch; the CPU
 times hold. ``--root DIR`` launches another checkout (a copy of main, to compare before and
 after in the same minutes; one without the marks gives the rest).
-Run: .venv/bin/python bench/cold_start.py [--rounds 5] [--root DIR] [--no-phases]
+Run: .venv/bin/python bench/cold_start.py [--rounds 5] [--root DIR] [--compare DIR] [--no-phases]
 """
 
 from __future__ import annotations
@@ -177,53 +177,85 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--root", type=Path, default=ROOT, help="the checkout to launch")
+    parser.add_argument(
+        "--compare", type=Path, help="another checkout, launched after each launch of --root"
+    )
     parser.add_argument("--no-phases", action="store_true", help="only the launches")
     args = parser.parse_args()
-    root = args.root.resolve()
-    lines: dict[str, list[float]] = {}
-    e2e: dict[str, list[float]] = {}
+    roots = [args.root.resolve(), *([args.compare.resolve()] if args.compare else [])]
+    runs = {root: Run() for root in roots}
     phase: dict[str, list[list[float]]] = {}
-    pss: dict[str, list[float]] = {}
     # Bytecode as an installed server has it from its second start on: with
     # PYTHONDONTWRITEBYTECODE set (as on the shared build machine) every launch would compile
     # the project's ~150 modules from source again, ~50 ms of the web process's CPU and ~100 ms
     # of the fork server's.
-    compileall.compile_dir(root / "server", quiet=1)
+    for root in roots:
+        compileall.compile_dir(root / "server", quiet=1)
     with tempfile.TemporaryDirectory() as tmp:
-        end_to_end(Path(tmp), {}, root, {})  # once first: the mesh disk cache, the file cache
+        for root in roots:  # once first: the mesh disk cache, the file cache
+            end_to_end(Path(tmp), {}, root, {})
         for round_no in range(1, args.rounds + 1):
             # Alternating, so that a busy moment slows both alike.
-            footprint: dict[str, float] = {}
-            timeline: dict[str, float] = {}
-            for k, v in end_to_end(Path(tmp), footprint, root, timeline).items():
-                e2e.setdefault(k, []).append(v)
-            for k, v in timeline.items():
-                lines.setdefault(k, []).append(v)
-            for k, v in footprint.items():
-                pss.setdefault(k, []).append(v)
-            pss.setdefault("total", []).append(sum(footprint.values()))
+            for root, run in runs.items():
+                run.launch(Path(tmp), root)
             for k, v in ({} if args.no_phases else phases()).items():
                 phase.setdefault(k, []).append(v)
-            print(f"round {round_no}: first frame {e2e['first frame'][-1]:.0f} ms", flush=True)
-    print(f"\nlaunch → default preset's first frame ({args.rounds} launches, median, range):")
-    for k, v in e2e.items():
-        print(f"  {k:28} {statistics.median(v):7.0f} ms  ({min(v):.0f}–{max(v):.0f})")
-    print("\nthe start's timeline (ms after the launch, its process's CPU ms; median):")
-    for k in sorted((k for k in lines if k.endswith("(ms, CPU ms)")), key=lambda k: min(lines[k])):
-        cpu = statistics.median(lines[k.replace("(ms, CPU ms)", "CPU")])
-        print(f"  {k[:-13]:44} {statistics.median(lines[k]):7.0f} {cpu:7.0f}")
-    for k, v in lines.items():
-        if k.startswith("CPU at"):
-            print(f"  {k:44} {statistics.median(v):7.0f} CPU ms  ({min(v):.0f}–{max(v):.0f})")
-    print("\nphases in a fresh process (median wall ms, CPU ms):")
-    for k, v in phase.items():
-        wall = statistics.median(x[0] for x in v)
-        cpu = statistics.median(x[1] for x in v)
-        print(f"  {k:44} {wall:7.0f} {cpu:7.0f}")
-    print(f"\nfootprint {SETTLE_S:.0f} s after the second frame (PSS MiB, median, range):")
-    for k, v in pss.items():
-        print(f"  {k:28} {statistics.median(v):7.1f}  ({min(v):.1f}–{max(v):.1f})")
+            firsts = ", ".join(f"{run.e2e['first frame'][-1]:.0f}" for run in runs.values())
+            print(f"round {round_no}: first frame {firsts} ms", flush=True)
+    for root, run in runs.items():
+        run.report(f"{root}", args.rounds)
+    if len(roots) == 2:
+        a, b = (runs[root].e2e["first frame"] for root in roots)
+        ratios = sorted(x / y for x, y in zip(a, b, strict=True))
+        print(
+            f"\nfirst frame, {roots[0].name} ÷ {roots[1].name} per round: median "
+            f"{statistics.median(ratios):.2f} ({ratios[0]:.2f}–{ratios[-1]:.2f})"
+        )
+    if phase:
+        print("\nphases in a fresh process (median wall ms, CPU ms):")
+        for k, v in phase.items():
+            wall = statistics.median(x[0] for x in v)
+            cpu = statistics.median(x[1] for x in v)
+            print(f"  {k:44} {wall:7.0f} {cpu:7.0f}")
     print(f"load average: {os.getloadavg()[0]:.1f}")
+
+
+class Run:
+    """One checkout's launches: the end-to-end figures, the timeline, the footprint."""
+
+    def __init__(self) -> None:
+        self.e2e: dict[str, list[float]] = {}
+        self.lines: dict[str, list[float]] = {}
+        self.pss: dict[str, list[float]] = {}
+
+    def launch(self, tmp: Path, root: Path) -> None:
+        footprint: dict[str, float] = {}
+        timeline: dict[str, float] = {}
+        for k, v in end_to_end(tmp, footprint, root, timeline).items():
+            self.e2e.setdefault(k, []).append(v)
+        for k, v in timeline.items():
+            self.lines.setdefault(k, []).append(v)
+        for k, v in footprint.items():
+            self.pss.setdefault(k, []).append(v)
+        self.pss.setdefault("total", []).append(sum(footprint.values()))
+
+    def report(self, name: str, rounds: int) -> None:
+        e2e, lines, pss = self.e2e, self.lines, self.pss
+        print(f"\n== {name}")
+        print(f"launch → default preset's first frame ({rounds} launches, median, range):")
+        for k, v in e2e.items():
+            print(f"  {k:28} {statistics.median(v):7.0f} ms  ({min(v):.0f}–{max(v):.0f})")
+        print("the start's timeline (ms after the launch, its process's CPU ms; median):")
+        marks = (k for k in lines if k.endswith("(ms, CPU ms)"))
+        for k in sorted(marks, key=lambda k: statistics.median(lines[k])):
+            cpu = statistics.median(lines[k.replace("(ms, CPU ms)", "CPU")])
+            print(f"  {k[:-13]:52} {statistics.median(lines[k]):7.0f} {cpu:7.0f}")
+        for k, v in lines.items():
+            if k.startswith("CPU at"):
+                print(f"  {k:52} {statistics.median(v):7.0f} CPU ms  ({min(v):.0f}–{max(v):.0f})")
+        print(f"footprint {SETTLE_S:.0f} s after the second frame (PSS MiB, median, range):")
+        for k, v in pss.items():
+            print(f"  {k:28} {statistics.median(v):7.1f}  ({min(v):.1f}–{max(v):.1f})")
 
 
 if __name__ == "__main__":

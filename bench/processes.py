@@ -78,7 +78,7 @@ def roles(server_pid: int, active_pid: int | None) -> dict[str, int]:
             role = "resource tracker"
         elif pid == active_pid:
             role = "active worker"
-        elif b"forkserver" in cmdline and parent == server_pid:
+        elif parent == server_pid:  # spawned or (toonlab serve) forked; workers are its children
             role = "fork server"
         else:
             role = "spare worker"

@@ -335,3 +335,19 @@ def test_bad_image_uploads_are_refused_and_not_kept(client):
     r = client.post("/api/images?filename=x.jpg", content=b"x", headers=octet)
     assert r.status_code == 422
     assert set(uploads.iterdir()) == before
+
+
+def test_each_declared_route_is_made_once_on_the_app(client):
+    """Routes are declared in tables (routes/table.py) and made on the app's own router: each
+    (method, path) once, with its module's tag in the OpenAPI document."""
+    from fastapi.routing import APIRoute, APIWebSocketRoute
+
+    app = client.app
+    made = [(m, r.path) for r in app.routes if isinstance(r, APIRoute) for m in r.methods]
+    assert len(made) == len(set(made))
+    assert ("POST", "/api/render") in made and ("DELETE", "/api/presets/{name}") in made
+    assert [r.path for r in app.routes if isinstance(r, APIWebSocketRoute)] == ["/api/stream"]
+    doc = client.get("/openapi.json").json()["paths"]
+    assert doc["/api/render"]["post"]["tags"] == ["render"]
+    assert doc["/api/meshes"]["post"]["tags"] == ["meshes"]
+    assert doc["/healthz"]["get"]["tags"] == ["system"]

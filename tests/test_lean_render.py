@@ -217,6 +217,7 @@ def test_a_good_request_sends_the_job_fastapis_handler_sends(lean, monkeypatch, 
     assert taken == [True]  # the lean path served the first, FastAPI's handler the second
 
 
-def test_the_render_route_is_the_lean_one():
-    route = next(r for r in routes.render.router.routes if getattr(r, "path", "") == "/api/render")
+def test_the_render_route_is_the_lean_one(tmp_path):
+    app = create_app(make_settings(tmp_path), pool=RecordingPool())  # type: ignore[arg-type]
+    route = next(r for r in app.routes if getattr(r, "path", "") == "/api/render")
     assert isinstance(route, routes.render.LeanRenderRoute)

@@ -21,6 +21,9 @@ from .helpers import TOKEN
     ],
 )
 def test_no_dependency_runs_in_the_thread_pool(client, monkeypatch, method, path, kwargs):
+    if method == "delete":  # its own preset to delete: the cases pass in any order
+        made = client.put(path, headers=TOKEN, json={"name": path.rsplit("/", 1)[1]})
+        assert made.status_code in (200, 201), made.text
     hops: list[object] = []
     real = anyio.to_thread.run_sync
 

@@ -71,9 +71,9 @@ def create_app(settings: Settings | None = None, pool: WorkerPool | None = None)
     remove_stale_temps(settings.uploads_dir)  # an upload killed mid-write leaves a hidden temp
     app.state.hub = StreamHub()
 
-    routers = (render, presets, meshes, images, shaders, system, sheet, live, page)
-    for module in routers:
-        app.include_router(module.router)
+    # Each route made once, on the app's own router (routes/table.py: not include_router).
+    route_modules = (render, presets, meshes, images, shaders, system, sheet, live, page)
+    routes = [route for module in route_modules for route in module.router.add_to(app)]
 
     if settings.web_dir.is_dir():
         app.mount("/", RevalidatedStaticFiles(directory=settings.web_dir), name="web")
@@ -88,7 +88,7 @@ def create_app(settings: Settings | None = None, pool: WorkerPool | None = None)
             settings.textures_dir,
             settings.web_dir,
         ),
-        routes=[route for module in routers for route in module.router.routes],
+        routes=routes,
     )
 
     app.add_middleware(

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Query, Request
+from fastapi import Query, Request
 
 from ...render.image_refs import MAX_IMAGE_BYTES
 from ...worker.protocol import InspectImageJob, Op, WorkerError
@@ -13,8 +13,9 @@ from ..deps import ServiceDep, SettingsDep, TokenDep
 from ..errors import UPLOAD_CODES, error_responses, http_error
 from ..uploads import content_name, read_body, store, upload_suffix
 from .meshes import files_with
+from .table import RouteTable
 
-router = APIRouter(prefix="/api/images", tags=["images"])
+router = RouteTable(prefix="/api/images", tags=["images"])
 
 
 @router.get("")

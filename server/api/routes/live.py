@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter, WebSocket
+from fastapi import WebSocket
 
 from ..security import origin_allowed, tokens_match
 from ..stream import StreamSession
+from .table import RouteTable
 
-router = APIRouter()
+router = RouteTable()
 
 
 @router.websocket("/api/stream")

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Query, Request
+from fastapi import Query, Request
 from pydantic import ValidationError
 
 from ...preset import MeshSpec, clean_errors
@@ -19,8 +19,9 @@ from ...worker.protocol import WorkerError
 from ..deps import ServiceDep, SettingsDep, TokenDep
 from ..errors import UPLOAD_CODES, WORKER_CODES, api_error, error_responses, http_error
 from ..uploads import content_name, read_body, store, upload_suffix
+from .table import RouteTable
 
-router = APIRouter(prefix="/api/meshes", tags=["meshes"])
+router = RouteTable(prefix="/api/meshes", tags=["meshes"])
 
 
 def preset_errors(exc: ValidationError, prefix: tuple[str, ...]) -> list[dict[str, Any]]:

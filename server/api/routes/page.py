@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter, Request
+from fastapi import Request
 from fastapi.responses import HTMLResponse
 
-router = APIRouter()
+from .table import RouteTable
+
+router = RouteTable()
 
 TOKEN_PLACEHOLDER = "{{TOONLAB_TOKEN}}"
 

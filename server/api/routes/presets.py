@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Path, Request, Response
+from fastapi import Path, Request, Response
 from pydantic import ValidationError
 
 from ...golden_files import golden_path
@@ -24,8 +24,9 @@ from ..errors import (
     write_error,
 )
 from .render import PNG_RESPONSES, png_response
+from .table import RouteTable
 
-router = APIRouter(prefix="/api/presets", tags=["presets"])
+router = RouteTable(prefix="/api/presets", tags=["presets"])
 
 NameParam = Annotated[
     str,

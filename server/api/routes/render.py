@@ -8,7 +8,7 @@ import math
 from collections.abc import Callable, Coroutine
 from typing import Annotated, Any, Literal
 
-from fastapi import APIRouter, HTTPException, Query, Request, Response
+from fastapi import HTTPException, Query, Request, Response
 from fastapi.responses import JSONResponse
 from fastapi.routing import APIRoute
 from pydantic import BaseModel, ConfigDict
@@ -23,8 +23,9 @@ from ...worker.protocol import WorkerError
 from ..deps import JsonDep, ServiceDep, SettingsDep, sends_json
 from ..disconnect import unless_disconnected
 from ..errors import JSON_BODY_CODES, WORKER_CODES, error_responses, http_error
+from .table import RouteTable
 
-router = APIRouter(prefix="/api", tags=["render"])
+router = RouteTable(prefix="/api", tags=["render"])
 
 PNG_RESPONSES: dict[int | str, dict[str, Any]] = {
     200: {

@@ -5,14 +5,15 @@ from __future__ import annotations
 import errno
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Path, Response
+from fastapi import Path, Response
 from fastapi.responses import PlainTextResponse
 
 from ...render.shader_source import SHADER_PATH_RE, check_shader_path
 from ..deps import SettingsDep, anchored_pattern
 from ..errors import api_error, error_responses, field_error
+from .table import RouteTable
 
-router = APIRouter(prefix="/api/shaders", tags=["shaders"])
+router = RouteTable(prefix="/api/shaders", tags=["shaders"])
 STAGE_SUFFIXES = (".vert", ".frag", ".geom")
 # The OS's limits (NAME_MAX, and well under PATH_MAX): longer paths can name no file.
 MAX_PART_BYTES = 255

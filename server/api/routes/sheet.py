@@ -15,8 +15,8 @@ from collections import OrderedDict
 from functools import partial
 from typing import Annotated, Any, Literal
 
-from fastapi import APIRouter, Request, Response
 from fastapi import Path as PathParam
+from fastapi import Request, Response
 from pydantic import BaseModel, Field, ValidationError
 
 from ...batch.jobs import Job, Result, failed
@@ -46,8 +46,9 @@ from ..errors import (
     field_error,
 )
 from ..render_service import RenderService
+from .table import RouteTable
 
-router = APIRouter(prefix="/api", tags=["sheet"])
+router = RouteTable(prefix="/api", tags=["sheet"])
 
 MAX_CELLS = 81  # a 9 x 9 sweep
 MAX_CELL_SIDE = 512

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Path
+from fastapi import Path
 
 from ... import techniques
 from ...preset import Preset
@@ -12,8 +12,9 @@ from ...targets import TARGET_DESCRIPTIONS
 from ...worker.protocol import WorkerError
 from ..deps import ServiceDep
 from ..errors import api_error, error_responses, http_error
+from .table import RouteTable
 
-router = APIRouter(tags=["system"])
+router = RouteTable(tags=["system"])
 
 TechniqueName = Annotated[
     str, Path(description="A technique's name, e.g. cel", pattern=r"^[a-z][a-z0-9_]{0,63}$")
