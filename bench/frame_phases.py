@@ -5,9 +5,10 @@ cel-two-tone-teapot, 512², 4× MSAA) asked ``--frames`` times by one httpx clie
 (``POST /api/render``, one at a time), then streamed as a page dragging its threshold would
 (``WS /api/stream``: a state, its frame, its ack, the next state). Each frame's phases come from
 the server's own figures: the worker's render less its readback, the readback (glReadPixels,
-which also waits for the queued draws), the PNG encode, the worker round trip less those (the
-pipe both ways, pickling, the job's validation in the worker, the thread hop), and what is left
-of the client's wall time (HTTP or the WebSocket: the web process, the client, the socket).
+which also waits for the queued draws), the PNG encode, the rest of the job in the worker
+(``X-Worker-Ms`` less those: unpickling, the preset's validation, the reply), the round trip
+less the job (the pipe both ways and the web side's wait for it), and what is left of the
+client's wall time (HTTP or the WebSocket: the web process, the client, the socket).
 Printed: a table of medians (ms and share of the frame) and the renderer that drew them, so a
 run on a GPU machine shows the serving path's share at once.
 
@@ -35,16 +36,27 @@ sys.path.insert(0, str(ROOT))
 from server.devserver import dev_server  # noqa: E402
 
 TOKEN = "bench-token"
-PHASES = ("render (draw)", "readback", "PNG encode", "pipe, worker overhead", "HTTP / WebSocket")
+PHASES = (
+    "render (draw)",
+    "readback",
+    "PNG encode",
+    "worker's own (job, reply)",
+    "pipe, web's wait",
+    "HTTP / WebSocket",
+)
+KEYS = ("render", "readback", "encode", "worker", "roundtrip")
 Sample = dict[str, float]
 
 
-def phases(wall: float, render: float, readback: float, encode: float, trip: float) -> Sample:
+def phases(
+    wall: float, render: float, readback: float, encode: float, worker: float, trip: float
+) -> Sample:
     return {
         "render (draw)": render - readback,
         "readback": readback,
         "PNG encode": encode,
-        "pipe, worker overhead": trip - render - encode,
+        "worker's own (job, reply)": worker - render - encode,
+        "pipe, web's wait": trip - worker,
         "HTTP / WebSocket": wall - trip,
         "frame": wall,
     }
@@ -68,7 +80,7 @@ def rest(url: str, preset: dict, frames: int) -> list[Sample]:
             reply.raise_for_status()
             h = reply.headers
             if i >= 3:
-                got = (float(h[f"x-{k}-ms"]) for k in ("render", "readback", "encode", "roundtrip"))
+                got = (float(h[f"x-{k}-ms"]) for k in KEYS)
                 out.append(phases(wall, *got))
     return out
 
@@ -92,7 +104,7 @@ async def stream(url: str, preset: dict, frames: int) -> list[Sample]:
             wall = (time.perf_counter() - start) * 1000
             await ws.send(json.dumps({"type": "ack", "seq": seq, "frame": meta.get("frame")}))
             if seq > 3:
-                got = (meta[f"{k}_ms"] for k in ("render", "readback", "encode", "roundtrip"))
+                got = (meta[f"{k}_ms"] for k in KEYS)
                 out.append(phases(wall, *got))
     return out
 

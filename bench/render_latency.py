@@ -80,7 +80,7 @@ def floor(renderer, preset: Preset, runs: int, parts: dict[str, list[float]]) ->
     return times
 
 
-def light_client(url: str, body: dict, runs: int) -> list[float]:
+def light_client(url: str, body: dict, runs: int, warm: int = 3) -> list[float]:
     """The same requests from the standard library's http.client on one kept-alive connection:
     what the server side costs without most of httpx's own (extra information: the goal's
     figure is httpx's)."""
@@ -93,14 +93,14 @@ def light_client(url: str, body: dict, runs: int) -> list[float]:
     conn = http.client.HTTPConnection(parts.hostname, parts.port, timeout=30)
     times = []
     try:
-        for i in range(3 + runs):
+        for i in range(warm + runs):
             start = time.perf_counter()
             conn.request("POST", "/api/render", data, headers)
             reply = conn.getresponse()
             reply.read()
             if reply.status != 200:
                 raise RuntimeError(f"POST /api/render answered {reply.status}")
-            if i >= 3:
+            if i >= warm:
                 times.append((time.perf_counter() - start) * 1000)
     finally:
         conn.close()
@@ -131,7 +131,7 @@ def through_server(
             reply = client.post("/api/render", json=body)
             reply.raise_for_status()
             times.append((time.perf_counter() - start) * 1000)
-            for key in ("render", "encode", "roundtrip"):
+            for key in ("render", "encode", "worker", "roundtrip"):
                 parts.setdefault(key, []).append(float(reply.headers[f"x-{key}-ms"]))
         parts.setdefault("cpu client", []).append((time.process_time() - client_cpu) * 1000 / runs)
         named = roles(dev.process.pid, active)
@@ -144,6 +144,56 @@ def through_server(
         if light is not None:
             light += light_client(dev.url, body, runs)
         return times
+
+
+def interleaved(
+    renderer,  # noqa: ANN001
+    preset: Preset,
+    body: dict,
+    runs: int,
+    fparts: dict[str, list[float]],
+    sparts: dict[str, list[float]],
+    memory_out: dict[str, object],
+    light: list[float] | None,
+) -> tuple[list[float], list[float]]:
+    """One frame in process, then the same through the server (then from http.client), frame
+    after frame: on this shared machine the speed changes within seconds (a round of 40 frames
+    can run 30 % apart from the next), so each pair sees the same moment."""
+    from server.render.png import encode_frame
+
+    data = json.dumps(body).encode()
+    floor_ms, server_ms = [], []
+    with (
+        tempfile.TemporaryDirectory() as tmp,
+        dev_server({}, Path(tmp) / "server.log") as dev,
+        httpx.Client(base_url=dev.url, timeout=30) as client,
+    ):
+        headers = {"content-type": "application/json"}
+        for _ in range(3):
+            client.post("/api/render", content=data, headers=headers).raise_for_status()
+            encode_frame(renderer.render(preset).pixels)
+        active = client.get("/healthz").json()["worker_pid"]
+        for _ in range(runs):
+            start = time.perf_counter()
+            frame = renderer.render(preset)
+            encoded = time.perf_counter()
+            encode_frame(frame.pixels)
+            end = time.perf_counter()
+            floor_ms.append((end - start) * 1000)
+            fparts.setdefault("render", []).append(frame.render_ms)
+            fparts.setdefault("encode", []).append((end - encoded) * 1000)
+            start = time.perf_counter()
+            reply = client.post("/api/render", content=data, headers=headers)
+            reply.raise_for_status()
+            server_ms.append((time.perf_counter() - start) * 1000)
+            for key in ("render", "encode", "worker", "roundtrip"):
+                sparts.setdefault(key, []).append(float(reply.headers[f"x-{key}-ms"]))
+            if light is not None:
+                light += light_client(dev.url, body, 1, warm=0)
+        named = roles(dev.process.pid, active)
+        memory_out.clear()
+        memory_out.update({role: memory(pid) for role, pid in named.items()})
+    return floor_ms, server_ms
 
 
 def encoder_table(pixels) -> list[tuple[int, float, int]]:  # noqa: ANN001
@@ -172,6 +222,12 @@ def main() -> None:
         help="also time the same requests from http.client after httpx's, each round "
         "(extra information; the ratio is httpx's)",
     )
+    parser.add_argument(
+        "--interleave",
+        action="store_true",
+        help="one server for the run, a floor frame and a request in turn (each pair at the "
+        "same moment) instead of alternating rounds of --runs frames; no CPU split",
+    )
     args = parser.parse_args()
     body = scene(args.scene, args.samples)
     preset = Preset.model_validate(body)
@@ -184,8 +240,11 @@ def main() -> None:
     mem: dict[str, object] = {}
     light: list[float] | None = [] if args.light_client else None
     for round_no in range(1, args.rounds + 1):
-        f = floor(renderer, preset, args.runs, fparts)
-        s = through_server(body, args.runs, sparts, mem, light)
+        if args.interleave:
+            f, s = interleaved(renderer, preset, body, args.runs, fparts, sparts, mem, light)
+        else:
+            f = floor(renderer, preset, args.runs, fparts)
+            s = through_server(body, args.runs, sparts, mem, light)
         floor_ms += f
         server_ms += s
         print(
@@ -209,19 +268,22 @@ def main() -> None:
             f"extra, not the goal's figure: the same POST from http.client {median(light):.1f} ms, "
             f"p95 {p95(light):.1f}, ratio {median(light) / f_med:.2f}x"
         )
-    pipe = sm["roundtrip"] - sm["render"] - sm["encode"]
+    own = sm["worker"] - sm["render"] - sm["encode"]
+    pipe = sm["roundtrip"] - sm["worker"]
     http = s_med - sm["roundtrip"]
     print("where a request's time goes (medians, ms):")
     print(f"  render + readback  floor {fm['render']:6.2f}   in the worker {sm['render']:6.2f}")
     print(f"  PNG encode         floor {fm['encode']:6.2f}   in the worker {sm['encode']:6.2f}")
-    print(f"  worker round trip (pipe, pickling, the worker's own decode, thread hop) {pipe:6.2f}")
+    print(f"  the rest of the job in the worker (unpickling, validation, the reply) {own:6.2f}")
+    print(f"  the pipe both ways, the web side's wait for it                      {pipe:6.2f}")
     print(f"  HTTP, routing, validation, the response, the client              {http:6.2f}")
     print(f"  total over the floor {s_med - f_med:+.2f}")
-    print("CPU time per frame (ms):")
-    print(f"  floor process {fm['cpu']:.2f}")
-    cpu_rows = {k.removeprefix("cpu "): v for k, v in sm.items() if k.startswith("cpu ")}
-    print("  server: " + ", ".join(f"{k} {v:.2f}" for k, v in cpu_rows.items()))
-    print(f"  server all processes {sum(v for k, v in cpu_rows.items() if k != 'client'):.2f}")
+    if not args.interleave:
+        print("CPU time per frame (ms):")
+        print(f"  floor process {fm['cpu']:.2f}")
+        cpu_rows = {k.removeprefix("cpu "): v for k, v in sm.items() if k.startswith("cpu ")}
+        print("  server: " + ", ".join(f"{k} {v:.2f}" for k, v in cpu_rows.items()))
+        print(f"  server all processes {sum(v for k, v in cpu_rows.items() if k != 'client'):.2f}")
     print("server processes after the last round (MiB):")
     for role, m in mem.items():
         print(f"  {role:18} PSS {m.pss:6.1f}  anon {m.pss_anon:6.1f}  peak RSS {m.hwm:6.1f}")

@@ -102,3 +102,25 @@ def run_script(script: str, *args: str, timeout: float = 300) -> Any:
     )
     assert done.returncode == 0, done.stderr
     return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def threaded(
+    call: Callable[..., dict[str, Any]],
+) -> Callable[..., Coroutine[Any, Any, dict[str, Any]]]:
+    """A blocking stand-in for a pool's ``call`` as its ``call_async``: run in a thread, as
+    the pool runs ``call`` when its worker is busy elsewhere."""
+
+    async def call_async(job: dict[str, Any], deadline: float | None = None) -> dict[str, Any]:
+        return await asyncio.to_thread(call, job, deadline)
+
+    return call_async
+
+
+class CallsInAThread:
+    """For a stand-in worker pool with only a blocking ``call``: the pool's ``call_async`` as
+    a pool whose worker is busy elsewhere gives it (``call`` in a thread)."""
+
+    async def call_async(
+        self, job: dict[str, Any], deadline: float | None = None
+    ) -> dict[str, Any]:
+        return await asyncio.to_thread(self.call, job, deadline)  # type: ignore[attr-defined]

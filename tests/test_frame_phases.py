@@ -1,5 +1,5 @@
 """Where a frame's time goes: the readback is reported apart from the render
-it is part of, and the worker round trip (the job with its pipe and thread hop) comes with
+it is part of, the job in the worker and the round trip (the job with its pipe) come with
 every REST frame and every streamed frame, consistent with the parts inside it."""
 
 from __future__ import annotations
@@ -9,12 +9,18 @@ import json
 from .helpers import ortho_sphere
 from .streamutil import ORIGIN, URL, receive_frame, state, stream_app
 
+KEYS = ("render", "readback", "encode", "worker", "roundtrip")
 
-def check_phases(render: float, readback: float, encode: float, roundtrip: float) -> None:
+
+def check_phases(
+    render: float, readback: float, encode: float, worker: float, roundtrip: float
+) -> None:
     assert 0 < readback <= render
     assert encode > 0
-    # rounded to 0.01 ms each: the job's wall time holds the render and the encode
-    assert roundtrip + 0.02 >= render + encode
+    # rounded to 0.01 ms each: the job in the worker holds the render and the encode, and the
+    # round trip (the job with its pipe) holds the job
+    assert worker + 0.02 >= render + encode
+    assert roundtrip + 0.01 >= worker
 
 
 def test_renderer_times_its_readback(renderer):
@@ -27,7 +33,7 @@ def test_a_rest_frame_names_its_phases(client):
     reply = client.post("/api/render", json=preset)
     assert reply.status_code == 200, reply.text
     h = reply.headers
-    check_phases(*(float(h[f"x-{k}-ms"]) for k in ("render", "readback", "encode", "roundtrip")))
+    check_phases(*(float(h[f"x-{k}-ms"]) for k in KEYS))
 
 
 def test_a_streamed_frame_names_its_phases(tmp_path):
@@ -35,4 +41,4 @@ def test_a_streamed_frame_names_its_phases(tmp_path):
         ws.receive_text()  # hello
         ws.send_text(json.dumps(state(1)))
         meta, _ = receive_frame(ws)
-        check_phases(*(meta[f"{k}_ms"] for k in ("render", "readback", "encode", "roundtrip")))
+        check_phases(*(meta[f"{k}_ms"] for k in KEYS))

@@ -17,11 +17,12 @@ from server.api import routes
 from server.api.app import create_app
 
 from .conftest import make_settings
+from .helpers import CallsInAThread
 
 JSON = {"content-type": "application/json"}
 
 
-class RecordingPool:
+class RecordingPool(CallsInAThread):
     """A worker pool that renders nothing: it records each job and answers at once."""
 
     active_pid = 1

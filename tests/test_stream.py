@@ -15,7 +15,7 @@ from starlette.websockets import WebSocketDisconnect
 from server.config import REPO_ROOT
 from server.render.png import decode_png
 
-from .helpers import ortho_sphere, wait_until
+from .helpers import ortho_sphere, threaded, wait_until
 from .streamutil import BASE, ORIGIN, URL, next_message, receive_frame, state, stream_app
 
 
@@ -119,16 +119,16 @@ def test_an_unexpected_failure_is_reported_and_the_next_state_still_renders(
     stream_client, monkeypatch
 ):
     pool = stream_client.app.state.render.pool
-    real = pool.call
+    real = pool.call_async
     calls = []
 
-    def flaky(job, deadline=None):
+    async def flaky(job, deadline=None):
         calls.append(job["op"])
         if len(calls) == 1:
             raise RuntimeError("boom")
-        return real(job, deadline)
+        return await real(job, deadline)
 
-    monkeypatch.setattr(pool, "call", flaky)
+    monkeypatch.setattr(pool, "call_async", flaky)
     with stream_client.websocket_connect(URL, headers=ORIGIN) as ws:
         ws.receive_text()
         ws.send_text(json.dumps(state(1)))
@@ -246,7 +246,7 @@ def test_a_held_frame_never_follows_a_newer_one(stream_client, monkeypatch):
             "png": png,
         }
 
-    monkeypatch.setattr(stream_client.app.state.render.pool, "call", render)
+    monkeypatch.setattr(stream_client.app.state.render.pool, "call_async", threaded(render))
     with stream_client.websocket_connect(URL, headers=ORIGIN) as ws:
         ws.receive_text()
         ws.send_text(json.dumps(state(1, threshold=0.1)))

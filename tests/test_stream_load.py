@@ -53,14 +53,14 @@ class HeldWorker:
 def thresholds_rendered(client: TestClient, monkeypatch) -> list[float]:  # noqa: ANN001
     """The threshold of each render the worker is asked for, in order."""
     pool = client.app.state.render.pool
-    real, seen = pool.call, []
+    real, seen = pool.call_async, []
 
-    def call(job, deadline=None):  # noqa: ANN001, ANN202
+    async def call(job, deadline=None):  # noqa: ANN001, ANN202
         if job["op"] == "render":
             seen.append(job["preset"]["material"]["params"]["threshold"])
-        return real(job, deadline)
+        return await real(job, deadline)
 
-    monkeypatch.setattr(pool, "call", call)
+    monkeypatch.setattr(pool, "call_async", call)
     return seen
 
 

@@ -13,7 +13,7 @@ import pytest
 from server.api.render_service import Busy, RenderArgs, RenderService
 from server.api.turns import INTERACTIVE, INTERACTIVE_STREAK, REQUEST, Turns
 
-from .helpers import preset, run_async
+from .helpers import CallsInAThread, preset, run_async
 
 
 class Recorder:
@@ -143,7 +143,7 @@ def test_a_caller_cancelled_just_as_it_is_handed_the_turn_passes_it_on() -> None
     assert run_async(main) == ["after"]
 
 
-class SlowPool:
+class SlowPool(CallsInAThread):
     """A stand-in for the worker pool: each call holds the worker for a while (in a thread)."""
 
     def __init__(self, hold_s: float) -> None:
@@ -203,7 +203,7 @@ def test_queued_stream_jobs_do_not_count_against_the_request_cap(tmp_path) -> No
     assert isinstance(results[-1], Busy) and "2 requests are already waiting" in results[-1].detail
 
 
-class RenderPool:
+class RenderPool(CallsInAThread):
     """A stand-in worker for render jobs: the first holds the worker until released."""
 
     def __init__(self) -> None:

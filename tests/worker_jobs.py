@@ -1,5 +1,5 @@
 """Jobs the tests add to a render worker (WorkerConfig.job_modules): ``sleep``, a job that takes
-a known time, for deadlines, retries and start timeouts."""
+a known time, for deadlines, retries and start timeouts; ``bytes``, a reply of a known size."""
 
 from __future__ import annotations
 
@@ -18,7 +18,13 @@ def sleep_job(renderer: Any, job: dict[str, Any], config: Any) -> dict[str, Any]
     return {"ok": True}
 
 
+def bytes_job(renderer: Any, job: dict[str, Any], config: Any) -> dict[str, Any]:
+    """``size`` bytes of a known pattern: a reply as large as a big PNG."""
+    return {"ok": True, "data": bytes(range(256)) * (int(job["size"]) // 256)}
+
+
 JOBS["sleep"] = sleep_job
+JOBS["bytes"] = bytes_job
 
 
 def with_test_jobs(config: WorkerConfig) -> WorkerConfig:

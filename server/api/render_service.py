@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import asyncio
 import hashlib
 import json
 from collections import OrderedDict
@@ -77,7 +76,7 @@ class RenderService:
             raise Busy("busy", f"{waiting} requests are already waiting; try again shortly")
         return await self.turns.run(
             INTERACTIVE if interactive else REQUEST,
-            lambda: asyncio.to_thread(self.pool.call, job, deadline),
+            lambda: self.pool.call_async(job, deadline),
         )
 
     async def render(
@@ -170,7 +169,7 @@ class RenderService:
             if taken is None:
                 return None
             begun = perf_counter()
-            reply = await asyncio.to_thread(self.pool.call, taken.job(), None)
+            reply = await self.pool.call_async(taken.job())
             reply["roundtrip_ms"] = (perf_counter() - begun) * 1000.0  # as render()'s
             return reply
 

@@ -317,6 +317,7 @@ class StreamSession:
             "render_ms": round(reply["render_ms"], 2),
             "encode_ms": round(reply["encode_ms"], 2),
             "readback_ms": round(reply.get("readback_ms", 0.0), 2),  # of render_ms
+            "worker_ms": round(reply.get("job_ms", 0.0), 2),  # the job in the worker
             "roundtrip_ms": round(reply.get("roundtrip_ms", 0.0), 2),  # the job, pipe included
             "built": reply["built"],
             "passes": reply.get("passes", []),  # [{name, ms}]: GPU time of each pass

@@ -16,6 +16,7 @@ not take the CPU from the first frame.
 
 from __future__ import annotations
 
+import asyncio
 import os
 import threading
 from multiprocessing.connection import Connection
@@ -24,6 +25,7 @@ from typing import TYPE_CHECKING, Any
 from .entry import worker_entry
 from .fork_server import CONTEXT
 from .protocol import (
+    RAW_KEYS,
     WorkerConfig,
     WorkerCrashed,
     WorkerError,
@@ -38,6 +40,36 @@ if TYPE_CHECKING:
 
 # Longest the spare waits for the active worker's first answer before it is made anyway.
 SPARE_DELAY_S = 1.0
+
+
+def timeout_message(deadline: float) -> str:
+    return (
+        f"the render took longer than the {deadline:g} s deadline (a runaway shader?); "
+        "the render worker was stopped and replaced"
+    )
+
+
+async def readable(conn: Connection, timeout: float) -> bool:
+    """Whether ``conn`` has something to read (or is closed) within ``timeout`` seconds,
+    awaited in the event loop."""
+    if conn.poll(0):
+        return True
+    loop = asyncio.get_running_loop()
+    ready = loop.create_future()
+
+    def wake() -> None:
+        if not ready.done():
+            ready.set_result(None)
+
+    fd = conn.fileno()
+    loop.add_reader(fd, wake)
+    try:
+        await asyncio.wait_for(ready, timeout)
+        return True
+    except TimeoutError:
+        return False
+    finally:
+        loop.remove_reader(fd)
 
 
 class WorkerHandle:
@@ -102,13 +134,35 @@ class WorkerHandle:
             raise WorkerCrashed("crashed", "the render worker died before the job") from None
         if not ready:
             self.kill()
-            raise WorkerTimeout(
-                "timeout",
-                f"the render took longer than the {deadline:g} s deadline (a runaway shader?); "
-                "the render worker was stopped and replaced",
-            )
+            raise WorkerTimeout("timeout", timeout_message(deadline))
         try:
             return recv_message(self.conn)
+        except (EOFError, OSError):
+            code = self.process.exitcode
+            self.kill()
+            raise WorkerCrashed(
+                "crashed", f"the render worker died during the job (exit code {code})"
+            ) from None
+
+    async def call_async(self, job: dict[str, Any], deadline: float) -> dict[str, Any]:
+        """``call`` awaited on the pipe: the job is written from the event loop (a job is a
+        preset, a few KiB: the pipe takes it whole), the reply's first message read once the
+        pipe is readable; a large payload after it (RAW_KEYS: a big PNG) is read in a thread,
+        so that the loop never copies megabytes."""
+        try:
+            send_message(self.conn, job)
+        except (OSError, EOFError, BrokenPipeError):
+            raise WorkerCrashed("crashed", "the render worker died before the job") from None
+        if not await readable(self.conn, deadline):
+            self.kill()
+            raise WorkerTimeout("timeout", timeout_message(deadline))
+        try:
+            message = self.conn.recv()
+            raw = message.pop(RAW_KEYS, ())
+            if raw:
+                payloads = await asyncio.to_thread(lambda: [self.conn.recv_bytes() for _ in raw])
+                message.update(zip(raw, payloads, strict=True))
+            return message
         except (EOFError, OSError):
             code = self.process.exitcode
             self.kill()
@@ -216,6 +270,44 @@ class WorkerPool:
                     # once on a fresh worker; a job that kills two workers is reported.
                     if attempt == 2:
                         raise
+        if not reply.get("ok"):
+            raise WorkerError(reply.get("kind", "internal"), reply.get("detail"))
+        return reply
+
+    async def call_async(
+        self, job: dict[str, Any], deadline: float | None = None
+    ) -> dict[str, Any]:
+        """``call`` for the event loop. Where the active worker is up and the pool is free, the
+        job goes down its pipe from here and the reply is awaited on the pipe itself
+        (``loop.add_reader``): no thread, so two thread wake-ups less per job (~0.3 ms of each
+        frame on this machine, bench/README.md). Anything else (no worker yet, the pool busy in
+        a thread, a crash) takes ``call``'s way, in a thread. A caller cancelled meanwhile does
+        not cut the exchange short: it runs to its reply, as a thread would."""
+        return await asyncio.shield(asyncio.ensure_future(self._call_on_loop(job, deadline)))
+
+    async def _call_on_loop(self, job: dict[str, Any], deadline: float | None) -> dict[str, Any]:
+        if self.closed:
+            raise WorkerError("closed", "the render service is shutting down")
+        limit = self.deadline if deadline is None else deadline
+        worker = self._active
+        if worker is None or not self._lock.acquire(blocking=False):
+            return await asyncio.to_thread(self.call, job, deadline)
+        try:
+            if worker is not self._active or not worker.alive():
+                reply = None
+            else:
+                reply = await worker.call_async(job, limit)
+        except WorkerTimeout:
+            self._discard_active()
+            raise
+        except WorkerCrashed:
+            self._discard_active()
+            reply = None
+        finally:
+            self._lock.release()
+        if reply is None:  # as call() does after a crash: once more, on a fresh worker
+            return await asyncio.to_thread(self.call, job, deadline)
+        self._answered.set()
         if not reply.get("ok"):
             raise WorkerError(reply.get("kind", "internal"), reply.get("detail"))
         return reply

@@ -124,7 +124,11 @@ def worker_main(conn: Connection, config: WorkerConfig, dormant: bool = False) -
             return
         if job.get("op") == Op.STOP:
             return
+        began = time.perf_counter()
         reply = handle(renderer, job, config)
+        # The job in this process, from its receipt to its reply: the round trip less this is
+        # the pipe both ways and the web side's wait (bench/frame_phases.py).
+        reply["job_ms"] = (time.perf_counter() - began) * 1000.0
         if answered < 2:  # the warm-up job, then the first one asked for (cold_start.py)
             answered += 1
             mark(f"worker: job {answered} done")  # before the reply: the parent sees it after

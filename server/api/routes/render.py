@@ -68,6 +68,7 @@ def png_response(reply: dict[str, Any]) -> Response:
             "X-Render-Ms": f"{reply['render_ms']:.2f}",
             "X-Encode-Ms": f"{reply['encode_ms']:.2f}",
             "X-Readback-Ms": f"{reply.get('readback_ms', 0.0):.2f}",  # of X-Render-Ms
+            "X-Worker-Ms": f"{reply.get('job_ms', 0.0):.2f}",  # the job in the worker
             "X-Roundtrip-Ms": f"{reply.get('roundtrip_ms', 0.0):.2f}",
             "X-Built": json.dumps(reply["built"], separators=(",", ":")),
             # Each pass's GPU time (GL timer queries): [{"name": target, "ms": float|null}].
