@@ -61,6 +61,7 @@ def cmd_serve(args: argparse.Namespace) -> int:
     pool.launch()  # the first worker starts and warms up while the web side imports
     import uvicorn
 
+    from . import startup_gc
     from .api.app import create_app
     from .api.security import http_protocol
     from .start_marks import mark
@@ -69,6 +70,7 @@ def cmd_serve(args: argparse.Namespace) -> int:
     _log_to_stderr()
     app = create_app(settings, pool=pool)
     mark("web: app made")
+    startup_gc.settle()
     print(f"toonlab: http://{settings.host}:{settings.port}/  (write token: {app.state.token})")
     uvicorn.run(
         app,
@@ -820,6 +822,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     if (sys.argv[1:] if argv is None else argv)[:1] == ["serve"]:
+        from . import startup_gc
+
+        startup_gc.pause()  # until the app is made (server/startup_gc.py)
         from .start_marks import mark
         from .worker.fork_server import start_fork_server
 

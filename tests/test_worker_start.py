@@ -277,3 +277,27 @@ def test_a_message_may_not_carry_the_protocols_own_key():
     a, _ = mp.Pipe()
     with pytest.raises(ValueError, match="_raw"):
         send_message(a, {"op": "render", RAW_KEYS: ["png"]})
+
+
+def test_a_worker_collects_garbage_and_never_traverses_what_it_inherited(tmp_path):
+    """The fork server imports with the collector off, then freezes what it made and turns it
+    back on (server/startup_gc.py): a worker collects, and the render core's objects are in
+    the permanent generation, which no collection visits (nor writes to, copying the pages)."""
+    pool = WorkerPool(with_test_jobs(WorkerConfig.from_settings(make_settings(tmp_path))))
+    pool.start()
+    try:
+        reply = pool.call({"op": "gc"})
+        assert reply["enabled"] is True
+        assert reply["frozen"] > 50_000  # tracked containers: the models, numpy, the passes
+    finally:
+        pool.close()
+
+
+def test_startup_gc_leaves_the_collector_on_with_the_imports_frozen():
+    code = (
+        "import gc; from server import startup_gc; startup_gc.pause(); "
+        "assert not gc.isenabled(); import server.preset; startup_gc.settle(); "
+        "print(gc.isenabled(), gc.get_freeze_count() > 10_000)"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.split() == ["True", "True"]

@@ -1,5 +1,6 @@
 """Jobs the tests add to a render worker (WorkerConfig.job_modules): ``sleep``, a job that takes
-a known time, for deadlines, retries and start timeouts; ``bytes``, a reply of a known size."""
+a known time, for deadlines, retries and start timeouts; ``bytes``, a reply of a known size;
+``gc``, the collector's state."""
 
 from __future__ import annotations
 
@@ -23,7 +24,15 @@ def bytes_job(renderer: Any, job: dict[str, Any], config: Any) -> dict[str, Any]
     return {"ok": True, "data": bytes(range(256)) * (int(job["size"]) // 256)}
 
 
+def gc_job(renderer: Any, job: dict[str, Any], config: Any) -> dict[str, Any]:
+    """The collector's state in the worker, as it inherited it from the fork server."""
+    import gc
+
+    return {"ok": True, "enabled": gc.isenabled(), "frozen": gc.get_freeze_count()}
+
+
 JOBS["sleep"] = sleep_job
+JOBS["gc"] = gc_job
 JOBS["bytes"] = bytes_job
 
 
