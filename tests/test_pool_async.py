@@ -12,7 +12,13 @@ import pytest
 
 from server.worker import pool as pool_module
 from server.worker.pool import WorkerPool
-from server.worker.protocol import RAW_MIN_BYTES, WorkerConfig, WorkerError, WorkerTimeout
+from server.worker.protocol import (
+    RAW_MIN_BYTES,
+    WorkerConfig,
+    WorkerCrashed,
+    WorkerError,
+    WorkerTimeout,
+)
 
 from .conftest import make_settings
 from .worker_jobs import with_test_jobs
@@ -113,3 +119,14 @@ def test_while_the_pool_is_busy_in_a_thread_the_job_waits_its_turn_there(pool, m
     first, second = asyncio.run(main())
     assert first["ok"] and second["data"] == bytes(range(256))
     assert handed == [pool.call]  # the second job went the thread's way, behind the first
+
+
+def test_a_job_that_kills_two_workers_is_reported_as_the_thread_path_does(pool):
+    """call() tries a job once more on a fresh worker after a crash, and reports the second
+    crash: the loop path's crash counts as the first try, not as one before two more."""
+    with pytest.raises(WorkerCrashed):
+        asyncio.run(pool.call_async({"op": "exit"}))
+    assert pool.replacements == 2
+    with pytest.raises(WorkerCrashed):
+        pool.call({"op": "exit"})
+    assert pool.replacements == 4

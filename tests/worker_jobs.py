@@ -1,9 +1,10 @@
 """Jobs the tests add to a render worker (WorkerConfig.job_modules): ``sleep``, a job that takes
 a known time, for deadlines, retries and start timeouts; ``bytes``, a reply of a known size;
-``gc``, the collector's state."""
+``gc``, the collector's state; ``exit``, a job that kills its worker."""
 
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import replace
 from typing import Any
@@ -31,7 +32,13 @@ def gc_job(renderer: Any, job: dict[str, Any], config: Any) -> dict[str, Any]:
     return {"ok": True, "enabled": gc.isenabled(), "frozen": gc.get_freeze_count()}
 
 
+def exit_job(renderer: Any, job: dict[str, Any], config: Any) -> dict[str, Any]:
+    """The worker dies during the job, every time (a job that crashes whichever worker runs it)."""
+    os._exit(int(job.get("code", 3)))
+
+
 JOBS["sleep"] = sleep_job
+JOBS["exit"] = exit_job
 JOBS["gc"] = gc_job
 JOBS["bytes"] = bytes_job
 

@@ -249,13 +249,17 @@ class WorkerPool:
 
     # -- jobs -----------------------------------------------------------------------------
 
-    def call(self, job: dict[str, Any], deadline: float | None = None) -> dict[str, Any]:
-        """Run a job; raises WorkerTimeout, WorkerCrashed, or WorkerError for a failed job."""
+    def call(
+        self, job: dict[str, Any], deadline: float | None = None, *, attempts: int = 2
+    ) -> dict[str, Any]:
+        """Run a job; raises WorkerTimeout, WorkerCrashed, or WorkerError for a failed job.
+        ``attempts``: how many workers a job may crash before it is reported (call_async's
+        retry after its own try has 1 left)."""
         if self.closed:
             raise WorkerError("closed", "the render service is shutting down")
         limit = self.deadline if deadline is None else deadline
         with self._lock:
-            for attempt in (1, 2):
+            for attempt in range(1, attempts + 1):
                 worker = self._ensure_active()
                 try:
                     reply = worker.call(job, limit)
@@ -268,7 +272,7 @@ class WorkerPool:
                     self._discard_active()
                     # Renders are pure: a job whose worker was killed from outside is retried
                     # once on a fresh worker; a job that kills two workers is reported.
-                    if attempt == 2:
+                    if attempt == attempts:
                         raise
         if not reply.get("ok"):
             raise WorkerError(reply.get("kind", "internal"), reply.get("detail"))
@@ -292,6 +296,7 @@ class WorkerPool:
         worker = self._active
         if worker is None or not self._lock.acquire(blocking=False):
             return await asyncio.to_thread(self.call, job, deadline)
+        attempts = 2  # left for call(): both where this worker was gone before the job
         try:
             if worker is not self._active or not worker.alive():
                 reply = None
@@ -302,11 +307,11 @@ class WorkerPool:
             raise
         except WorkerCrashed:
             self._discard_active()
-            reply = None
+            reply, attempts = None, 1
         finally:
             self._lock.release()
         if reply is None:  # as call() does after a crash: once more, on a fresh worker
-            return await asyncio.to_thread(self.call, job, deadline)
+            return await asyncio.to_thread(self.call, job, deadline, attempts=attempts)
         self._answered.set()
         if not reply.get("ok"):
             raise WorkerError(reply.get("kind", "internal"), reply.get("detail"))
