@@ -6,6 +6,7 @@ from __future__ import annotations
 import asyncio
 import os
 import signal
+import threading
 from collections.abc import Iterator
 
 import pytest
@@ -130,3 +131,19 @@ def test_a_job_that_kills_two_workers_is_reported_as_the_thread_path_does(pool):
     with pytest.raises(WorkerCrashed):
         pool.call({"op": "exit"})
     assert pool.replacements == 4
+
+
+def test_a_job_carrying_megabytes_is_sent_from_a_thread(pool, monkeypatch):
+    """An uploaded mesh (up to max_upload_bytes, 64 MiB) goes down the pipe as the worker reads
+    it: written from the event loop, that would stall every stream and request meanwhile."""
+    senders: list[bool] = []
+    real = pool_module.send_message
+
+    def send(conn, message):  # noqa: ANN001, ANN202
+        senders.append(threading.current_thread() is threading.main_thread())
+        real(conn, message)
+
+    monkeypatch.setattr(pool_module, "send_message", send)
+    job = {"op": "bytes", "size": 256, "data": bytes(4 * RAW_MIN_BYTES)}
+    assert asyncio.run(pool.call_async(job))["data"] == bytes(range(256))
+    assert senders == [False]  # not the loop's thread (asyncio.run runs it on this one)

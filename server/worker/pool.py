@@ -30,6 +30,7 @@ from .protocol import (
     WorkerCrashed,
     WorkerError,
     WorkerTimeout,
+    raw_keys,
     recv_message,
     send_message,
     warm_job,
@@ -146,7 +147,8 @@ class WorkerHandle:
 
     async def call_async(self, job: dict[str, Any], deadline: float) -> dict[str, Any]:
         """``call`` awaited on the pipe: the job is written from the event loop (a job is a
-        preset, a few KiB: the pipe takes it whole), the reply's first message read once the
+        preset, a few KiB: the pipe takes it whole; the pool sends one with raw bytes from a
+        thread), the reply's first message read once the
         pipe is readable; a large payload after it (RAW_KEYS: a big PNG) is read in a thread,
         so that the loop never copies megabytes."""
         try:
@@ -294,7 +296,9 @@ class WorkerPool:
             raise WorkerError("closed", "the render service is shutting down")
         limit = self.deadline if deadline is None else deadline
         worker = self._active
-        if worker is None or not self._lock.acquire(blocking=False):
+        # A job carrying megabytes (an uploaded mesh) is written as the worker reads it: in a
+        # thread, not the loop.
+        if worker is None or raw_keys(job) or not self._lock.acquire(blocking=False):
             return await asyncio.to_thread(self.call, job, deadline)
         attempts = 2  # left for call(): both where this worker was gone before the job
         try:

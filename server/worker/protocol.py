@@ -54,6 +54,15 @@ RAW_KEYS = "_raw"
 RAW_MIN_BYTES = 256 * 1024
 
 
+def raw_keys(message: dict[str, Any]) -> list[str]:
+    """The keys of ``message``'s byte strings that ``send_message`` sends raw, after it."""
+    return [
+        k
+        for k, v in message.items()
+        if isinstance(v, bytes | bytearray) and len(v) >= RAW_MIN_BYTES
+    ]
+
+
 def send_message(conn: Connection, message: dict[str, Any]) -> None:
     """Send a job or a reply. Its byte strings (a PNG, an SVG, an uploaded mesh) go after it
     with ``send_bytes``, not inside its pickle: pickling copies them, twice over for the
@@ -62,11 +71,7 @@ def send_message(conn: Connection, message: dict[str, Any]) -> None:
     the extra send and receive cost more than the copy."""
     if RAW_KEYS in message:
         raise ValueError(f"{RAW_KEYS!r} is the protocol's own key")
-    raw = [
-        k
-        for k, v in message.items()
-        if isinstance(v, bytes | bytearray) and len(v) >= RAW_MIN_BYTES
-    ]
+    raw = raw_keys(message)
     if not raw:
         conn.send(message)
         return
