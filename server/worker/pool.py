@@ -4,8 +4,9 @@ One active worker serves jobs one at a time; a spare is kept ready so that a wor
 runaway shader is replaced at once. The spare is dormant: forked, its imports done, but no GL
 context until it takes over (a context is most of a worker's memory; making one takes tens of
 milliseconds, bench/README.md). Workers are forked by the fork server (fork_server.py).
-Used synchronously by the CLI and through a thread by the web app (``asyncio.to_thread``): the
-event loop never waits on a pipe.
+Used synchronously by the CLI (``call``) and by the web app from its event loop
+(``call_async``): the reply awaited on the active worker's pipe (``loop.add_reader``), or
+``call`` in a thread where the pool is busy, has no worker yet, or the job carries megabytes.
 
 Starting: ``launch`` starts the first worker in the background and has it render a warm-up job
 (the page's default preset: its programs compiled, its mesh loaded), so that ``toonlab serve``
