@@ -123,4 +123,4 @@ class CallsInAThread:
     async def call_async(
         self, job: dict[str, Any], deadline: float | None = None
     ) -> dict[str, Any]:
-        return await asyncio.to_thread(self.call, job, deadline)  # type: ignore[attr-defined]
+        return await threaded(self.call)(job, deadline)  # type: ignore[attr-defined]

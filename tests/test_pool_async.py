@@ -22,6 +22,7 @@ from server.worker.protocol import (
 )
 
 from .conftest import make_settings
+from .helpers import run_async
 from .worker_jobs import with_test_jobs
 
 
@@ -55,7 +56,7 @@ def test_a_job_on_the_active_worker_takes_no_thread(pool, monkeypatch):
     async def main() -> list[dict]:
         return [await pool.call_async({"op": "render", "preset": {"size": [32, 32]}}) for _ in "ab"]
 
-    replies = asyncio.run(main())
+    replies = run_async(main)
     assert all(r["ok"] and r["png"].startswith(b"\x89PNG") for r in replies)
     assert handed == []
     assert replies[0]["job_ms"] > 0
@@ -64,7 +65,7 @@ def test_a_job_on_the_active_worker_takes_no_thread(pool, monkeypatch):
 def test_a_large_reply_is_read_whole_and_its_payload_in_a_thread(pool, monkeypatch):
     handed = counting_threads(monkeypatch)
     size = 2 * RAW_MIN_BYTES
-    reply = asyncio.run(pool.call_async({"op": "bytes", "size": size}))
+    reply = run_async(lambda: pool.call_async({"op": "bytes", "size": size}))
     assert reply["data"] == bytes(range(256)) * (size // 256)
     assert len(handed) == 1  # the megabytes, not the loop
 
@@ -72,9 +73,9 @@ def test_a_large_reply_is_read_whole_and_its_payload_in_a_thread(pool, monkeypat
 def test_past_the_deadline_the_worker_is_replaced_and_the_next_job_answered(pool):
     victim = pool.active_pid
     with pytest.raises(WorkerTimeout, match="1 s deadline"):
-        asyncio.run(pool.call_async({"op": "sleep", "seconds": 5}))
+        run_async(lambda: pool.call_async({"op": "sleep", "seconds": 5}))
     assert pool.replacements == 1
-    assert asyncio.run(pool.call_async({"op": "gl"}))["gl"]["renderer"]
+    assert run_async(lambda: pool.call_async({"op": "gl"}))["gl"]["renderer"]
     assert pool.active_pid != victim
 
 
@@ -82,13 +83,13 @@ def test_a_worker_killed_from_outside_is_replaced_and_the_job_retried(pool):
     victim = pool.active_pid
     assert victim is not None
     os.kill(victim, signal.SIGKILL)  # the job may still be sent to it: the kill takes a moment
-    reply = asyncio.run(pool.call_async({"op": "gl"}))
+    reply = run_async(lambda: pool.call_async({"op": "gl"}))
     assert reply["gl"]["renderer"] and pool.active_pid != victim
 
 
 def test_a_failed_job_raises_its_kind(pool):
     with pytest.raises(WorkerError) as info:
-        asyncio.run(pool.call_async({"op": "nonsense"}))
+        run_async(lambda: pool.call_async({"op": "nonsense"}))
     assert info.value.kind == "bad_job"
 
 
@@ -104,7 +105,7 @@ def test_a_cancelled_caller_leaves_no_reply_for_the_next_job(pool):
             await first
         return await pool.call_async({"op": "bytes", "size": 512})
 
-    assert asyncio.run(main())["data"] == bytes(range(256)) * 2
+    assert run_async(main)["data"] == bytes(range(256)) * 2
 
 
 def test_while_the_pool_is_busy_in_a_thread_the_job_waits_its_turn_there(pool, monkeypatch):
@@ -117,7 +118,7 @@ def test_while_the_pool_is_busy_in_a_thread_the_job_waits_its_turn_there(pool, m
         second = await pool.call_async({"op": "bytes", "size": 256})
         return [await slow, second]
 
-    first, second = asyncio.run(main())
+    first, second = run_async(main)
     assert first["ok"] and second["data"] == bytes(range(256))
     assert handed == [pool.call]  # the second job went the thread's way, behind the first
 
@@ -126,7 +127,7 @@ def test_a_job_that_kills_two_workers_is_reported_as_the_thread_path_does(pool):
     """call() tries a job once more on a fresh worker after a crash, and reports the second
     crash: the loop path's crash counts as the first try, not as one before two more."""
     with pytest.raises(WorkerCrashed):
-        asyncio.run(pool.call_async({"op": "exit"}))
+        run_async(lambda: pool.call_async({"op": "exit"}))
     assert pool.replacements == 2
     with pytest.raises(WorkerCrashed):
         pool.call({"op": "exit"})
@@ -145,5 +146,5 @@ def test_a_job_carrying_megabytes_is_sent_from_a_thread(pool, monkeypatch):
 
     monkeypatch.setattr(pool_module, "send_message", send)
     job = {"op": "bytes", "size": 256, "data": bytes(4 * RAW_MIN_BYTES)}
-    assert asyncio.run(pool.call_async(job))["data"] == bytes(range(256))
+    assert run_async(lambda: pool.call_async(job))["data"] == bytes(range(256))
     assert senders == [False]  # not the loop's thread (asyncio.run runs it on this one)

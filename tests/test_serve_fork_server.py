@@ -4,7 +4,6 @@ web process, and the start falls back to a spawned one where it cannot fork."""
 
 from __future__ import annotations
 
-import inspect
 import os
 import signal
 import threading
@@ -59,23 +58,13 @@ def test_serve_forks_its_fork_server_and_it_goes_away_with_the_web_process(tmp_p
 def test_the_fork_is_not_tried_where_multiprocessing_is_not_as_known(monkeypatch):
     assert fork_server._can_fork()  # this Python's forkserver is one it knows
 
-    def other_main(listener_fd, alive_r, preload, main_path=None, sys_path=None, *, extra=None):  # noqa: ANN001, ANN202
-        """A forkserver.main with a parameter this module does not know."""
-
-    monkeypatch.setattr(fork_server.forkserver, "main", other_main)
-    assert not fork_server._can_fork()
-
     def main_314(listener_fd, alive_r, preload, main_path=None, sys_path=None, *, authkey_r=None):  # noqa: ANN001, ANN202
-        """3.14's signature: it takes an authkey, which the server object must then hold."""
+        """3.14's has more parameters (an authentication key, the parent's argv)."""
 
     monkeypatch.setattr(fork_server.forkserver, "main", main_314)
-    assert "authkey_r" in inspect.signature(fork_server.forkserver.main).parameters
-    monkeypatch.setattr(fork_server.forkserver, "_authkey_len", 32, raising=False)
-    monkeypatch.setattr(
-        fork_server.forkserver._forkserver, "_forkserver_authkey", None, raising=False
-    )
-    assert fork_server._can_fork()
-    monkeypatch.delattr(fork_server.forkserver._forkserver, "_forkserver_authkey")
+    assert not fork_server._can_fork()
+    monkeypatch.undo()
+    monkeypatch.delattr(fork_server.forkserver._forkserver, "_forkserver_alive_fd")
     assert not fork_server._can_fork()
 
 
@@ -110,3 +99,33 @@ def test_what_is_built_before_the_fork_loads_no_gl_and_starts_no_thread(name):
         [sys.executable, "-c", code, name], capture_output=True, text=True, check=True
     )
     assert done.stdout.split() == ["1", "False"]
+
+
+def test_a_refused_fork_leaves_nothing_open_and_the_fork_server_is_spawned():
+    """os.fork failing (no processes or memory left) is not fatal: fork_fork_server says so,
+    its pipes are closed, and start_fork_server spawns the fork server instead (checked in a
+    fresh interpreter: no thread, no fork server yet, as toonlab serve starts)."""
+    code = """
+import os, sys
+from multiprocessing import forkserver
+from server.worker import fork_server
+def refuse():
+    raise BlockingIOError(11, "Resource temporarily unavailable")
+os.fork = refuse
+fork_server.fork_fork_server()  # the imports and the resource tracker, once
+before = sorted(os.listdir("/proc/self/fd"))
+forkserver._forkserver._forkserver_pid = None
+print(fork_server.fork_fork_server(), sorted(os.listdir("/proc/self/fd")) == before)
+fork_server.start_fork_server()  # os.fork still refused; spawning does not use it
+pid = forkserver._forkserver._forkserver_pid
+spawned = open(f"/proc/{pid}/cmdline", "rb").read()
+mine = open("/proc/self/cmdline", "rb").read()
+print(pid is not None, b"forkserver import main" in spawned and spawned != mine)
+"""
+    import subprocess
+    import sys
+
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True
+    )
+    assert done.stdout.split() == ["False", "True", "True", "True"], done.stderr

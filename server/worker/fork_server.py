@@ -41,7 +41,7 @@ CONTEXT.set_forkserver_preload(PRELOAD)
 # What the web process imports anyway and a worker needs: built here once, inherited.
 SHARED = ("server.config", "server.preset")
 
-# multiprocessing.forkserver.main's parameters as 3.11-3.13 have them; 3.14 adds authkey_r.
+# multiprocessing.forkserver.main's parameters as 3.11-3.13 have them.
 _MAIN_PARAMS = ("listener_fd", "alive_r", "preload", "main_path", "sys_path")
 _STATE = ("_forkserver_address", "_forkserver_alive_fd", "_forkserver_pid", "_lock")
 
@@ -54,27 +54,22 @@ def start_fork_server() -> None:
 
 
 def _can_fork() -> bool:
-    """Whether multiprocessing.forkserver is the one this module knows how to start by fork."""
+    """Whether multiprocessing.forkserver is the one this module knows how to start by fork:
+    3.11-3.13's (3.14's main takes an authentication key and the parent's argv; there, and
+    anywhere else, the fork server is spawned)."""
     server = getattr(forkserver, "_forkserver", None)
     if server is None or not all(hasattr(server, name) for name in _STATE):
         return False
     try:
-        params = tuple(inspect.signature(forkserver.main).parameters)
+        return tuple(inspect.signature(forkserver.main).parameters) == _MAIN_PARAMS
     except (TypeError, ValueError):
         return False
-    if params == _MAIN_PARAMS:
-        return True
-    return (
-        params == (*_MAIN_PARAMS, "authkey_r")
-        and hasattr(server, "_forkserver_authkey")
-        and hasattr(forkserver, "_authkey_len")
-    )
 
 
 def fork_fork_server() -> bool:
     """Fork multiprocessing's fork server from this process, after importing ``SHARED``.
     False (nothing started) where it cannot: another Python's forkserver, a thread already
-    running (a fork would copy its locks mid-use), or one already started."""
+    running (a fork would copy its locks mid-use), one already started, or the fork refused."""
     server = forkserver._forkserver
     if not _can_fork() or threading.active_count() > 1 or server._forkserver_pid is not None:
         return False
@@ -82,7 +77,6 @@ def fork_fork_server() -> bool:
         importlib.import_module(name)
     mark("web: shared models built, fork server forked")
     resource_tracker.ensure_running()  # spawned, as multiprocessing does; its fd is passed on
-    takes_authkey = "authkey_r" in inspect.signature(forkserver.main).parameters
     with socket.socket(socket.AF_UNIX) as listener:
         address = connection.arbitrary_address("AF_UNIX")
         listener.bind(address)
@@ -90,32 +84,27 @@ def fork_fork_server() -> bool:
             os.chmod(address, 0o600)
         listener.listen()
         alive_r, alive_w = os.pipe()
-        authkey_r, authkey_w = os.pipe() if takes_authkey else (-1, -1)
         # What both will keep, moved out of the collector's sight: neither process's collections
         # then write to (and so copy) the pages they share.
         gc.freeze()
         sys.stdout.flush()  # nothing buffered is written twice
         sys.stderr.flush()
-        pid = os.fork()
+        try:
+            pid = os.fork()
+        except OSError:  # out of processes or memory: the caller spawns one (or reports why)
+            os.close(alive_r)
+            os.close(alive_w)
+            return False
         if pid == 0:  # the fork server
-            _run_fork_server(listener.fileno(), alive_r, alive_w, authkey_r, authkey_w)
+            _run_fork_server(listener.fileno(), alive_r, alive_w)
         os.close(alive_r)
-        if takes_authkey:
-            os.close(authkey_r)
-            try:
-                server._forkserver_authkey = os.urandom(forkserver._authkey_len)
-                os.write(authkey_w, server._forkserver_authkey)
-            finally:
-                os.close(authkey_w)
     server._forkserver_address = address
     server._forkserver_alive_fd = alive_w
     server._forkserver_pid = pid
     return True
 
 
-def _run_fork_server(
-    listener_fd: int, alive_r: int, alive_w: int, authkey_r: int, authkey_w: int
-) -> None:
+def _run_fork_server(listener_fd: int, alive_r: int, alive_w: int) -> None:
     """The child: multiprocessing's fork server loop, then exit (never returns)."""
     code = 1
     try:
@@ -123,14 +112,11 @@ def _run_fork_server(
         # close when the web process dies, and exits then. Nor does it write to the resource
         # tracker (its workers are passed that fd with each fork request).
         os.close(alive_w)
-        if authkey_w >= 0:
-            os.close(authkey_w)
         tracker = resource_tracker._resource_tracker
         if getattr(tracker, "_fd", None) is not None:
             os.close(tracker._fd)
             tracker._fd = None
-        kwargs = {"authkey_r": authkey_r} if authkey_r >= 0 else {}
-        forkserver.main(listener_fd, alive_r, PRELOAD, **kwargs)
+        forkserver.main(listener_fd, alive_r, PRELOAD)
         code = 0
     except SystemExit as exc:  # main's way out once "alive" is closed
         code = exc.code if isinstance(exc.code, int) else 0 if exc.code is None else 1
