@@ -157,7 +157,7 @@ class WorkerHandle:
         except (OSError, EOFError, BrokenPipeError):
             raise WorkerCrashed("crashed", "the render worker died before the job") from None
         if not await readable(self.conn, deadline):
-            self.kill()
+            await asyncio.to_thread(self.kill)  # it waits for the process: not on the loop
             raise WorkerTimeout("timeout", timeout_message(deadline))
         try:
             message = self.conn.recv()
@@ -168,7 +168,7 @@ class WorkerHandle:
             return message
         except (EOFError, OSError):
             code = self.process.exitcode
-            self.kill()
+            await asyncio.to_thread(self.kill)
             raise WorkerCrashed(
                 "crashed", f"the render worker died during the job (exit code {code})"
             ) from None
