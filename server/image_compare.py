@@ -24,10 +24,14 @@ Numpy only: it runs in the batch process (``toonlab regress``), never in the web
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, field, fields, replace
 from typing import Any
 
 import numpy as np
+
+# The tolerances that count (levels of 255, pixels): a preset's own value is a whole number.
+WHOLE_NUMBERS = frozenset({"channel", "max_cluster"})
 
 
 @dataclass(frozen=True)
@@ -50,7 +54,14 @@ class Tolerance:
                 raise ValueError(f"unknown tolerance {key!r} (known: {', '.join(known)})")
             if isinstance(value, bool) or not isinstance(value, int | float) or value < 0:
                 raise ValueError(f"tolerance {key} must be a number >= 0, not {value!r}")
-            values[key] = int(value) if key in ("channel", "max_cluster") else float(value)
+            if not math.isfinite(value):  # json reads NaN and Infinity; NaN passes everything
+                raise ValueError(f"tolerance {key} must be a finite number, not {value!r}")
+            if key in WHOLE_NUMBERS:
+                if value != int(value):  # 10.0 is 10; 10.5 is no count of pixels or levels
+                    raise ValueError(f"tolerance {key} must be a whole number, not {value!r}")
+                values[key] = int(value)
+            else:
+                values[key] = float(value)
         return replace(self, **values)
 
     def as_dict(self) -> dict[str, Any]:

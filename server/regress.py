@@ -155,7 +155,7 @@ class Regression:
             return self.tolerance, ""
         try:
             doc = json.loads(path.read_text())
-        except (OSError, json.JSONDecodeError) as exc:
+        except (OSError, ValueError) as exc:  # not JSON, not UTF-8
             raise ValueError(f"{path.name}: {exc}") from None
         if not isinstance(doc, dict) or not isinstance(doc.get("reason"), str) or not doc["reason"]:
             raise ValueError(f'{path.name}: needs a "reason" saying why this preset needs it')

@@ -202,3 +202,19 @@ def test_a_tolerance_override_names_what_is_wrong():
         DEFAULT_TOLERANCE.with_overrides({"max_fraction": "lots"})
     with pytest.raises(ValueError, match="sigma must be a number"):
         Tolerance().with_overrides({"sigma": True})
+
+
+@pytest.mark.parametrize(("key", "value"), [("channel", 8.7), ("max_cluster", 10.5)])
+def test_a_fractional_value_for_a_whole_number_tolerance_is_refused_by_name(key, value):
+    with pytest.raises(ValueError, match=f"tolerance {key} must be a whole number, not {value}"):
+        DEFAULT_TOLERANCE.with_overrides({key: value})
+    t = DEFAULT_TOLERANCE.with_overrides({key: 10.0})  # integral: the same as 10
+    assert getattr(t, key) == 10 and isinstance(getattr(t, key), int)
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf")])
+def test_a_tolerance_that_is_not_finite_is_refused(value):
+    # JSON as Python reads it takes NaN and Infinity: NaN would pass every comparison.
+    for key in ("channel", "max_fraction"):
+        with pytest.raises(ValueError, match=f"tolerance {key} must be a finite number"):
+            DEFAULT_TOLERANCE.with_overrides({key: value})

@@ -94,6 +94,28 @@ def test_a_preset_tolerance_needs_its_reason_and_applies(preset, tmp_path):
     assert outcome.status == "error" and "unknown tolerance 'chanel'" in outcome.message
 
 
+def test_a_tolerance_file_that_cannot_be_used_is_an_error_naming_it(preset, tmp_path):
+    golden_dir = tmp_path / "golden"
+    regression = Regression(golden_dir, tmp_path / "report", LLVMPIPE)
+    regression.check(preset, lambda _p: image(200), update=True)
+    tolerance_file = golden_dir / f"{NAME}.tolerance.json"
+    reason = "the bar's tone is free to vary"
+    for body, words in (
+        (json.dumps({"reason": reason, "tolerance": {"channel": 8.7}}), "channel"),
+        (json.dumps({"reason": reason, "tolerance": {"max_cluster": 10.5}}), "max_cluster"),
+        ('{"reason": "r", "tolerance": {"channel": Infinity}}', "finite"),
+        (b"\xff\xfe{", "utf-8"),
+    ):
+        if isinstance(body, bytes):
+            tolerance_file.write_bytes(body)
+        else:
+            tolerance_file.write_text(body)
+        outcome = regression.check(preset, lambda _p: image(200))
+        assert outcome.status == "error", (body, outcome)
+        assert outcome.message.startswith(f"tolerance: {NAME}.tolerance.json: ")
+        assert words in outcome.message
+
+
 def test_a_job_past_the_batch_deadline_is_slow_not_failed(preset, tmp_path):
     regression = Regression(tmp_path / "golden", tmp_path / "report", LLVMPIPE)
     late = Result(0, NAME, 504, kind="timeout", message="the render took longer than 120 s")
