@@ -463,7 +463,14 @@ def _regress(args: argparse.Namespace, slow: list[str]) -> int:
     """The regression; the presets too slow for this renderer go into ``slow``."""
     from .config import get_settings
     from .preset_store import PresetStore
-    from .regress import Regression, check_family, renderer_family, write_json, write_junit
+    from .regress import (
+        GoldenFolderError,
+        Regression,
+        check_family,
+        renderer_family,
+        write_json,
+        write_junit,
+    )
     from .regress_report import write_html_report
 
     if args.add_baseline is not None and not args.update:
@@ -471,6 +478,10 @@ def _regress(args: argparse.Namespace, slow: list[str]) -> int:
     if args.add_baseline and (problem := check_family(args.add_baseline)):
         return _fail(problem)
     settings = get_settings()
+    try:  # renderers.json read before anything renders: a broken one is named, and kept
+        regression = Regression(settings.golden_dir, Path(args.report), renderer="")
+    except GoldenFolderError as exc:
+        return _fail(str(exc))
     store = PresetStore(settings.presets_dir)
     presets, broken = store.load_all()
     if args.preset:
@@ -502,7 +513,7 @@ def _regress(args: argparse.Namespace, slow: list[str]) -> int:
     family = None
     if args.add_baseline is not None:
         family = args.add_baseline or renderer_family(renderer)
-    regression = Regression(settings.golden_dir, Path(args.report), renderer)
+    regression.renderer = renderer
     outcomes = []
     try:  # a golden or report file that cannot be written ends the run, saying which and why
         for preset, result in zip(presets, results, strict=True):

@@ -14,6 +14,7 @@ from __future__ import annotations
 import glob
 import json
 import re
+import reprlib
 import time
 import xml.etree.ElementTree as ET
 from collections.abc import Callable
@@ -27,7 +28,7 @@ from .atomic import StagedFiles
 from .golden_files import RENDERERS_FILE, golden_path
 from .image_compare import DEFAULT_TOLERANCE, Tolerance
 from .image_compare import compare as compare_images
-from .preset import Preset
+from .preset import NAME_RE, Preset
 from .render.png import decode_png, encode_png
 
 CHANNEL_THRESHOLD = 8
@@ -114,6 +115,66 @@ def check_family(family: str) -> str | None:
     return None
 
 
+class GoldenFolderError(ValueError):
+    """A file in the golden folder that cannot be used as it is (edited by hand, cut short): the
+    message names it and says what is wrong, on one line."""
+
+
+def _short(value: object) -> str:
+    return reprlib.repr(value)  # one line, and short: a message names a value, never dumps it
+
+
+def read_renderers(path: Path) -> dict[str, str]:
+    """``renderers.json``: each baseline's name (NAME or NAME@FAMILY) and the renderer that made
+    it; {} where there is none yet. GoldenFolderError, naming the file, where it cannot be used
+    (``--update`` writes it again only when it could be read)."""
+    if not path.exists() and not path.is_symlink():
+        return {}
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise GoldenFolderError(f"{path}: cannot read it: {exc.strerror or exc}") from None
+    except ValueError as exc:  # not UTF-8
+        raise GoldenFolderError(f"{path}: not JSON ({exc})") from None
+    try:
+        doc = json.loads(text)
+    except ValueError as exc:
+        raise GoldenFolderError(f"{path}: not JSON ({exc})") from None
+    if not isinstance(doc, dict):
+        raise GoldenFolderError(
+            f"{path}: must be an object of baseline name: renderer, not a {type(doc).__name__}"
+        )
+    for key, value in doc.items():
+        name, at, family = key.partition("@")
+        if not NAME_RE.fullmatch(name) or (at and check_family(family) is not None):
+            raise GoldenFolderError(
+                f"{path}: {_short(key)}: not a baseline name (NAME or NAME@FAMILY, as the "
+                "PNG beside it is named)"
+            )
+        if not isinstance(value, str):
+            raise GoldenFolderError(
+                f"{path}: {_short(key)}: the renderer that made it is a string, not {_short(value)}"
+            )
+    return doc
+
+
+def _read_baseline(path: Path) -> tuple[bytes, np.ndarray]:
+    """A baseline's file and pixels; GoldenFolderError (its name and why) where they cannot be
+    read."""
+    if path.is_dir():
+        raise GoldenFolderError(f"{path.name}: a folder, not a PNG")
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise GoldenFolderError(f"{path.name}: {exc.strerror or exc}") from None
+    if not data.startswith(b"\x89PNG\r\n\x1a\n"):
+        raise GoldenFolderError(f"{path.name}: not a PNG")
+    try:
+        return data, decode_png(data)
+    except Exception:  # Pillow's error for a cut-short or corrupt file varies by where it is cut
+        raise GoldenFolderError(f"{path.name}: a truncated or corrupt PNG") from None
+
+
 class Regression:
     def __init__(
         self,
@@ -127,9 +188,7 @@ class Regression:
         self.renderer = renderer  # GL_RENDERER + version of the machine running now
         self.tolerance = tolerance
         self.renderers_path = golden_dir / RENDERERS_FILE
-        self.renderers: dict[str, str] = (
-            json.loads(self.renderers_path.read_text()) if self.renderers_path.is_file() else {}
-        )
+        self.renderers = read_renderers(self.renderers_path)  # GoldenFolderError if broken
 
     def golden_path(self, name: str) -> Path:
         return golden_path(self.golden_dir, name)
@@ -138,7 +197,7 @@ class Regression:
         """The preset's approved images: its golden first, then other families' by name."""
         found = []
         primary = self.golden_path(name)
-        if primary.is_file():
+        if primary.exists():  # a folder there too: it is reported, not taken for none
             found.append(Baseline(name, primary, self.renderers.get(name)))
         for path in sorted(self.golden_dir.glob(f"{glob.escape(name)}@*.png")):
             key = path.name[: -len(".png")]
@@ -243,13 +302,18 @@ class Regression:
                 "purpose",
                 elapsed,
             )
+        try:
+            read = [_read_baseline(b.path) for b in baselines]
+        except GoldenFolderError as exc:  # every baseline is read: a broken one is never skipped
+            self._write_report(name, png, None, None)
+            return Outcome(name, "error", f"cannot read {exc}", elapsed, baselines=keys)
         actual = decode_png(png)
         results = [
-            (b, compare_images(actual, decode_png(b.path.read_bytes()), tolerance))
-            for b in baselines
+            (b, data, compare_images(actual, pixels, tolerance))
+            for b, (data, pixels) in zip(baselines, read, strict=True)
         ]
-        matched = next(((b, r) for b, r in results if r.passed), None)
-        base, result = matched or results[0]
+        matched = next(((b, d, r) for b, d, r in results if r.passed), None)
+        base, base_png, result = matched or results[0]
         outcome = Outcome(
             name,
             "passed" if matched else "failed",
@@ -271,7 +335,7 @@ class Regression:
             outcome.message = f"baseline {key} added (none of {', '.join(keys)} matched)"
             outcome.baselines = [*keys, key] if key not in keys else keys
             return outcome
-        outcome.images = self._write_report(name, png, base.path.read_bytes(), result.diff_image)
+        outcome.images = self._write_report(name, png, base_png, result.diff_image)
         if matched:
             outcome.message = f"matches {base.key}" + (
                 f" (one of {len(keys)} baselines)" if len(keys) > 1 else ""
