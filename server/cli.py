@@ -506,13 +506,16 @@ def _regress(args: argparse.Namespace, slow: list[str]) -> int:
         return _fail(backend, 1)
     try:
         renderers = sorted({r for rs in backend.describe()["nodes"].values() for r in rs})
+        renderer = renderers[0] if len(renderers) == 1 else " + ".join(renderers)
+        family = None
+        if args.add_baseline is not None:
+            family = args.add_baseline or renderer_family(renderer)
+            names = [p.name for p in presets]
+            if not args.add_baseline and (own := regression.own_goldens(names, family)):
+                return _fail(_own_goldens_line(own, family))  # nothing rendered or written
         results: list[Result] = backend.run(jobs, Progress(len(jobs), "regress "))
     finally:
         backend.close()
-    renderer = renderers[0] if len(renderers) == 1 else " + ".join(renderers)
-    family = None
-    if args.add_baseline is not None:
-        family = args.add_baseline or renderer_family(renderer)
     regression.renderer = renderer
     outcomes = []
     try:  # a golden or report file that cannot be written ends the run, saying which and why
@@ -570,6 +573,16 @@ def _regress(args: argparse.Namespace, slow: list[str]) -> int:
             return _fail(f"cannot write {path}: {_why(exc)}", 1)
         print(f"{kind} report: {path}")
     return 1 if bad or broken else 0
+
+
+def _own_goldens_line(names: list[str], family: str) -> str:
+    """Why ``--add-baseline`` with no family refuses the renderer that made these goldens."""
+    more = f" (and {len(names) - 1} more)" if len(names) > 1 else ""
+    return (
+        f"the golden of {names[0]}{more} is already {family}'s (renderers.json): --add-baseline "
+        "adds another renderer family's; to rebaseline the golden, run `toonlab regress "
+        "--update` without it"
+    )
 
 
 def _read_preset_doc(ref: str, settings: Settings) -> dict:

@@ -205,6 +205,13 @@ class Regression:
                 found.append(Baseline(key, path, self.renderers.get(key)))
         return found
 
+    def own_goldens(self, names: list[str], family: str) -> list[str]:
+        """The presets among ``names`` whose golden (``NAME.png``) a renderer of ``family``
+        made, by renderers.json: a baseline of that family would be a second golden of the
+        same renderer, where ``--update`` is what rebaselines it."""
+        made = self.renderers
+        return [n for n in names if n in made and renderer_family(made[n]) == family]
+
     def preset_tolerance(self, name: str) -> tuple[Tolerance, str]:
         """The tolerance for this preset and why it has its own (``NAME.tolerance.json`` beside
         its golden: ``{"reason": ..., "tolerance": {field: value}}``); ValueError when the file

@@ -321,3 +321,33 @@ def test_a_report_that_cannot_be_written_whole_leaves_the_last_one(tmp_path, wri
     write_limit(1 << 30)
     assert [p.name for p in tmp_path.iterdir()] == ["index.html"]
     assert (tmp_path / "index.html").read_text() == first
+
+
+def test_add_baseline_without_a_family_refuses_the_goldens_own_renderer_and_writes_nothing(
+    tmp_path,
+):
+    golden_dir = tmp_path / "golden"
+    golden_dir.mkdir()
+    # A golden llvmpipe made, the renderer this machine runs, that today's render does not match
+    # (as after a change to the preset): --add-baseline would put NAME@llvmpipe.png beside it.
+    (golden_dir / f"{NAME}.png").write_bytes(image(200))
+    (golden_dir / "renderers.json").write_text(json.dumps({NAME: LLVMPIPE}))
+    env = {"TOONLAB_GOLDEN_DIR": str(golden_dir)}
+    report = ["--preset", NAME, "--report", str(tmp_path / "report")]
+    before = files(golden_dir)
+    done = _toonlab(env, "--update", "--add-baseline", *report)
+    assert done.returncode == 2 and "Traceback" not in done.stderr, done.stdout + done.stderr
+    [line] = done.stderr.splitlines()
+    assert line == (
+        f"toonlab: the golden of {NAME} is already llvmpipe's (renderers.json): --add-baseline "
+        "adds another renderer family's; to rebaseline the golden, run `toonlab regress "
+        "--update` without it"
+    )
+    assert files(golden_dir) == before and not (tmp_path / "report").exists()
+    # Where another family made the golden, the renderer's own family is added beside it.
+    (golden_dir / "renderers.json").write_text(json.dumps({NAME: GPU}))
+    done = _toonlab(env, "--update", "--add-baseline", *report)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "1 baselines added for llvmpipe" in done.stdout
+    made = json.loads((golden_dir / "renderers.json").read_text())
+    assert set(made) == {NAME, f"{NAME}@llvmpipe"} and made[NAME] == GPU
