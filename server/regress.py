@@ -124,22 +124,24 @@ def _short(value: object) -> str:
     return reprlib.repr(value)  # one line, and short: a message names a value, never dumps it
 
 
+def _read_json(path: Path, label: str) -> Any:
+    """A JSON file of the golden folder; GoldenFolderError starting ``label:`` where it cannot be
+    read (a folder there, not UTF-8, not JSON, nested past what the parser takes)."""
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise GoldenFolderError(f"{label}: cannot read it: {exc.strerror or exc}") from None
+    except (ValueError, RecursionError) as exc:  # ValueError: not UTF-8, or not JSON
+        raise GoldenFolderError(f"{label}: not JSON ({exc})") from None
+
+
 def read_renderers(path: Path) -> dict[str, str]:
     """``renderers.json``: each baseline's name (NAME or NAME@FAMILY) and the renderer that made
     it; {} where there is none yet. GoldenFolderError, naming the file, where it cannot be used
     (``--update`` writes it again only when it could be read)."""
     if not path.exists() and not path.is_symlink():
         return {}
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise GoldenFolderError(f"{path}: cannot read it: {exc.strerror or exc}") from None
-    except ValueError as exc:  # not UTF-8
-        raise GoldenFolderError(f"{path}: not JSON ({exc})") from None
-    try:
-        doc = json.loads(text)
-    except ValueError as exc:
-        raise GoldenFolderError(f"{path}: not JSON ({exc})") from None
+    doc = _read_json(path, str(path))
     if not isinstance(doc, dict):
         raise GoldenFolderError(
             f"{path}: must be an object of baseline name: renderer, not a {type(doc).__name__}"
@@ -217,12 +219,9 @@ class Regression:
         its golden: ``{"reason": ..., "tolerance": {field: value}}``); ValueError when the file
         is unusable."""
         path = self.golden_dir / f"{name}{TOLERANCE_SUFFIX}"
-        if not path.is_file():
+        if not path.exists():
             return self.tolerance, ""
-        try:
-            doc = json.loads(path.read_text())
-        except (OSError, ValueError) as exc:  # not JSON, not UTF-8
-            raise ValueError(f"{path.name}: {exc}") from None
+        doc = _read_json(path, path.name)
         if not isinstance(doc, dict) or not isinstance(doc.get("reason"), str) or not doc["reason"]:
             raise ValueError(f'{path.name}: needs a "reason" saying why this preset needs it')
         overrides = doc.get("tolerance")

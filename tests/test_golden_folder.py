@@ -143,3 +143,24 @@ def test_the_golden_route_answers_in_the_error_shape_for_what_it_cannot_serve(tm
         "error": "not_found",
         "message": "no golden image for preset 'cel-three-tone-torus'",
     }
+
+
+def test_json_nested_past_what_python_parses_is_named_not_a_traceback(preset, tmp_path):
+    golden_dir = tmp_path / "golden"
+    golden_dir.mkdir()
+    deep = "[" * 100_000 + "]" * 100_000
+    (golden_dir / "renderers.json").write_text(deep)
+    with pytest.raises(GoldenFolderError, match="renderers.json: not JSON"):
+        Regression(golden_dir, tmp_path / "report", LLVMPIPE)
+    (golden_dir / "renderers.json").unlink()
+    regression = Regression(golden_dir, tmp_path / "report", LLVMPIPE)
+    regression.check(preset, lambda _p: image(200), update=True)
+    tolerance = golden_dir / f"{NAME}.tolerance.json"
+    tolerance.write_text(deep)
+    outcome = regression.check(preset, lambda _p: image(200))
+    assert outcome.status == "error" and f"{NAME}.tolerance.json: " in outcome.message
+    tolerance.unlink()
+    tolerance.mkdir()  # a folder where the file should be: not taken for no tolerance
+    outcome = regression.check(preset, lambda _p: image(200))
+    assert outcome.status == "error", outcome
+    assert outcome.message == f"tolerance: {NAME}.tolerance.json: cannot read it: Is a directory"
