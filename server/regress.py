@@ -155,7 +155,8 @@ def read_renderers(path: Path) -> dict[str, str]:
             )
         if not isinstance(value, str):
             raise GoldenFolderError(
-                f"{path}: {_short(key)}: the renderer that made it is a string, not {_short(value)}"
+                f"{path}: {_short(key)}: the renderer that made it must be a string, not "
+                f"{_short(value)}"
             )
     return doc
 

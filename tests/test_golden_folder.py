@@ -19,7 +19,7 @@ from .test_regress_baselines import LLVMPIPE, NAME, _toonlab, files, image
 BROKEN_RENDERERS = [
     ('{"cel-two-tone-teapot": "llvmpipe"', "not JSON"),
     (json.dumps([NAME]), "an object of baseline name: renderer, not a list"),
-    (json.dumps({NAME: 3}), f"{NAME!r}: the renderer that made it is a string, not 3"),
+    (json.dumps({NAME: 3}), f"{NAME!r}: the renderer that made it must be a string, not 3"),
     (json.dumps({"no such/name": LLVMPIPE}), "'no such/name': not a baseline name"),
     (json.dumps({f"{NAME}@NVidia": LLVMPIPE}), f"'{NAME}@NVidia': not a baseline name"),
 ]
