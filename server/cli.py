@@ -463,7 +463,14 @@ def _regress(args: argparse.Namespace, slow: list[str]) -> int:
     """The regression; the presets too slow for this renderer go into ``slow``."""
     from .config import get_settings
     from .preset_store import PresetStore
-    from .regress import Regression, check_family, renderer_family, write_json, write_junit
+    from .regress import (
+        GoldenFolderError,
+        Regression,
+        check_family,
+        renderer_family,
+        write_json,
+        write_junit,
+    )
     from .regress_report import write_html_report
 
     if args.add_baseline is not None and not args.update:
@@ -471,6 +478,10 @@ def _regress(args: argparse.Namespace, slow: list[str]) -> int:
     if args.add_baseline and (problem := check_family(args.add_baseline)):
         return _fail(problem)
     settings = get_settings()
+    try:  # renderers.json read before anything renders: a broken one is named, and kept
+        regression = Regression(settings.golden_dir, Path(args.report), renderer="")
+    except GoldenFolderError as exc:
+        return _fail(str(exc))
     store = PresetStore(settings.presets_dir)
     presets, broken = store.load_all()
     if args.preset:
@@ -495,14 +506,17 @@ def _regress(args: argparse.Namespace, slow: list[str]) -> int:
         return _fail(backend, 1)
     try:
         renderers = sorted({r for rs in backend.describe()["nodes"].values() for r in rs})
+        renderer = renderers[0] if len(renderers) == 1 else " + ".join(renderers)
+        family = None
+        if args.add_baseline is not None:
+            family = args.add_baseline or renderer_family(renderer)
+            names = [p.name for p in presets]
+            if not args.add_baseline and (own := regression.own_goldens(names, family)):
+                return _fail(_own_goldens_line(own, family))  # nothing rendered or written
         results: list[Result] = backend.run(jobs, Progress(len(jobs), "regress "))
     finally:
         backend.close()
-    renderer = renderers[0] if len(renderers) == 1 else " + ".join(renderers)
-    family = None
-    if args.add_baseline is not None:
-        family = args.add_baseline or renderer_family(renderer)
-    regression = Regression(settings.golden_dir, Path(args.report), renderer)
+    regression.renderer = renderer
     outcomes = []
     try:  # a golden or report file that cannot be written ends the run, saying which and why
         for preset, result in zip(presets, results, strict=True):
@@ -559,6 +573,16 @@ def _regress(args: argparse.Namespace, slow: list[str]) -> int:
             return _fail(f"cannot write {path}: {_why(exc)}", 1)
         print(f"{kind} report: {path}")
     return 1 if bad or broken else 0
+
+
+def _own_goldens_line(names: list[str], family: str) -> str:
+    """Why ``--add-baseline`` with no family refuses the renderer that made these goldens."""
+    more = f" (and {len(names) - 1} more)" if len(names) > 1 else ""
+    return (
+        f"the golden of {names[0]}{more} is already {family}'s (renderers.json): --add-baseline "
+        "adds another renderer family's; to rebaseline the golden, run `toonlab regress "
+        "--update` without it"
+    )
 
 
 def _read_preset_doc(ref: str, settings: Settings) -> dict:
