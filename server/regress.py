@@ -25,6 +25,7 @@ import numpy as np
 
 from .atomic import StagedFiles
 from .golden_files import RENDERERS_FILE, golden_path
+from .golden_tolerance import TOLERANCE_SUFFIX, read_preset_tolerance
 from .image_compare import DEFAULT_TOLERANCE, Tolerance
 from .image_compare import compare as compare_images
 from .preset import Preset
@@ -96,7 +97,6 @@ class Outcome:
 
 
 RenderFn = Callable[[Preset], bytes]
-TOLERANCE_SUFFIX = ".tolerance.json"
 _FAMILY = re.compile(r"[a-z0-9][a-z0-9-]{0,39}")
 
 
@@ -150,22 +150,14 @@ class Regression:
         """The tolerance for this preset and why it has its own (``NAME.tolerance.json`` beside
         its golden: ``{"reason": ..., "tolerance": {field: value}}``); ValueError when the file
         is unusable."""
-        path = self.golden_dir / f"{name}{TOLERANCE_SUFFIX}"
-        if not path.is_file():
+        found = read_preset_tolerance(self.golden_dir, name)
+        if found is None:
             return self.tolerance, ""
+        overrides, reason = found
         try:
-            doc = json.loads(path.read_text())
-        except (OSError, json.JSONDecodeError) as exc:
-            raise ValueError(f"{path.name}: {exc}") from None
-        if not isinstance(doc, dict) or not isinstance(doc.get("reason"), str) or not doc["reason"]:
-            raise ValueError(f'{path.name}: needs a "reason" saying why this preset needs it')
-        overrides = doc.get("tolerance")
-        if not isinstance(overrides, dict) or not overrides:
-            raise ValueError(f'{path.name}: needs a "tolerance" object of the values it changes')
-        try:
-            return self.tolerance.with_overrides(overrides), doc["reason"]
+            return self.tolerance.with_overrides(overrides), reason
         except ValueError as exc:
-            raise ValueError(f"{path.name}: {exc}") from None
+            raise ValueError(f"{name}{TOLERANCE_SUFFIX}: {exc}") from None
 
     def check(
         self,

@@ -4,18 +4,22 @@ u_frame, stage replacement by a new file, the pixel probe and the golden image r
 from __future__ import annotations
 
 import json
+import re
+import shutil
 from collections.abc import Iterator
 
 import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 
+from server.api.app import create_app
 from server.pipeline import build_graph
 from server.preset import Preset
+from server.regress import Regression
 from server.render.plan import SceneInfo
 from server.render.png import decode_png
 
-from .conftest import GOLDEN, PRESETS
+from .conftest import GOLDEN, PRESETS, make_settings
 from .helpers import ortho_sphere
 from .streamutil import ORIGIN, URL, next_message, receive_frame, state, stream_app
 
@@ -171,3 +175,34 @@ def test_golden_route_serves_the_regress_golden(app):
     assert missing.status_code == 404 and missing.json()["detail"]["error"] == "not_found"
     assert app.get("/api/presets/..%2Fx/golden.png").status_code in (404, 422)
     assert app.put("/api/presets/cel-two-tone-teapot/golden.png").status_code == 405
+
+
+def test_golden_tolerance_route_serves_regress_tolerance_and_names_a_broken_file(tmp_path):
+    golden = tmp_path / "golden"
+    golden.mkdir()
+    shutil.copy(GOLDEN / "post-dof-teapot.tolerance.json", golden)
+    (golden / "a.tolerance.json").write_text('{"tolerance": {"max_cluster": 5}}')  # no reason
+    (golden / "b.tolerance.json").write_text("{not json")
+    # Not entered: nothing here reaches the worker, so none is started.
+    c = TestClient(
+        create_app(make_settings(tmp_path, golden_dir=golden)), base_url="http://127.0.0.1:8000"
+    )
+    own = c.get("/api/presets/post-dof-teapot/golden-tolerance")
+    assert own.status_code == 200, own.text
+    expected_reason = Regression(GOLDEN, GOLDEN, "test").preset_tolerance("post-dof-teapot")[1]
+    assert own.json() == {
+        "name": "post-dof-teapot",
+        "own": True,
+        "overrides": {"max_cluster": 10},
+        "reason": expected_reason,
+        "problem": None,
+    }
+    none = c.get("/api/presets/cel-two-tone-teapot/golden-tolerance").json()
+    assert [none[k] for k in ("own", "overrides", "reason", "problem")] == [False, {}, "", None]
+    for name, words in (("a", 'needs a "reason"'), ("b", "b.tolerance.json: ")):
+        broken = c.get(f"/api/presets/{name}/golden-tolerance")
+        assert broken.status_code == 200 and not broken.json()["own"]
+        assert words in broken.json()["problem"]
+        with pytest.raises(ValueError, match=re.escape(words)):
+            Regression(golden, golden, "test").preset_tolerance(name)  # regress's own words
+    assert c.get("/api/presets/..%2Fx/golden-tolerance").status_code in (404, 422)

@@ -53,6 +53,7 @@ with TestClient(app, base_url="http://127.0.0.1:8000") as c:
         c.post("/api/render", json={{"size": [32, 32], "detail": 0}}),
     ]
     answers.append(c.get("/api/presets/cel-two-tone-teapot/golden.png"))
+    answers.append(c.get("/api/presets/post-dof-teapot/golden-tolerance"))
     with c.websocket_connect(
         "ws://127.0.0.1:8000/api/stream?token=test-token",
         headers={{"origin": "http://127.0.0.1:8000"}},
@@ -84,9 +85,9 @@ def test_the_web_process_never_loads_numpy_pillow_or_gl(tmp_path: Path) -> None:
     assert done.returncode == 0, done.stderr[-3000:]
     report = json.loads(done.stdout.strip().splitlines()[-1])
     assert report["imported"] == []  # importing the app and building it
-    assert report["statuses"] == [200, 200, 200, 200, 200, 200, 200, 200, 200, 200, 422, 200]
+    assert report["statuses"] == [200, 200, 200, 200, 200, 200, 200, 200, 200, 200, 422, 200, 200]
     assert report["stream"] == ["frame", True]
-    # The page's requests, renders, a refused preset, a golden, a streamed frame.
+    # The page's requests, renders, a refused preset, a golden and its tolerance, a streamed frame.
     assert report["served"] == []
     assert report["sheet"] == 200
     # A sheet is composed here (decoded, assembled, encoded off the event loop): Pillow and

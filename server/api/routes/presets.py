@@ -8,6 +8,7 @@ from fastapi import Path, Request, Response
 from pydantic import ValidationError
 
 from ...golden_files import golden_path
+from ...golden_tolerance import read_preset_tolerance
 from ...preset import NAME_RE, Preset, clean_errors
 from ...preset_store import PresetNameError, PresetStore
 from ...render_limits import check_renderable
@@ -130,6 +131,26 @@ async def preset_golden(name: NameParam, settings: SettingsDep) -> Response:
     except OSError:
         raise api_error(404, "not_found", f"no golden image for preset {name!r}") from None
     return Response(data, media_type="image/png", headers={"Cache-Control": "no-store"})
+
+
+@router.get("/{name}/golden-tolerance", responses=error_responses(422))
+async def preset_golden_tolerance(name: NameParam, settings: SettingsDep) -> dict[str, Any]:
+    """How `toonlab regress` judges this preset against its golden: its own tolerance
+    (``tests/golden/NAME.tolerance.json``: the values it changes and why), or none (``own``
+    false: regress's defaults). A file regress cannot use is named in ``problem`` (regress fails
+    the preset on it), so that the page's compare view still judges by the defaults."""
+    try:
+        found = read_preset_tolerance(settings.golden_dir, name)
+    except ValueError as exc:
+        return {"name": name, "own": False, "overrides": {}, "reason": "", "problem": str(exc)}
+    overrides, reason = found or ({}, "")
+    return {
+        "name": name,
+        "own": found is not None,
+        "overrides": overrides,
+        "reason": reason,
+        "problem": None,
+    }
 
 
 @router.get("/{name}", responses=error_responses(404, 409, 422))
