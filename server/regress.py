@@ -5,8 +5,9 @@ edge placed a pixel apart and fails a line, band, colour or effect strength that
 preset passes when any of its baselines matches (its golden, or another renderer family's
 ``NAME@FAMILY.png``), and may carry its own tolerance with a reason (``NAME.tolerance.json``).
 Baselines are written only by ``toonlab regress --update`` (``--add-baseline`` for another
-family); a missing golden fails. ``compare`` below is the plain per-pixel count the page's
-inspector shows (web/js/pixel-rule.js) and the report prints beside the verdict.
+family); a missing golden fails. ``compare`` below is the plain per-pixel count the report
+prints beside the verdict (the page's compare view judges by ``compare_images``:
+web/js/image-rule.js).
 """
 
 from __future__ import annotations
@@ -53,8 +54,8 @@ class Comparison:
 def compare(
     actual: np.ndarray, golden: np.ndarray, channel_threshold: int = CHANNEL_THRESHOLD
 ) -> Comparison:
-    """The plain per-pixel count of two (H, W, 3) uint8 images of the same size (the page's
-    rule; regress decides by ``compare_images``)."""
+    """The plain per-pixel count of two (H, W, 3) uint8 images of the same size (the old
+    rule, for the record; regress and the page decide by ``compare_images``)."""
     if actual.shape != golden.shape:
         h, w = actual.shape[:2]
         return Comparison(h * w, h * w, 255, np.full_like(actual, 255))

@@ -13,43 +13,88 @@ from pathlib import Path
 import httpx
 import numpy as np
 
-from server.regress import compare
+from server.image_compare import Tolerance, compare
+from server.regress import Regression
 from server.render.png import decode_png, encode_png
 
 from .pageutil import open_app, wait_new_frame, wait_settled
 
 SHOTS = os.environ.get("TOONLAB_INSPECT_SHOTS")  # a folder: save screenshots there
+GOLDEN = Path(__file__).resolve().parents[1] / "golden"
 
-JS_COMPARE = """async ([a, b]) => {
-  const { comparePixels, decodePng } = await import('/js/pixel-rule.js');
+# The page's comparison (web/js/image-rule.js) on two PNGs, by the tolerance the page would use
+# for the preset `name` (its own, from the server) or the defaults. The digest is of its
+# difference image with the largest run's yellow put back to red: regress's map.
+JS_COMPARE = """async ([a, b, name]) => {
+  const { compareImages, COLOURS } = await import('/js/image-rule.js');
+  const { decodePng } = await import('/js/png-image.js');
+  const { DEFAULT_TOLERANCE, presetTolerance } = await import('/js/tolerance.js');
+  const own = name ? await presetTolerance(name) : null;
+  const t = own ? own.tolerance : DEFAULT_TOLERANCE;
   const blob = (s) =>
     new Blob([Uint8Array.from(atob(s), (c) => c.charCodeAt(0))], { type: 'image/png' });
-  const r = comparePixels(await decodePng(blob(a)), await decodePng(blob(b)));
+  const r = compareImages(await decodePng(blob(a)), await decodePng(blob(b)), t);
   const rgb = new Uint8Array(r.total * 3);
-  for (let i = 0, j = 0; i < r.diff.length; i += 4, j += 3) rgb.set(r.diff.subarray(i, i + 3), j);
+  let run = 0;
+  for (let i = 0, j = 0; i < r.diff.length; i += 4, j += 3) {
+    const px = [...r.diff.subarray(i, i + 3)];
+    const yellow = px.every((v, c) => v === COLOURS.run[c]);
+    if (yellow) run += 1;
+    rgb.set(yellow ? COLOURS.differs : px, j);
+  }
   const digest = new Uint8Array(await crypto.subtle.digest('SHA-256', rgb));
   const hex = [...digest].map((v) => v.toString(16).padStart(2, '0')).join('');
   return {
-    differing: r.differing, total: r.total, max: r.maxChannelDiff, passed: r.passed, digest: hex,
+    passed: r.passed, failed: r.failed.map((f) => f.criterion), differing: r.differing,
+    total: r.total, largest_cluster: r.largestCluster, lowpass_peak: r.lowpassPeak,
+    lowpass_fraction: r.lowpassFraction, pixel_fraction: r.pixelFraction,
+    max_channel_diff: r.maxChannelDiff, run, digest: hex, tolerance: t,
+    reason: own ? own.reason : '', problem: own ? own.problem : '', defaults: DEFAULT_TOLERANCE,
   };
 }"""
 
 
-def _js_compare(page, actual: bytes, golden: bytes) -> dict:  # noqa: ANN001
+def _js_compare(page, actual: bytes, golden: bytes, name: str = "") -> dict:  # noqa: ANN001
     b64 = [base64.b64encode(x).decode() for x in (actual, golden)]
-    return page.evaluate(JS_COMPARE, b64)
+    return page.evaluate(JS_COMPARE, [*b64, name])
 
 
-def _expect_same_as_regress(page, actual: bytes, golden: bytes) -> dict:  # noqa: ANN001
-    js = _js_compare(page, actual, golden)
-    py = compare(decode_png(actual), decode_png(golden))
-    assert (js["differing"], js["total"], js["max"]) == (
-        py.differing,
-        py.total,
-        py.max_channel_diff,
-    )
-    assert js["passed"] == py.passed()
+def _failed_criteria(py, t: Tolerance) -> list[str]:  # noqa: ANN001
+    """Which detectors failed, from regress's figures and limits (its reasons are words)."""
+    failed = []
+    if py.fraction > t.max_fraction:
+        failed.append("fraction")
+    elif py.largest_cluster > t.max_cluster:
+        failed.append("cluster")
+    if py.lowpass_peak > t.lowpass_peak:
+        failed.append("lowpass_peak")
+    if py.lowpass_fraction > t.lowpass_area:
+        failed.append("lowpass_area")
+    assert len(failed) == len(py.reasons), py.reasons
+    return failed
+
+
+def _expect_same_as_regress(page, actual: bytes, golden: bytes, name: str = "") -> dict:  # noqa: ANN001
+    """The page's verdict, failed detectors and every figure are image_compare.compare's."""
+    t, reason = Tolerance(), ""
+    if name:  # the tolerance regress judges this preset by, and why
+        t, reason = Regression(GOLDEN, GOLDEN, "test").preset_tolerance(name)
+    js = _js_compare(page, actual, golden, name)
+    assert js["defaults"] == Tolerance().as_dict()
+    assert (js["tolerance"], js["reason"], js["problem"]) == (t.as_dict(), reason, "")
+    a, b = decode_png(actual)[..., :3], decode_png(golden)[..., :3]
+    py = compare(a, b, t)
+    assert js["passed"] == py.passed, (js, py.reasons)
+    assert js["failed"] == (["size"] if a.shape != b.shape else _failed_criteria(py, t))
+    assert (js["differing"], js["total"]) == (py.differing, py.total)
+    cluster = py.largest_cluster if py.largest_cluster >= 0 else None
+    assert js["largest_cluster"] == cluster
+    assert js["lowpass_peak"] == py.lowpass_peak
+    assert js["lowpass_fraction"] == py.lowpass_fraction
+    assert js["pixel_fraction"] == py.pixel_fraction
+    assert js["max_channel_diff"] == py.max_channel_diff
     assert js["digest"] == hashlib.sha256(np.ascontiguousarray(py.diff_image).tobytes()).hexdigest()
+    assert a.shape != b.shape or js["run"] == (cluster or 0)  # the largest run, in yellow
     return js
 
 
@@ -59,26 +104,60 @@ def _shot(page, name: str) -> None:  # noqa: ANN001
         page.screenshot(path=str(Path(SHOTS) / f"{name}.png"))
 
 
+def _msaa_edge(offset: float, size: int = 384) -> np.ndarray:
+    """A slanted edge, 4x4 supersampled (an MSAA resolve's blends), placed at `offset` px."""
+    yy, xx = np.mgrid[0:size, 0:size]
+    cover = np.zeros((size, size))
+    for sy in range(4):
+        for sx in range(4):
+            cover += (xx + (sx + 0.5) / 4 - 0.3 * (yy + (sy + 0.5) / 4) > 150 + offset) / 16
+    ink, paper = np.array([60, 80, 140]), np.array([230, 200, 150])
+    return np.round(paper * (1 - cover[..., None]) + ink * cover[..., None]).astype(np.uint8)
+
+
 def test_the_pages_difference_rule_is_regress_rule(page, server):
     open_app(page, server)
-    # Channel offsets on both sides of the threshold (8/255 is the same, 9 differs).
+    golden_png = httpx.get(f"{server.url}/api/presets/cel-two-tone-teapot/golden.png").content
+    golden = decode_png(golden_png)[..., :3]
+    # Identical: nothing differs, nothing moved.
+    js = _expect_same_as_regress(page, golden_png, golden_png)
+    assert js["passed"] and js["differing"] == 0 and js["lowpass_peak"] == 0
+    # An antialiased edge a pixel apart passes (the old per-pixel count failed it: 0.52 %).
+    js = _expect_same_as_regress(page, encode_png(_msaa_edge(1.0)), encode_png(_msaa_edge(0.0)))
+    assert js["passed"] and js["pixel_fraction"] > 0.005
+    # A line taken away: a few pixels of the frame, but one run of 200 px.
+    lined = golden.copy()
+    lined[300, 100:300] = (20, 20, 20)
+    js = _expect_same_as_regress(page, golden_png, encode_png(lined))
+    assert "cluster" in js["failed"] and js["largest_cluster"] == 200 == js["run"]
+    # A faint tint over the whole frame: no pixel past 8/255, the local mean moved everywhere.
+    tint = np.clip(golden.astype(np.int16) + 6, 0, 255).astype(np.uint8)
+    js = _expect_same_as_regress(page, encode_png(tint), golden_png)
+    assert js["failed"] == ["lowpass_area"] and js["differing"] == 0
+    # Per-pixel noise on both sides of 8/255, too many pixels: the fraction fails, no run counted.
     rng = np.random.default_rng(7)
     base = rng.integers(20, 230, size=(24, 32, 3), dtype=np.int16)
-    offsets = rng.choice([0, 7, 8, -8, 9, -9, 30], size=base.shape)
-    other = np.clip(base + offsets, 0, 255)
-    a, b = (encode_png(x.astype(np.uint8)) for x in (other, base))
-    js = _expect_same_as_regress(page, a, b)
-    assert 0 < js["differing"] < js["total"]
+    other = np.clip(base + rng.choice([0, 7, 8, -8, 9, -9, 30], size=base.shape), 0, 255)
+    js = _expect_same_as_regress(page, *(encode_png(x.astype(np.uint8)) for x in (other, base)))
+    assert "fraction" in js["failed"] and js["largest_cluster"] is None
+    # A preset with its own tolerance (post-dof-teapot: max_cluster 10, with its reason): a run
+    # of 24 px the defaults allow fails it, as in regress.
+    dof_png = (GOLDEN / "post-dof-teapot.png").read_bytes()
+    dof = decode_png(dof_png)[..., :3]
+    block = dof.copy()
+    block[200:203, 250:258] = np.clip(dof[200:203, 250:258].astype(np.int16) + 40, 0, 255)
+    assert _expect_same_as_regress(page, encode_png(block), dof_png)["passed"]
+    js = _expect_same_as_regress(page, encode_png(block), dof_png, "post-dof-teapot")
+    assert js["failed"] == ["cluster"] and js["tolerance"]["max_cluster"] == 10 and js["reason"]
     # A real render against its golden, the threshold moved: what `toonlab regress` would say.
     body = json.loads((server.presets_dir / "cel-two-tone-teapot.json").read_text())
     body["material"]["params"]["threshold"] = 0.55
     actual = httpx.post(f"{server.url}/api/render", json=body, timeout=60).content
-    golden = httpx.get(f"{server.url}/api/presets/cel-two-tone-teapot/golden.png").content
-    js = _expect_same_as_regress(page, actual, golden)
-    assert js["differing"] > 0
-    # Different sizes: every pixel differs, as in regress.
+    js = _expect_same_as_regress(page, actual, golden_png, "cel-two-tone-teapot")
+    assert not js["passed"]
+    # Different sizes fail outright, as in regress.
     small = encode_png(np.zeros((16, 16, 3), np.uint8))
-    _expect_same_as_regress(page, small, golden)
+    assert _expect_same_as_regress(page, small, golden_png)["failed"] == ["size"]
 
 
 def test_compare_with_another_target_the_golden_and_the_wipe(page, server):
@@ -89,7 +168,8 @@ def test_compare_with_another_target_the_golden_and_the_wipe(page, server):
     page.wait_for_function("() => window.toonlab.inspect.compare.result !== null")
     result = page.evaluate("() => window.toonlab.inspect.compare.result")
     assert result["differing"] > 0 and result["total"] == 512 * 512  # the ink is the difference
-    assert "px differ" in page.text_content("#compare-status")
+    status = page.text_content("#compare-status")  # the ink is gone: a long run, ink taken away
+    assert status.startswith("fails as regress judges it: ") and "outside the other image" in status
     _shot(page, "compare-diff-color")
     # The golden of the preset, unedited: the frame on screen is what regress compares.
     page.select_option("#compare-ref", "golden")
@@ -124,6 +204,52 @@ def test_compare_with_another_target_the_golden_and_the_wipe(page, server):
     page.select_option("#compare-ref", "")
     assert page.locator(".compare-ref").is_hidden()
     assert page.console_errors == []
+
+
+def test_compare_judges_by_the_presets_own_tolerance_and_a_broken_one_leaves_the_defaults(
+    page, server
+):
+    open_app(page, server, "post-dof-teapot")
+    wait_settled(page)
+    page.select_option("#compare-ref", "golden")
+    page.click("#inspect-bar [data-mode=diff]")
+    page.wait_for_function(
+        "() => { const c = window.toonlab.inspect.compare; return c.result !== null"
+        " && c.refKey.startsWith('golden') && c.tolerance?.name === 'post-dof-teapot'; }"
+    )
+    page.wait_for_function(
+        "() => document.querySelector('#compare-status').textContent.includes('own tolerance')"
+    )
+    result = page.evaluate("() => window.toonlab.inspect.compare.result")
+    assert result["passed"] and result["largestCluster"] is not None
+    status = page.text_content("#compare-status")
+    _, reason = Regression(GOLDEN, GOLDEN, "test").preset_tolerance("post-dof-teapot")
+    assert status.startswith("passes as regress judges it")
+    assert f"this preset's own tolerance (max_cluster 10): {reason}" in status
+    assert "red: outside, yellow: the largest run" in status
+    _shot(page, "compare-diff-own-tolerance")
+    # An answer the page cannot use (a value of the wrong kind, a server error): the defaults,
+    # and why; nothing breaks.
+    answers = iter(
+        [
+            {
+                "status": 200,
+                "json": {"own": True, "overrides": {"max_cluster": "ten"}, "reason": "x"},
+            },
+            {"status": 500, "body": "boom"},
+        ]
+    )
+    page.route("**/golden-tolerance", lambda route: route.fulfill(**next(answers)))
+    for words in ("tolerance max_cluster must be a number", "HTTP 500"):
+        got = page.evaluate(
+            """async () => { const m = await import('/js/tolerance.js');
+            const t = await m.presetTolerance('post-dof-teapot');
+            return [t.tolerance === m.DEFAULT_TOLERANCE, t.reason, t.problem]; }"""
+        )
+        assert got[:2] == [True, ""] and words in got[2]
+    assert page.console_errors == [  # the browser's own line for the 500 above
+        "Failed to load resource: the server responded with a status of 500 (Internal Server Error)"
+    ]
 
 
 def test_loupe_shows_pixels_one_to_one_and_the_probe_reads_them(page, server):

@@ -1,12 +1,15 @@
 // Compare: the frame on screen against a reference, side by side, as a wipe (a draggable divider:
-// the reference right of it) or as the difference by regress's rule (pixel-rule.js). References:
+// the reference right of it) or as the difference judged as `toonlab regress` judges it
+// (image-rule.js, by the preset's tolerance: tolerance.js). References:
 // the saved preset's render (GET /api/presets/{name}.png), its golden image
 // (GET /api/presets/{name}/golden.png) or another target of the same state (POST /api/render).
 // The reference is drawn on its own canvas laid exactly over (or beside) the preview's canvas.
 
 import { describeError } from "./api.js";
 import { h } from "./dom.js";
-import { comparePixels, decodePng } from "./pixel-rule.js";
+import { compareImages } from "./image-rule.js";
+import { decodePng } from "./png-image.js";
+import { DEFAULT_TOLERANCE, describeOverrides, presetTolerance } from "./tolerance.js";
 
 export const MODES = ["side", "wipe", "diff"];
 
@@ -23,7 +26,8 @@ export class CompareView {
     this.refImage = null; // ImageData of the reference
     this.refKey = ""; // what refImage shows (reference + state for a target)
     this.fetching = null;
-    this.result = null; // the last comparePixels result, for the tests
+    this.result = null; // the last compareImages result (less its image), for the tests
+    this.tolerance = null; // {name, tolerance, reason, problem}: the preset's, once fetched
     this.canvas = h("canvas", { class: "compare-ref", "aria-label": "reference image" });
     this.canvas.hidden = true;
     this.divider = h("div", {
@@ -85,12 +89,19 @@ export class CompareView {
   async update() {
     if (!this.active || !this.doc.preset) return;
     const key = this._key();
+    if (this.tolerance?.name !== this.doc.name) this._fetchTolerance(this.doc.name);
     if (key !== this.refKey && !this.fetching) {
       this.fetching = this._fetch(key).finally(() => {
         this.fetching = null;
         this.update(); // draws it, or fetches again if the state moved on meanwhile
       });
     }
+    this.draw();
+  }
+
+  /** The tolerance regress judges this preset by (never fails: the defaults, and why). */
+  async _fetchTolerance(name) {
+    this.tolerance = { name, ...(await presetTolerance(name)) };
     this.draw();
   }
 
@@ -174,7 +185,9 @@ export class CompareView {
     }
     const frame = this.preview.canvas;
     const current = this.preview.ctx.getImageData(0, 0, frame.width, frame.height);
-    const result = comparePixels(current, ref);
+    const own = this.tolerance?.name === this.doc.name ? this.tolerance : null;
+    const tolerance = own ? own.tolerance : DEFAULT_TOLERANCE;
+    const result = compareImages(current, ref, tolerance);
     this.result = { ...result, diff: undefined };
     const shown = this.mode === "diff" ? new ImageData(result.diff, result.width, result.height) : ref;
     if (this.canvas.width !== shown.width || this.canvas.height !== shown.height) {
@@ -182,13 +195,7 @@ export class CompareView {
       this.canvas.height = shown.height;
     }
     this.canvas.getContext("2d").putImageData(shown, 0, 0);
-    const pct = (result.fraction * 100).toFixed(2);
-    const verdict = result.passed ? "within" : "beyond";
-    const draft = this.preview.lastMeta?.draft ? " · the frame is a draft (no MSAA)" : "";
-    this._say(
-      `${result.differing} of ${result.total} px differ (${pct} %, ${verdict} regress's 0.5 %) · ` +
-        `largest channel difference ${result.maxChannelDiff}/255 · a pixel differs when a channel is off by more than 8/255${draft}`,
-    );
+    this._say(verdictText(result, tolerance, own, this.mode, this.preview.lastMeta?.draft));
     this.layout();
   }
 
@@ -223,4 +230,23 @@ export class CompareView {
       this.layout();
     });
   }
+}
+
+const pct = (x) => `${(x * 100).toFixed(2)} %`;
+
+/** The status line: the verdict, which detectors failed and why, the figures, the tolerance. */
+function verdictText(r, t, own, mode, draft) {
+  const parts = [
+    r.passed
+      ? "passes as regress judges it"
+      : `fails as regress judges it: ${r.failed.map((f) => f.text).join("; ")}`,
+    `${r.differing} px (${pct(r.fraction)}) outside the other image's 3×3 neighbourhood` +
+      (r.largestCluster === null ? "" : `, largest run ${r.largestCluster} px`),
+    `local mean moved ${r.lowpassPeak.toFixed(1)}/255 at most, past ${t.lowpass_level}/255 on ${pct(r.lowpassFraction)}`,
+  ];
+  if (mode === "diff") parts.push("red: outside, yellow: the largest run, blue: the local mean moved");
+  if (own?.reason) parts.push(`this preset's own tolerance (${describeOverrides(own.tolerance)}): ${own.reason}`);
+  if (own?.problem) parts.push(`regress's default tolerance: ${own.problem}`);
+  if (draft) parts.push("the frame is a draft (no MSAA)");
+  return parts.join(" · ");
 }
