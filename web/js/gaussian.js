@@ -26,16 +26,22 @@ export function gaussianKernel(sigma) {
   return Float32Array.from(k, (v) => Math.fround(v / sum));
 }
 
-/** Blur one float32 plane (width x height) in place of a new array; edges clamped. */
-export function blurPlane(plane, width, height, kernel) {
+/** Blur one float32 plane (width x height), edges clamped, into a new array. `box` ({x0, y0,
+ * x1, y1}, end exclusive) holds every non-zero value: outside it grown by the radius the blur is
+ * 0, and is left so (the same numbers, only those that can be non-zero computed). */
+export function blurPlane(plane, width, height, kernel, box = { x0: 0, y0: 0, x1: width, y1: height }) {
   const r = (kernel.length - 1) / 2;
+  const ya = Math.max(0, box.y0 - r);
+  const yb = Math.min(height, box.y1 + r);
+  const xa = Math.max(0, box.x0 - r);
+  const xb = Math.min(width, box.x1 + r);
   const rows = new Float32Array(width * height);
   for (let i = 0; i < kernel.length; i += 1) {
     const k = kernel[i];
-    for (let y = 0; y < height; y += 1) {
+    for (let y = ya; y < yb; y += 1) {
       const src = Math.min(height - 1, Math.max(0, y + i - r)) * width;
       const dst = y * width;
-      for (let x = 0; x < width; x += 1) rows[dst + x] += Math.fround(k * plane[src + x]);
+      for (let x = box.x0; x < box.x1; x += 1) rows[dst + x] += Math.fround(k * plane[src + x]);
     }
   }
   const out = new Float32Array(width * height);
@@ -43,9 +49,9 @@ export function blurPlane(plane, width, height, kernel) {
   for (let i = 0; i < kernel.length; i += 1) {
     const k = kernel[i];
     const d = i - r;
-    for (let y = 0; y < height; y += 1) {
+    for (let y = ya; y < yb; y += 1) {
       const row = y * width;
-      for (let x = 0; x < width; x += 1) {
+      for (let x = xa; x < xb; x += 1) {
         const sx = x + d;
         out[row + x] += Math.fround(k * rows[row + (sx < 0 ? 0 : sx > last ? last : sx)]);
       }

@@ -19,30 +19,31 @@ import { DEFAULT_TOLERANCE } from "./tolerance.js";
 export const COLOURS = { moved: [40, 90, 255], differs: [255, 0, 0], run: [255, 220, 0] };
 
 /** Per channel, the lowest and highest value over each pixel's 3x3 neighbourhood (edges
- * clamped), of an RGBA image: two Uint8Arrays of 3 values a pixel. */
+ * clamped), of an RGBA image: two Uint8Arrays laid out as RGBA (alpha's too, unused); a row's 3
+ * first, then the column's (the same range, a third of the reads). */
 function neighbourhoodRange(data, width, height) {
-  const lo = new Uint8Array(width * height * 3);
-  const hi = new Uint8Array(width * height * 3);
-  for (let y = 0; y < height; y += 1) {
-    const y0 = Math.max(0, y - 1);
-    const y1 = Math.min(height - 1, y + 1);
-    for (let x = 0; x < width; x += 1) {
-      const x0 = Math.max(0, x - 1);
-      const x1 = Math.min(width - 1, x + 1);
-      const o = (y * width + x) * 3;
-      for (let c = 0; c < 3; c += 1) {
-        let l = 255;
-        let h = 0;
-        for (let yy = y0; yy <= y1; yy += 1) {
-          for (let xx = x0; xx <= x1; xx += 1) {
-            const v = data[(yy * width + xx) * 4 + c];
-            if (v < l) l = v;
-            if (v > h) h = v;
-          }
-        }
-        lo[o + c] = l;
-        hi[o + c] = h;
-      }
+  const n = width * height * 4;
+  const stride = width * 4;
+  const rowLo = new Uint8Array(n);
+  const rowHi = new Uint8Array(n);
+  for (let row = 0; row < n; row += stride) {
+    const end = row + stride;
+    for (let o = row; o < end; o += 1) {
+      const u = data[o - 4 >= row ? o - 4 : o];
+      const v = data[o];
+      const w = data[o + 4 < end ? o + 4 : o];
+      rowLo[o] = Math.min(u, v, w);
+      rowHi[o] = Math.max(u, v, w);
+    }
+  }
+  const lo = new Uint8Array(n);
+  const hi = new Uint8Array(n);
+  for (let row = 0; row < n; row += stride) {
+    const up = row > 0 ? -stride : 0;
+    const down = row + stride < n ? stride : 0;
+    for (let o = row, end = row + stride; o < end; o += 1) {
+      lo[o] = Math.min(rowLo[o + up], rowLo[o], rowLo[o + down]);
+      hi[o] = Math.max(rowHi[o + up], rowHi[o], rowHi[o + down]);
     }
   }
   return { lo, hi };
@@ -50,11 +51,11 @@ function neighbourhoodRange(data, width, height) {
 
 /** How far each pixel of `data` lies outside [lo, hi] on its worst channel, into `out` (max). */
 function outside(data, { lo, hi }, out) {
-  for (let p = 0; p < out.length; p += 1) {
+  for (let p = 0, o = 0; p < out.length; p += 1, o += 4) {
     let worst = out[p];
-    for (let c = 0; c < 3; c += 1) {
-      const v = data[p * 4 + c];
-      const d = Math.max(lo[p * 3 + c] - v, v - hi[p * 3 + c]);
+    for (let c = o; c < o + 3; c += 1) {
+      const v = data[c];
+      const d = lo[c] - v > v - hi[c] ? lo[c] - v : v - hi[c];
       if (d > worst) worst = d;
     }
     out[p] = worst;
@@ -118,7 +119,8 @@ export function compareImages(actual, reference, tolerance = DEFAULT_TOLERANCE) 
   outside(b, neighbourhoodRange(a, width, height), distance);
   const differs = new Uint8Array(total);
   const planes = [0, 1, 2].map(() => new Float32Array(total));
-  const nonzero = [false, false, false];
+  // Per channel, the box holding its non-zero differences (end exclusive; none: x1 = 0).
+  const boxes = [0, 1, 2].map(() => ({ x0: width, y0: height, x1: 0, y1: 0 }));
   let differing = 0;
   let plainCount = 0;
   let maxChannelDiff = 0;
@@ -130,22 +132,30 @@ export function compareImages(actual, reference, tolerance = DEFAULT_TOLERANCE) 
     let worst = 0;
     for (let c = 0; c < 3; c += 1) {
       const d = a[p * 4 + c] - b[p * 4 + c];
+      if (d === 0) continue;
       planes[c][p] = d;
-      if (d) nonzero[c] = true;
-      if (Math.abs(d) > worst) worst = Math.abs(d);
+      const box = boxes[c];
+      const x = p % width;
+      const y = (p - x) / width;
+      if (x < box.x0) box.x0 = x;
+      if (x >= box.x1) box.x1 = x + 1;
+      if (y < box.y0) box.y0 = y;
+      box.y1 = y + 1;
+      const m = d < 0 ? -d : d;
+      if (m > worst) worst = m;
     }
     if (worst > t.channel) plainCount += 1;
     if (worst > maxChannelDiff) maxChannelDiff = worst;
   }
   const fraction = total ? differing / total : 0;
   const run = fraction > t.max_fraction ? null : largestCluster(differs, width, height);
-  // The low-pass of the signed difference, its largest channel; a channel equal everywhere
-  // blurs to zero.
+  // The low-pass of the signed difference, its largest channel, blurred only where it can be
+  // non-zero (a channel equal everywhere blurs to zero).
   const kernel = gaussianKernel(t.sigma);
   const lowpass = new Float32Array(total);
   for (let c = 0; c < 3; c += 1) {
-    if (!nonzero[c]) continue;
-    const blurred = blurPlane(planes[c], width, height, kernel);
+    if (boxes[c].x1 === 0) continue;
+    const blurred = blurPlane(planes[c], width, height, kernel, boxes[c]);
     for (let p = 0; p < total; p += 1) {
       const v = Math.abs(blurred[p]);
       if (v > lowpass[p]) lowpass[p] = v;
