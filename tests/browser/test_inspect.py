@@ -170,6 +170,9 @@ def test_compare_with_another_target_the_golden_and_the_wipe(page, server):
     assert result["differing"] > 0 and result["total"] == 512 * 512  # the ink is the difference
     status = page.text_content("#compare-status")  # the ink is gone: a long run, ink taken away
     assert status.startswith("fails as regress judges it: ") and "outside the other image" in status
+    worker = "() => { const v = window.toonlab.inspect.compare.verdicts;"
+    worker += " return [v.worker !== null, v.broken]; }"
+    assert page.evaluate(worker) == [True, False]  # judged off the main thread
     _shot(page, "compare-diff-color")
     # The golden of the preset, unedited: the frame on screen is what regress compares.
     page.select_option("#compare-ref", "golden")
@@ -250,6 +253,20 @@ def test_compare_judges_by_the_presets_own_tolerance_and_a_broken_one_leaves_the
     assert page.console_errors == [  # the browser's own line for the 500 above
         "Failed to load resource: the server responded with a status of 500 (Internal Server Error)"
     ]
+
+
+def test_without_its_worker_the_page_judges_on_the_main_thread(page, server):
+    page.route("**/js/verdict-worker.js", lambda route: route.fulfill(status=404, body=""))
+    open_app(page, server, "cel-two-tone-teapot")
+    wait_settled(page)
+    page.select_option("#compare-ref", "golden")
+    page.wait_for_function(
+        "() => { const c = window.toonlab.inspect.compare;"
+        " return c.result !== null && c.verdicts.broken; }"
+    )
+    assert page.evaluate("() => window.toonlab.inspect.compare.result.passed")
+    assert page.text_content("#compare-status").startswith("passes as regress judges it")
+    page.console_errors.clear()  # the browser's line for the refused worker script
 
 
 def test_loupe_shows_pixels_one_to_one_and_the_probe_reads_them(page, server):

@@ -99,7 +99,7 @@ def test_nothing_the_inspector_shows_moves_the_image(page, server) -> None:  # n
     check("compare with the golden (wipe)")
     page.click("#inspect-bar [data-mode=diff]")
     page.wait_for_function(
-        "() => document.querySelector('#compare-status').textContent.includes('px differ')"
+        "() => document.querySelector('#compare-status').textContent.includes('red: outside')"
     )
     check("difference")
     page.select_option("#compare-ref", "target:color")

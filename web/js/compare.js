@@ -1,15 +1,15 @@
 // Compare: the frame on screen against a reference, side by side, as a wipe (a draggable divider:
 // the reference right of it) or as the difference judged as `toonlab regress` judges it
-// (image-rule.js, by the preset's tolerance: tolerance.js). References:
+// (image-rule.js in a worker: verdicts.js; by the preset's tolerance: tolerance.js). References:
 // the saved preset's render (GET /api/presets/{name}.png), its golden image
 // (GET /api/presets/{name}/golden.png) or another target of the same state (POST /api/render).
 // The reference is drawn on its own canvas laid exactly over (or beside) the preview's canvas.
 
 import { describeError } from "./api.js";
 import { h } from "./dom.js";
-import { compareImages } from "./image-rule.js";
 import { decodePng } from "./png-image.js";
 import { DEFAULT_TOLERANCE, describeOverrides, presetTolerance } from "./tolerance.js";
+import { Verdicts } from "./verdicts.js";
 
 export const MODES = ["side", "wipe", "diff"];
 
@@ -27,6 +27,8 @@ export class CompareView {
     this.refKey = ""; // what refImage shows (reference + state for a target)
     this.fetching = null;
     this.result = null; // the last compareImages result (less its image), for the tests
+    this.diffImage = null; // its difference image
+    this.verdicts = new Verdicts();
     this.tolerance = null; // {name, tolerance, reason, problem}: the preset's, once fetched
     this.canvas = h("canvas", { class: "compare-ref", "aria-label": "reference image" });
     this.canvas.hidden = true;
@@ -73,6 +75,7 @@ export class CompareView {
     this.refImage = null;
     this.refKey = "";
     this.result = null;
+    this.diffImage = null;
     this.layout();
     this.update();
   }
@@ -174,7 +177,7 @@ export class CompareView {
     this.divider.setAttribute("aria-valuenow", String(Math.round(this.wipe * 100)));
   }
 
-  /** Draw the reference (side, wipe) or the difference (diff), and say what differs. */
+  /** Draw the reference (side, wipe) or the last difference (diff), and judge the frame. */
   draw() {
     if (!this.active) return;
     const ref = this.refImage;
@@ -183,20 +186,34 @@ export class CompareView {
       this._say("Loading the reference…");
       return;
     }
+    this._show(this.mode === "diff" && this.diffImage ? this.diffImage : ref);
+    this.layout();
+    this._judge(ref);
+  }
+
+  /** Regress's verdict on the frame on screen (in a worker): the status line, the difference. */
+  async _judge(ref) {
     const frame = this.preview.canvas;
     const current = this.preview.ctx.getImageData(0, 0, frame.width, frame.height);
     const own = this.tolerance?.name === this.doc.name ? this.tolerance : null;
     const tolerance = own ? own.tolerance : DEFAULT_TOLERANCE;
-    const result = compareImages(current, ref, tolerance);
+    const key = this.refKey;
+    const draft = this.preview.lastMeta?.draft;
+    const result = await this.verdicts.judge(current, ref, tolerance);
+    // Dropped when a newer frame replaced it or the reference changed meanwhile.
+    if (!result || !this.active || key !== this.refKey || ref !== this.refImage) return;
     this.result = { ...result, diff: undefined };
-    const shown = this.mode === "diff" ? new ImageData(result.diff, result.width, result.height) : ref;
-    if (this.canvas.width !== shown.width || this.canvas.height !== shown.height) {
-      this.canvas.width = shown.width;
-      this.canvas.height = shown.height;
+    this.diffImage = new ImageData(result.diff, result.width, result.height);
+    if (this.mode === "diff") this._show(this.diffImage);
+    this._say(verdictText(result, tolerance, own, this.mode, draft));
+  }
+
+  _show(image) {
+    if (this.canvas.width !== image.width || this.canvas.height !== image.height) {
+      this.canvas.width = image.width;
+      this.canvas.height = image.height;
     }
-    this.canvas.getContext("2d").putImageData(shown, 0, 0);
-    this._say(verdictText(result, tolerance, own, this.mode, this.preview.lastMeta?.draft));
-    this.layout();
+    this.canvas.getContext("2d").putImageData(image, 0, 0);
   }
 
   _say(text) {
