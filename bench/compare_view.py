@@ -1,10 +1,10 @@
 """The page's compare view: the cost of one verdict in Chromium, web/js/image-rule.js
-(regress's comparison, ported) against the old per-pixel rule (``main``'s
+(regress's comparison, ported) against the old per-pixel rule (the last commit with it, 4ad5899's
 web/js/pixel-rule.js, read with ``git show``, loaded from a Blob URL), alternating, on frames
 of 512² and 1024²: every pixel's three channels differ (the low-pass's worst case), a 40² block
 differs, or the frames are identical (nothing to blur).
 
-    PYTHONPATH=. python bench/compare_view.py [--runs 5] [--old-ref main]
+    PYTHONPATH=. python bench/compare_view.py [--runs 5] [--old-ref 4ad5899]
 """
 
 from __future__ import annotations
@@ -56,7 +56,9 @@ TIME_BOTH = """async ([size, mode, runs, oldSource]) => {
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--runs", type=int, default=5)
-    parser.add_argument("--old-ref", default="main", help="the commit whose pixel-rule.js is old")
+    parser.add_argument(
+        "--old-ref", default="4ad5899", help="a commit with the old web/js/pixel-rule.js"
+    )
     args = parser.parse_args()
     old = subprocess.run(
         ["git", "show", f"{args.old_ref}:web/js/pixel-rule.js"],
