@@ -16,6 +16,10 @@ def tolerance_path(golden_dir: Path, name: str) -> Path:
     return golden_dir / f"{name}{TOLERANCE_SUFFIX}"
 
 
+def _not_a_number(word: str) -> float:
+    raise ValueError(f"{word} is not a tolerance (JSON has no such number)")
+
+
 def read_preset_tolerance(golden_dir: Path, name: str) -> tuple[dict[str, Any], str] | None:
     """The preset's overrides and why it needs them; None when it has no file of its own;
     ValueError, naming the file, when the file is unusable (the values are checked where they
@@ -24,8 +28,8 @@ def read_preset_tolerance(golden_dir: Path, name: str) -> tuple[dict[str, Any], 
     if not path.is_file():
         return None
     try:
-        doc = json.loads(path.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        doc = json.loads(path.read_text(), parse_constant=_not_a_number)
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
         raise ValueError(f"{path.name}: {exc}") from None
     if not isinstance(doc, dict) or not isinstance(doc.get("reason"), str) or not doc["reason"]:
         raise ValueError(f'{path.name}: needs a "reason" saying why this preset needs it')

@@ -183,6 +183,7 @@ def test_golden_tolerance_route_serves_regress_tolerance_and_names_a_broken_file
     shutil.copy(GOLDEN / "post-dof-teapot.tolerance.json", golden)
     (golden / "a.tolerance.json").write_text('{"tolerance": {"max_cluster": 5}}')  # no reason
     (golden / "b.tolerance.json").write_text("{not json")
+    (golden / "c.tolerance.json").write_text('{"reason": "r", "tolerance": {"sigma": Infinity}}')
     # Not entered: nothing here reaches the worker, so none is started.
     c = TestClient(
         create_app(make_settings(tmp_path, golden_dir=golden)), base_url="http://127.0.0.1:8000"
@@ -199,7 +200,11 @@ def test_golden_tolerance_route_serves_regress_tolerance_and_names_a_broken_file
     }
     none = c.get("/api/presets/cel-two-tone-teapot/golden-tolerance").json()
     assert [none[k] for k in ("own", "overrides", "reason", "problem")] == [False, {}, "", None]
-    for name, words in (("a", 'needs a "reason"'), ("b", "b.tolerance.json: ")):
+    for name, words in (
+        ("a", 'needs a "reason"'),
+        ("b", "b.tolerance.json: "),
+        ("c", "c.tolerance.json: Infinity is not a tolerance"),  # JSON's answer could not say it
+    ):
         broken = c.get(f"/api/presets/{name}/golden-tolerance")
         assert broken.status_code == 200 and not broken.json()["own"]
         assert words in broken.json()["problem"]
