@@ -212,6 +212,8 @@ def test_compare_with_another_target_the_golden_and_the_wipe(page, server):
 def test_compare_judges_by_the_presets_own_tolerance_and_a_broken_one_leaves_the_defaults(
     page, server
 ):
+    asked = []
+    page.on("request", lambda r: "golden-tolerance" in r.url and asked.append(r.url))
     open_app(page, server, "post-dof-teapot")
     wait_settled(page)
     page.select_option("#compare-ref", "golden")
@@ -230,6 +232,7 @@ def test_compare_judges_by_the_presets_own_tolerance_and_a_broken_one_leaves_the
     assert status.startswith("passes as regress judges it")
     assert f"this preset's own tolerance (max_cluster 10): {reason}" in status
     assert "red: outside, yellow: the largest run" in status
+    assert len(asked) == 1  # once for the preset, not once a frame
     _shot(page, "compare-diff-own-tolerance")
     # An answer the page cannot use (a value of the wrong kind, a server error): the defaults,
     # and why; nothing breaks.

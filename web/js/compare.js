@@ -30,6 +30,7 @@ export class CompareView {
     this.diffImage = null; // its difference image
     this.verdicts = new Verdicts();
     this.tolerance = null; // {name, tolerance, reason, problem}: the preset's, once fetched
+    this.toleranceFor = ""; // the preset whose tolerance is fetched or asked for
     this.canvas = h("canvas", { class: "compare-ref", "aria-label": "reference image" });
     this.canvas.hidden = true;
     this.divider = h("div", {
@@ -92,7 +93,7 @@ export class CompareView {
   async update() {
     if (!this.active || !this.doc.preset) return;
     const key = this._key();
-    if (this.tolerance?.name !== this.doc.name) this._fetchTolerance(this.doc.name);
+    if (this.toleranceFor !== this.doc.name) this._fetchTolerance(this.doc.name);
     if (key !== this.refKey && !this.fetching) {
       this.fetching = this._fetch(key).finally(() => {
         this.fetching = null;
@@ -104,7 +105,10 @@ export class CompareView {
 
   /** The tolerance regress judges this preset by (never fails: the defaults, and why). */
   async _fetchTolerance(name) {
-    this.tolerance = { name, ...(await presetTolerance(name)) };
+    this.toleranceFor = name; // asked once per preset opened
+    const found = await presetTolerance(name);
+    if (this.toleranceFor !== name) return; // another preset opened meanwhile
+    this.tolerance = { name, ...found };
     this.draw();
   }
 
