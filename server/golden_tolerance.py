@@ -25,12 +25,14 @@ def read_preset_tolerance(golden_dir: Path, name: str) -> tuple[dict[str, Any], 
     ValueError, naming the file, when the file is unusable (the values are checked where they
     are applied: ``Tolerance.with_overrides``)."""
     path = tolerance_path(golden_dir, name)
-    if not path.is_file():
+    if not path.exists():  # a folder there is an error, not "no tolerance"
         return None
     try:
-        doc = json.loads(path.read_text(), parse_constant=_not_a_number)
-    except (OSError, UnicodeDecodeError, ValueError) as exc:
-        raise ValueError(f"{path.name}: {exc}") from None
+        doc = json.loads(path.read_text(encoding="utf-8"), parse_constant=_not_a_number)
+    except OSError as exc:
+        raise ValueError(f"{path.name}: cannot read it: {exc.strerror or exc}") from None
+    except (ValueError, RecursionError) as exc:  # not UTF-8, not JSON, nested past the parser
+        raise ValueError(f"{path.name}: not JSON ({exc})") from None
     if not isinstance(doc, dict) or not isinstance(doc.get("reason"), str) or not doc["reason"]:
         raise ValueError(f'{path.name}: needs a "reason" saying why this preset needs it')
     overrides = doc.get("tolerance")

@@ -184,6 +184,7 @@ def test_golden_tolerance_route_serves_regress_tolerance_and_names_a_broken_file
     (golden / "a.tolerance.json").write_text('{"tolerance": {"max_cluster": 5}}')  # no reason
     (golden / "b.tolerance.json").write_text("{not json")
     (golden / "c.tolerance.json").write_text('{"reason": "r", "tolerance": {"sigma": Infinity}}')
+    (golden / "d.tolerance.json").mkdir()
     # Not entered: nothing here reaches the worker, so none is started.
     c = TestClient(
         create_app(make_settings(tmp_path, golden_dir=golden)), base_url="http://127.0.0.1:8000"
@@ -202,8 +203,9 @@ def test_golden_tolerance_route_serves_regress_tolerance_and_names_a_broken_file
     assert [none[k] for k in ("own", "overrides", "reason", "problem")] == [False, {}, "", None]
     for name, words in (
         ("a", 'needs a "reason"'),
-        ("b", "b.tolerance.json: "),
-        ("c", "c.tolerance.json: Infinity is not a tolerance"),  # JSON's answer could not say it
+        ("b", "b.tolerance.json: not JSON ("),
+        ("c", "c.tolerance.json: not JSON (Infinity is not a tolerance"),  # JSON has no Infinity
+        ("d", "d.tolerance.json: cannot read it: Is a directory"),  # not taken for no tolerance
     ):
         broken = c.get(f"/api/presets/{name}/golden-tolerance")
         assert broken.status_code == 200 and not broken.json()["own"]
