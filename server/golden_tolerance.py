@@ -17,7 +17,7 @@ def tolerance_path(golden_dir: Path, name: str) -> Path:
 
 
 def _not_a_number(word: str) -> float:
-    raise ValueError(f"{word} is not a tolerance (JSON has no such number)")
+    raise ValueError(f"{word}: a tolerance is a finite number")
 
 
 def read_preset_tolerance(golden_dir: Path, name: str) -> tuple[dict[str, Any], str] | None:

@@ -204,7 +204,7 @@ def test_golden_tolerance_route_serves_regress_tolerance_and_names_a_broken_file
     for name, words in (
         ("a", 'needs a "reason"'),
         ("b", "b.tolerance.json: not JSON ("),
-        ("c", "c.tolerance.json: not JSON (Infinity is not a tolerance"),  # JSON has no Infinity
+        ("c", "c.tolerance.json: not JSON (Infinity: a tolerance is a finite number"),
         ("d", "d.tolerance.json: cannot read it: Is a directory"),  # not taken for no tolerance
     ):
         broken = c.get(f"/api/presets/{name}/golden-tolerance")
