@@ -242,11 +242,16 @@ def test_compare_judges_by_the_presets_own_tolerance_and_a_broken_one_leaves_the
                 "status": 200,
                 "json": {"own": True, "overrides": {"max_cluster": "ten"}, "reason": "x"},
             },
+            {"status": 200, "json": {"own": True, "overrides": {"channel": 8.7}, "reason": "x"}},
             {"status": 500, "body": "boom"},
         ]
     )
     page.route("**/golden-tolerance", lambda route: route.fulfill(**next(answers)))
-    for words in ("tolerance max_cluster must be a number", "HTTP 500"):
+    for words in (
+        "tolerance max_cluster must be a finite number",
+        "tolerance channel must be a whole number",  # as main's with_overrides (e7cfd1d)
+        "HTTP 500",
+    ):
         got = page.evaluate(
             """async () => { const m = await import('/js/tolerance.js');
             const t = await m.presetTolerance('post-dof-teapot');

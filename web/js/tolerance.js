@@ -13,16 +13,20 @@ export const DEFAULT_TOLERANCE = Object.freeze({
 });
 const WHOLE = new Set(["channel", "max_cluster"]);
 
-/** The defaults with a preset's overrides (Tolerance.with_overrides); an unknown name or a
- * value that is not a number >= 0 throws, naming it. */
+/** The defaults with a preset's overrides (Tolerance.with_overrides); an unknown name, a value
+ * that is not a finite number >= 0, or a count (channel, max_cluster) that is not whole throws,
+ * naming it. */
 export function withOverrides(overrides) {
   const out = { ...DEFAULT_TOLERANCE };
   for (const [key, value] of Object.entries(overrides ?? {})) {
     if (!(key in DEFAULT_TOLERANCE)) throw new Error(`unknown tolerance ${JSON.stringify(key)}`);
     if (typeof value !== "number" || !Number.isFinite(value) || value < 0) {
-      throw new Error(`tolerance ${key} must be a number >= 0, not ${JSON.stringify(value)}`);
+      throw new Error(`tolerance ${key} must be a finite number >= 0, not ${JSON.stringify(value)}`);
     }
-    out[key] = WHOLE.has(key) ? Math.trunc(value) : value;
+    if (WHOLE.has(key) && !Number.isInteger(value)) {
+      throw new Error(`tolerance ${key} must be a whole number, not ${value}`);
+    }
+    out[key] = value;
   }
   return Object.freeze(out);
 }
