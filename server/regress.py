@@ -5,8 +5,9 @@ edge placed a pixel apart and fails a line, band, colour or effect strength that
 preset passes when any of its baselines matches (its golden, or another renderer family's
 ``NAME@FAMILY.png``), and may carry its own tolerance with a reason (``NAME.tolerance.json``).
 Baselines are written only by ``toonlab regress --update`` (``--add-baseline`` for another
-family); a missing golden fails. ``compare`` below is the plain per-pixel count the page's
-inspector shows (web/js/pixel-rule.js) and the report prints beside the verdict.
+family); a missing golden fails. ``compare`` below is the plain per-pixel count the report
+prints beside the verdict (the page's compare view judges by ``compare_images``:
+web/js/image-rule.js).
 """
 
 from __future__ import annotations
@@ -26,6 +27,12 @@ import numpy as np
 
 from .atomic import StagedFiles
 from .golden_files import RENDERERS_FILE, golden_path
+from .golden_tolerance import (
+    TOLERANCE_SUFFIX,
+    GoldenFolderError,
+    read_golden_json,
+    read_preset_tolerance,
+)
 from .image_compare import DEFAULT_TOLERANCE, Tolerance
 from .image_compare import compare as compare_images
 from .preset import NAME_RE, Preset
@@ -53,8 +60,8 @@ class Comparison:
 def compare(
     actual: np.ndarray, golden: np.ndarray, channel_threshold: int = CHANNEL_THRESHOLD
 ) -> Comparison:
-    """The plain per-pixel count of two (H, W, 3) uint8 images of the same size (the page's
-    rule; regress decides by ``compare_images``)."""
+    """The plain per-pixel count of two (H, W, 3) uint8 images of the same size (the old
+    rule, for the record; regress and the page decide by ``compare_images``)."""
     if actual.shape != golden.shape:
         h, w = actual.shape[:2]
         return Comparison(h * w, h * w, 255, np.full_like(actual, 255))
@@ -97,7 +104,6 @@ class Outcome:
 
 
 RenderFn = Callable[[Preset], bytes]
-TOLERANCE_SUFFIX = ".tolerance.json"
 _FAMILY = re.compile(r"[a-z0-9][a-z0-9-]{0,39}")
 
 
@@ -115,24 +121,8 @@ def check_family(family: str) -> str | None:
     return None
 
 
-class GoldenFolderError(ValueError):
-    """A file in the golden folder that cannot be used as it is (edited by hand, cut short): the
-    message names it and says what is wrong, on one line."""
-
-
 def _short(value: object) -> str:
     return reprlib.repr(value)  # one line, and short: a message names a value, never dumps it
-
-
-def _read_json(path: Path, label: str) -> Any:
-    """A JSON file of the golden folder; GoldenFolderError starting ``label:`` where it cannot be
-    read (a folder there, not UTF-8, not JSON, nested past what the parser takes)."""
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise GoldenFolderError(f"{label}: cannot read it: {exc.strerror or exc}") from None
-    except (ValueError, RecursionError) as exc:  # ValueError: not UTF-8, or not JSON
-        raise GoldenFolderError(f"{label}: not JSON ({exc})") from None
 
 
 def read_renderers(path: Path) -> dict[str, str]:
@@ -141,7 +131,7 @@ def read_renderers(path: Path) -> dict[str, str]:
     (``--update`` writes it again only when it could be read)."""
     if not path.exists() and not path.is_symlink():
         return {}
-    doc = _read_json(path, str(path))
+    doc = read_golden_json(path, str(path))
     if not isinstance(doc, dict):
         raise GoldenFolderError(
             f"{path}: must be an object of baseline name: renderer, not a {type(doc).__name__}"
@@ -219,19 +209,14 @@ class Regression:
         """The tolerance for this preset and why it has its own (``NAME.tolerance.json`` beside
         its golden: ``{"reason": ..., "tolerance": {field: value}}``); ValueError when the file
         is unusable."""
-        path = self.golden_dir / f"{name}{TOLERANCE_SUFFIX}"
-        if not path.exists():
+        found = read_preset_tolerance(self.golden_dir, name)
+        if found is None:
             return self.tolerance, ""
-        doc = _read_json(path, path.name)
-        if not isinstance(doc, dict) or not isinstance(doc.get("reason"), str) or not doc["reason"]:
-            raise ValueError(f'{path.name}: needs a "reason" saying why this preset needs it')
-        overrides = doc.get("tolerance")
-        if not isinstance(overrides, dict) or not overrides:
-            raise ValueError(f'{path.name}: needs a "tolerance" object of the values it changes')
+        overrides, reason = found
         try:
-            return self.tolerance.with_overrides(overrides), doc["reason"]
+            return self.tolerance.with_overrides(overrides), reason
         except ValueError as exc:
-            raise ValueError(f"{path.name}: {exc}") from None
+            raise ValueError(f"{name}{TOLERANCE_SUFFIX}: {exc}") from None
 
     def check(
         self,
