@@ -118,8 +118,14 @@ forkserver._forkserver._forkserver_pid = None
 print(fork_server.fork_fork_server(), sorted(os.listdir("/proc/self/fd")) == before)
 fork_server.start_fork_server()  # os.fork still refused; spawning does not use it
 pid = forkserver._forkserver._forkserver_pid
-spawned = open(f"/proc/{pid}/cmdline", "rb").read()
+import time
 mine = open("/proc/self/cmdline", "rb").read()
+deadline = time.monotonic() + 30
+while True:  # between its fork and its exec the child still shows this process's command line
+    spawned = open(f"/proc/{pid}/cmdline", "rb").read()
+    if spawned != mine or time.monotonic() > deadline:
+        break
+    time.sleep(0.01)
 print(pid is not None, b"forkserver import main" in spawned and spawned != mine)
 """
     import subprocess
