@@ -149,9 +149,9 @@ class WorkerHandle:
     async def call_async(self, job: dict[str, Any], deadline: float) -> dict[str, Any]:
         """``call`` awaited on the pipe: the job is written from the event loop (a job is a
         preset, a few KiB: the pipe takes it whole; the pool sends one with raw bytes from a
-        thread), the reply's first message read once the
-        pipe is readable; a large payload after it (RAW_KEYS: a big PNG) is read in a thread,
-        so that the loop never copies megabytes."""
+        thread), the reply's first message read once the pipe is readable; a large payload
+        after it (RAW_KEYS: a big PNG) is read in a thread, so that the loop never copies
+        megabytes."""
         try:
             send_message(self.conn, job)
         except (OSError, EOFError, BrokenPipeError):
