@@ -60,22 +60,37 @@ def p95(xs: list[float]) -> float:
     return sorted(xs)[int(0.95 * (len(xs) - 1))]
 
 
-def floor(renderer, preset: Preset, runs: int, parts: dict[str, list[float]]) -> list[float]:  # noqa: ANN001
+def floor_frame(renderer, preset: Preset, parts: dict[str, list[float]]) -> float:  # noqa: ANN001
+    """One frame in process: render, readback and the worker's encoder; ms, its parts in
+    ``parts``."""
     from server.render.png import encode_frame
 
+    start = time.perf_counter()
+    frame = renderer.render(preset)
+    encoded = time.perf_counter()
+    encode_frame(frame.pixels)  # the worker's encoder
+    end = time.perf_counter()
+    parts.setdefault("render", []).append(frame.render_ms)
+    parts.setdefault("encode", []).append((end - encoded) * 1000)
+    return (end - start) * 1000
+
+
+def server_frame(client: httpx.Client, body: dict, parts: dict[str, list[float]]) -> float:
+    """One POST /api/render; ms, the server's own figures (its headers) in ``parts``."""
+    start = time.perf_counter()
+    reply = client.post("/api/render", json=body)
+    reply.raise_for_status()
+    wall = (time.perf_counter() - start) * 1000
+    for key in ("render", "encode", "worker", "roundtrip"):
+        parts.setdefault(key, []).append(float(reply.headers[f"x-{key}-ms"]))
+    return wall
+
+
+def floor(renderer, preset: Preset, runs: int, parts: dict[str, list[float]]) -> list[float]:  # noqa: ANN001
     for _ in range(3):  # warm: compile, upload, allocate
-        encode_frame(renderer.render(preset).pixels)
-    times = []
+        floor_frame(renderer, preset, {})
     cpu = time.process_time()
-    for _ in range(runs):
-        start = time.perf_counter()
-        frame = renderer.render(preset)
-        encoded = time.perf_counter()
-        encode_frame(frame.pixels)  # the worker's encoder
-        end = time.perf_counter()
-        times.append((end - start) * 1000)
-        parts.setdefault("render", []).append(frame.render_ms)
-        parts.setdefault("encode", []).append((end - encoded) * 1000)
+    times = [floor_frame(renderer, preset, parts) for _ in range(runs)]
     parts.setdefault("cpu", []).append((time.process_time() - cpu) * 1000 / runs)
     return times
 
@@ -125,14 +140,7 @@ def through_server(
         active = client.get("/healthz").json()["worker_pid"]
         cpu_before = {pid: cpu_ms(pid) for pid in pids}
         client_cpu = time.process_time()
-        times = []
-        for _ in range(runs):
-            start = time.perf_counter()
-            reply = client.post("/api/render", json=body)
-            reply.raise_for_status()
-            times.append((time.perf_counter() - start) * 1000)
-            for key in ("render", "encode", "worker", "roundtrip"):
-                parts.setdefault(key, []).append(float(reply.headers[f"x-{key}-ms"]))
+        times = [server_frame(client, body, parts) for _ in range(runs)]
         parts.setdefault("cpu client", []).append((time.process_time() - client_cpu) * 1000 / runs)
         named = roles(dev.process.pid, active)
         for role, pid in named.items():
@@ -159,35 +167,19 @@ def interleaved(
     """One frame in process, then the same through the server (then from http.client), frame
     after frame: on this shared machine the speed changes within seconds (a round of 40 frames
     can run 30 % apart from the next), so each pair sees the same moment."""
-    from server.render.png import encode_frame
-
-    data = json.dumps(body).encode()
     floor_ms, server_ms = [], []
     with (
         tempfile.TemporaryDirectory() as tmp,
         dev_server({}, Path(tmp) / "server.log") as dev,
         httpx.Client(base_url=dev.url, timeout=30) as client,
     ):
-        headers = {"content-type": "application/json"}
-        for _ in range(3):
-            client.post("/api/render", content=data, headers=headers).raise_for_status()
-            encode_frame(renderer.render(preset).pixels)
+        for _ in range(3):  # warm: compile, upload, allocate, on both sides
+            floor_frame(renderer, preset, {})
+            server_frame(client, body, {})
         active = client.get("/healthz").json()["worker_pid"]
         for _ in range(runs):
-            start = time.perf_counter()
-            frame = renderer.render(preset)
-            encoded = time.perf_counter()
-            encode_frame(frame.pixels)
-            end = time.perf_counter()
-            floor_ms.append((end - start) * 1000)
-            fparts.setdefault("render", []).append(frame.render_ms)
-            fparts.setdefault("encode", []).append((end - encoded) * 1000)
-            start = time.perf_counter()
-            reply = client.post("/api/render", content=data, headers=headers)
-            reply.raise_for_status()
-            server_ms.append((time.perf_counter() - start) * 1000)
-            for key in ("render", "encode", "worker", "roundtrip"):
-                sparts.setdefault(key, []).append(float(reply.headers[f"x-{key}-ms"]))
+            floor_ms.append(floor_frame(renderer, preset, fparts))
+            server_ms.append(server_frame(client, body, sparts))
             if light is not None:
                 light += light_client(dev.url, body, 1, warm=0)
         named = roles(dev.process.pid, active)

@@ -44,6 +44,20 @@ if TYPE_CHECKING:
 SPARE_DELAY_S = 1.0
 
 
+DIED_BEFORE = "the render worker died before the job"
+
+
+def died_during(code: int | None) -> str:
+    return f"the render worker died during the job (exit code {code})"
+
+
+def answered(reply: dict[str, Any]) -> dict[str, Any]:
+    """A worker's reply, or the WorkerError it reports."""
+    if not reply.get("ok"):
+        raise WorkerError(reply.get("kind", "internal"), reply.get("detail"))
+    return reply
+
+
 def timeout_message(deadline: float) -> str:
     return (
         f"the render took longer than the {deadline:g} s deadline (a runaway shader?); "
@@ -133,7 +147,7 @@ class WorkerHandle:
             send_message(self.conn, job)
             ready = self.conn.poll(deadline)
         except (OSError, EOFError, BrokenPipeError):
-            raise WorkerCrashed("crashed", "the render worker died before the job") from None
+            raise WorkerCrashed("crashed", DIED_BEFORE) from None
         if not ready:
             self.kill()
             raise WorkerTimeout("timeout", timeout_message(deadline))
@@ -142,9 +156,7 @@ class WorkerHandle:
         except (EOFError, OSError):
             code = self.process.exitcode
             self.kill()
-            raise WorkerCrashed(
-                "crashed", f"the render worker died during the job (exit code {code})"
-            ) from None
+            raise WorkerCrashed("crashed", died_during(code)) from None
 
     async def call_async(self, job: dict[str, Any], deadline: float) -> dict[str, Any]:
         """``call`` awaited on the pipe: the job is written from the event loop (a job is a
@@ -155,7 +167,7 @@ class WorkerHandle:
         try:
             send_message(self.conn, job)
         except (OSError, EOFError, BrokenPipeError):
-            raise WorkerCrashed("crashed", "the render worker died before the job") from None
+            raise WorkerCrashed("crashed", DIED_BEFORE) from None
         if not await readable(self.conn, deadline):
             await asyncio.to_thread(self.kill)  # it waits for the process: not on the loop
             raise WorkerTimeout("timeout", timeout_message(deadline))
@@ -169,9 +181,7 @@ class WorkerHandle:
         except (EOFError, OSError):
             code = self.process.exitcode
             await asyncio.to_thread(self.kill)
-            raise WorkerCrashed(
-                "crashed", f"the render worker died during the job (exit code {code})"
-            ) from None
+            raise WorkerCrashed("crashed", died_during(code)) from None
 
     def kill(self) -> None:
         if self.process.is_alive():
@@ -277,9 +287,7 @@ class WorkerPool:
                     # once on a fresh worker; a job that kills two workers is reported.
                     if attempt == attempts:
                         raise
-        if not reply.get("ok"):
-            raise WorkerError(reply.get("kind", "internal"), reply.get("detail"))
-        return reply
+        return answered(reply)
 
     async def call_async(
         self, job: dict[str, Any], deadline: float | None = None
@@ -318,9 +326,7 @@ class WorkerPool:
         if reply is None:  # as call() does after a crash: once more, on a fresh worker
             return await asyncio.to_thread(self.call, job, deadline, attempts=attempts)
         self._answered.set()
-        if not reply.get("ok"):
-            raise WorkerError(reply.get("kind", "internal"), reply.get("detail"))
-        return reply
+        return answered(reply)
 
     # -- internals (called with self._lock held) ------------------------------------------
 
